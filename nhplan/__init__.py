@@ -1,0 +1,32 @@
+"""nhplan: motion planning for non-holonomic vehicles.
+
+Exact Dubins and Reeds-Shepp metrics, OMPL planners over them, footprint collision checking
+through FCL, readers for the map formats users already have, and a command-line front end.
+"""
+
+from nhplan.errors import InputError, MapFormatError, NhplanError, PlannerError
+from nhplan.geometry import Pose, Rectangle, wrap_angle
+from nhplan.vehicles import PRESETS, Body, Car, VehicleModel, load_vehicle, vehicle
+from nhplan.world import Bounds, OccupancyGrid, World
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PRESETS",
+    "Body",
+    "Bounds",
+    "Car",
+    "InputError",
+    "MapFormatError",
+    "NhplanError",
+    "OccupancyGrid",
+    "PlannerError",
+    "Pose",
+    "Rectangle",
+    "VehicleModel",
+    "World",
+    "__version__",
+    "load_vehicle",
+    "vehicle",
+    "wrap_angle",
+]

@@ -1,0 +1,6 @@
+"""Vehicle models: parameters, footprints (one rectangle per body) and kinematics."""
+
+from nhplan.vehicles.car import Body, Car, VehicleModel
+from nhplan.vehicles.presets import PRESETS, load_vehicle, vehicle
+
+__all__ = ["PRESETS", "Body", "Car", "VehicleModel", "load_vehicle", "vehicle"]

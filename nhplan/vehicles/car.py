@@ -1,0 +1,196 @@
+"""The kinematic car (bicycle model, rear-axle reference) and its rectangular footprint.
+
+State ``(x, y, yaw)`` of the rear-axle centre; controls ``(v, steer)``::
+
+    x'   = v cos(yaw)
+    y'   = v sin(yaw)
+    yaw' = v / L tan(steer)
+
+Every vehicle model exposes the same small contract (see :class:`VehicleModel`), so that a car
+pulling trailers later adds bodies and hitch states without changing collision or rendering.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nhplan.errors import InputError
+from nhplan.geometry import Rectangle
+
+__all__ = ["Body", "Car", "VehicleModel"]
+
+
+@dataclass(frozen=True, slots=True)
+class Body:
+    """One rigid body of a vehicle: a name and a rectangle in the body's own frame.
+
+    The body frame's origin is the body's reference point (for a car, the rear-axle centre),
+    with +x pointing forward.
+    """
+
+    name: str
+    rectangle: Rectangle
+
+
+@runtime_checkable
+class VehicleModel(Protocol):
+    """What planners, collision checking and rendering need to know about a vehicle."""
+
+    name: str
+
+    @property
+    def state_names(self) -> tuple[str, ...]: ...
+
+    @property
+    def bodies(self) -> tuple[Body, ...]: ...
+
+    @property
+    def min_turning_radius(self) -> float: ...
+
+    def body_poses(self, states: ArrayLike) -> NDArray[np.float64]:
+        """World poses ``(N, n_bodies, 3)`` of every body for states ``(N, len(state_names))``."""
+        ...
+
+
+def _check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"must be a number, got {value!r}", field=name) from None
+    if not math.isfinite(f):
+        raise InputError(f"must be finite, got {f}", field=name)
+    if f < 0 or (f == 0 and not allow_zero):
+        raise InputError(f"must be {'>= 0' if allow_zero else '> 0'}, got {f}", field=name)
+    return f
+
+
+@dataclass(frozen=True)
+class Car:
+    """A kinematic car with a rectangular footprint around its rear-axle reference pose.
+
+    Give either ``max_steer`` or ``min_turning_radius``; the other is derived
+    (``min_turning_radius = wheelbase / tan(max_steer)``).
+
+    Parameters
+    ----------
+    wheelbase
+        Distance rear axle to front axle (m), > 0.
+    length, width
+        Outer size of the footprint rectangle (m), > 0.
+    rear_overhang
+        Rear axle to rear bumper (m), >= 0 and < ``length``.
+    max_steer
+        Steering limit (rad), in ``(0, pi/2)``.
+    min_turning_radius
+        Turning radius of the rear-axle centre at full lock (m), > 0.
+    name
+        A label used in outputs.
+    max_speed
+        Speed bound (m/s) for kinodynamic planning and tracking.
+    """
+
+    wheelbase: float
+    length: float
+    width: float
+    rear_overhang: float
+    max_steer: float | None = None
+    min_turning_radius: float | None = None  # type: ignore[assignment]
+    name: str = "custom"
+    max_speed: float = 2.0
+    _footprint: Rectangle = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for fname in ("wheelbase", "length", "width", "max_speed"):
+            object.__setattr__(self, fname, _check_positive(fname, getattr(self, fname)))
+        ro = _check_positive("rear_overhang", self.rear_overhang, allow_zero=True)
+        object.__setattr__(self, "rear_overhang", ro)
+        if ro >= self.length:
+            raise InputError(
+                f"must be less than length ({self.length}), got {ro}", field="rear_overhang"
+            )
+        steer, radius = self.max_steer, self.min_turning_radius
+        if steer is None and radius is None:
+            raise InputError("give max_steer or min_turning_radius", field="max_steer")
+        if steer is not None:
+            steer = _check_positive("max_steer", steer)
+            if steer >= math.pi / 2:
+                raise InputError(f"must be below pi/2 (90 degrees), got {steer}", field="max_steer")
+            derived = self.wheelbase / math.tan(steer)
+            if radius is not None:
+                radius = _check_positive("min_turning_radius", radius)
+                if not math.isclose(radius, derived, rel_tol=1e-6):
+                    raise InputError(
+                        f"{radius} disagrees with wheelbase/tan(max_steer) = {derived:.6g}",
+                        field="min_turning_radius",
+                    )
+            radius = derived
+        else:
+            radius = _check_positive("min_turning_radius", radius)  # type: ignore[arg-type]
+            steer = math.atan(self.wheelbase / radius)
+        object.__setattr__(self, "max_steer", float(steer))
+        object.__setattr__(self, "min_turning_radius", float(radius))
+        object.__setattr__(
+            self,
+            "_footprint",
+            Rectangle(-ro, -self.width / 2, self.length - ro, self.width / 2),
+        )
+
+    # --- geometry -------------------------------------------------------------------------
+    @property
+    def front_overhang(self) -> float:
+        """Front axle to front bumper (m); negative if the front axle lies outside the body."""
+        return self.length - self.rear_overhang - self.wheelbase
+
+    @property
+    def footprint(self) -> Rectangle:
+        """The footprint rectangle in the rear-axle frame."""
+        return self._footprint
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return ("x", "y", "yaw")
+
+    @property
+    def control_names(self) -> tuple[str, ...]:
+        return ("v", "steer")
+
+    @property
+    def bodies(self) -> tuple[Body, ...]:
+        return (Body("car", self._footprint),)
+
+    @property
+    def max_curvature(self) -> float:
+        return 1.0 / float(self.min_turning_radius)  # type: ignore[arg-type]
+
+    def body_poses(self, states: ArrayLike) -> NDArray[np.float64]:
+        """World poses ``(N, 1, 3)`` of the single body: the states themselves."""
+        s = np.asarray(states, dtype=float).reshape(-1, 3)
+        return s[:, None, :].copy()
+
+    # --- kinematics -----------------------------------------------------------------------
+    def derivative(self, state: ArrayLike, control: ArrayLike) -> NDArray[np.float64]:
+        """Time derivative of ``state`` (..., 3) under ``control`` (..., 2) = ``(v, steer)``."""
+        s = np.asarray(state, dtype=float)
+        u = np.asarray(control, dtype=float)
+        v, steer = u[..., 0], u[..., 1]
+        yaw = s[..., 2]
+        return np.stack(
+            [v * np.cos(yaw), v * np.sin(yaw), v / self.wheelbase * np.tan(steer)], axis=-1
+        )
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain parameters, as written to JSON outputs."""
+        return {
+            "name": self.name,
+            "wheelbase": self.wheelbase,
+            "length": self.length,
+            "width": self.width,
+            "rear_overhang": self.rear_overhang,
+            "max_steer": self.max_steer,
+            "min_turning_radius": self.min_turning_radius,
+        }
