@@ -8,7 +8,7 @@ nhplan hands out is wrapped to ``[-pi, pi)``.  Arrays of poses have shape ``(N, 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -85,7 +85,7 @@ class Pose:
         """The pose as a ``(3,)`` float array."""
         return np.array([self.x, self.y, self.yaw])
 
-    def __iter__(self):  # type: ignore[no-untyped-def]
+    def __iter__(self) -> Iterator[float]:
         yield self.x
         yield self.y
         yield self.yaw

@@ -98,8 +98,9 @@ class Car:
     length: float
     width: float
     rear_overhang: float
-    max_steer: float | None = None
-    min_turning_radius: float | None = None  # type: ignore[assignment]
+    # Either may be omitted (None) on construction; after __post_init__ both are floats.
+    max_steer: float = None  # type: ignore[assignment]
+    min_turning_radius: float = None  # type: ignore[assignment]
     name: str = "custom"
     max_speed: float = 2.0
     _footprint: Rectangle = field(init=False, repr=False, compare=False)
@@ -113,9 +114,8 @@ class Car:
             raise InputError(
                 f"must be less than length ({self.length}), got {ro}", field="rear_overhang"
             )
-        steer, radius = self.max_steer, self.min_turning_radius
-        if steer is None and radius is None:
-            raise InputError("give max_steer or min_turning_radius", field="max_steer")
+        steer: float | None = self.max_steer
+        radius: float | None = self.min_turning_radius
         if steer is not None:
             steer = _check_positive("max_steer", steer)
             if steer >= math.pi / 2:
@@ -129,9 +129,11 @@ class Car:
                         field="min_turning_radius",
                     )
             radius = derived
-        else:
-            radius = _check_positive("min_turning_radius", radius)  # type: ignore[arg-type]
+        elif radius is not None:
+            radius = _check_positive("min_turning_radius", radius)
             steer = math.atan(self.wheelbase / radius)
+        else:
+            raise InputError("give max_steer or min_turning_radius", field="max_steer")
         object.__setattr__(self, "max_steer", float(steer))
         object.__setattr__(self, "min_turning_radius", float(radius))
         object.__setattr__(
@@ -165,7 +167,7 @@ class Car:
 
     @property
     def max_curvature(self) -> float:
-        return 1.0 / float(self.min_turning_radius)  # type: ignore[arg-type]
+        return 1.0 / self.min_turning_radius
 
     def body_poses(self, states: ArrayLike) -> NDArray[np.float64]:
         """World poses ``(N, 1, 3)`` of the single body: the states themselves."""

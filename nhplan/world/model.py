@@ -33,7 +33,8 @@ class Bounds:
             raise InputError(f"bounds must be finite numbers, got {list(vals)}", field="bounds")
         if not (self.xmax > self.xmin and self.ymax > self.ymin):
             raise InputError(
-                f"bounds are inverted or empty (need xmin < xmax and ymin < ymax), got {list(vals)}",
+                "bounds are inverted or empty (need xmin < xmax and ymin < ymax), "
+                f"got {list(vals)}",
                 field="bounds",
             )
         for name in ("xmin", "ymin", "xmax", "ymax"):

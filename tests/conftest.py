@@ -1,0 +1,32 @@
+"""Shared test fixtures: where the repository, its maps and the shared external data are."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+REPO = Path(__file__).resolve().parents[1]
+MAPS = REPO / "maps"
+#: ../shared/external beside the repository (CI clones the repo with shared/ as its sibling).
+EXTERNAL = REPO.parent / "shared" / "external"
+
+
+@pytest.fixture(scope="session")
+def repo_dir() -> Path:
+    return REPO
+
+
+@pytest.fixture(scope="session")
+def maps_dir() -> Path:
+    return MAPS
+
+
+@pytest.fixture(scope="session")
+def external_dir() -> Path:
+    if not EXTERNAL.is_dir():
+        pytest.fail(f"shared external data not found at {EXTERNAL}")
+    return EXTERNAL
