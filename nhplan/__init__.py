@@ -6,7 +6,9 @@ through FCL, readers for the map formats users already have, and a command-line 
 
 from nhplan.errors import InputError, MapFormatError, NhplanError, PlannerError
 from nhplan.geometry import Pose, Rectangle, wrap_angle
+from nhplan.planning import Result, Status
 from nhplan.vehicles import PRESETS, Body, Car, VehicleModel, load_vehicle, vehicle
+from nhplan.verify import Verification, verify
 from nhplan.world import Bounds, OccupancyGrid, World
 
 __version__ = "0.1.0"
@@ -23,10 +25,14 @@ __all__ = [
     "PlannerError",
     "Pose",
     "Rectangle",
+    "Result",
+    "Status",
     "VehicleModel",
+    "Verification",
     "World",
     "__version__",
     "load_vehicle",
     "vehicle",
+    "verify",
     "wrap_angle",
 ]

@@ -1,0 +1,36 @@
+"""Names of the planners and metrics :func:`nhplan.plan` accepts, with one-line descriptions.
+
+Plain data (no OMPL import), so the CLI can list them without loading the planning backend.
+"""
+
+from __future__ import annotations
+
+__all__ = ["ANYTIME_PLANNERS", "DEFAULT_METRIC", "DEFAULT_PLANNER", "METRICS", "PLANNERS"]
+
+#: Planner name -> one-line description.
+PLANNERS: dict[str, str] = {
+    "rrt": "RRT: one tree grown from the start towards random samples; first path, not optimal",
+    "rrtconnect": "RRT-Connect: two trees that greedily connect; fastest first path, not optimal",
+    "rrtstar": "RRT*: asymptotically optimal RRT that rewires its tree; anytime",
+    "informed_rrtstar": "Informed RRT*: RRT* that samples only where a shorter path can lie",
+    "prm": "PRM: multi-query roadmap of random samples; finds a path, not optimal",
+    "prmstar": "PRM*: PRM with the connection radius that makes it asymptotically optimal",
+    "bitstar": "BIT*: batch-informed trees, an anytime optimal search over sample batches",
+    "fmt": "FMT*: fast marching tree over a fixed sample set (one batch, then stops)",
+    "kpiece": "KPIECE: tree expanded through a grid projection of the state space; not optimal",
+}
+
+#: Planners that keep improving a solution until the time limit or work budget ends.
+ANYTIME_PLANNERS: frozenset[str] = frozenset(
+    {"rrtstar", "informed_rrtstar", "prm", "prmstar", "bitstar"}
+)
+
+#: Metric name -> one-line description.
+METRICS: dict[str, str] = {
+    "dubins": "Dubins curves: forward only, bounded curvature (the car's minimum turning radius)",
+    "reeds_shepp": "Reeds-Shepp curves: forward and reverse with cusps, bounded curvature",
+    "se2": "straight lines in (x, y, yaw), ignoring the car's constraints (lecture PRM baseline)",
+}
+
+DEFAULT_PLANNER = "rrtstar"
+DEFAULT_METRIC = "reeds_shepp"
