@@ -1,0 +1,414 @@
+"""Matplotlib drawing of worlds, vehicle footprints, search trees and planned paths.
+
+This is the only module of nhplan that imports matplotlib.  It never touches ``pyplot``: figures
+are plain :class:`matplotlib.figure.Figure` objects, so drawing works the same with or without a
+display.  The whole pictures (:func:`~nhplan.render.pictures.draw_world`, ``draw_result``) are
+composed from these primitives in :mod:`nhplan.render.pictures`.  Every drawing function takes
+``ax=None`` (a new figure is made) and returns the axes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import numpy as np
+import shapely
+from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection, PolyCollection
+from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, PathPatch
+from matplotlib.patches import Rectangle as MplRectangle
+from matplotlib.path import Path as MplPath
+from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+from numpy.typing import ArrayLike, NDArray
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+from shapely.geometry.polygon import orient
+
+from nhplan.errors import InputError
+from nhplan.geometry import Pose, rectangle_corners
+from nhplan.render.files import atomic_write
+from nhplan.vehicles import Car, VehicleModel
+from nhplan.world import Bounds, World
+
+__all__ = [
+    "COLORS",
+    "draw_background",
+    "draw_footprints",
+    "draw_lines",
+    "draw_markers",
+    "draw_obstacles",
+    "draw_pose",
+    "finish_picture",
+    "image_format",
+    "legend_handle",
+    "new_axes",
+    "save_figure",
+]
+
+#: Colours used by every picture (hex RGB), so tests and users can rely on them.
+COLORS: dict[str, str] = {
+    "obstacle": "#404040",
+    "free": "#ffffff",
+    "bounds": "#000000",
+    "start": "#2ca02c",
+    "goal": "#9c27b0",
+    "forward": "#1f77b4",
+    "reverse": "#ff7f0e",
+    "footprint": "#8c8c8c",
+    "tree": "#b0c4de",
+    "cusp": "#000000",
+    "violation": "#ff0000",
+}
+
+IMAGE_FORMATS = ("png", "svg")
+
+#: Anything with the vehicle contract (``bodies``, ``body_poses``, ``state_names``).
+Vehicle = Car | VehicleModel
+
+
+def new_axes(bounds: Bounds | None = None, *, width: float = 8.0) -> Axes:
+    """A new figure (not registered with pyplot) with one axes sized for ``bounds``."""
+    height = 0.8 * width
+    if bounds is not None and bounds.width > 0:
+        aspect = bounds.height / bounds.width
+        height = float(np.clip(width * aspect + 1.3, 3.5, 1.4 * width))
+    fig = Figure(figsize=(width, height), layout="constrained")
+    return fig.add_subplot()
+
+
+def _axes(ax: Axes | None, bounds: Bounds | None) -> Axes:
+    return new_axes(bounds) if ax is None else ax
+
+
+# --- obstacles --------------------------------------------------------------------------------
+def _polygons(geom: BaseGeometry) -> list[Polygon]:
+    out: list[Polygon] = []
+    for part in shapely.get_parts(geom):
+        if isinstance(part, Polygon):
+            if not part.is_empty:
+                out.append(part)
+        elif hasattr(part, "geoms"):
+            out.extend(_polygons(part))
+    return out
+
+
+def _polygon_path(polygons: Sequence[Polygon]) -> MplPath:
+    """One compound path of all polygons; holes are drawn as holes (opposite orientation)."""
+    verts: list[NDArray[np.float64]] = []
+    codes: list[NDArray[np.uint8]] = []
+    for poly in polygons:
+        poly = orient(poly, 1.0)
+        for ring in (poly.exterior, *poly.interiors):
+            xy = np.asarray(ring.coords, dtype=float)
+            if len(xy) < 4:
+                continue
+            c = np.full(len(xy), MplPath.LINETO, dtype=np.uint8)
+            c[0], c[-1] = MplPath.MOVETO, MplPath.CLOSEPOLY
+            verts.append(xy)
+            codes.append(c)
+    if not verts:
+        return MplPath(np.zeros((0, 2)))
+    return MplPath(np.concatenate(verts), np.concatenate(codes))
+
+
+def draw_obstacles(world: World, ax: Axes | None = None, *, color: str | None = None) -> Axes:
+    """Draw the world's obstacles: an image of the grid for occupancy maps, else one patch.
+
+    Occupancy maps are drawn with ``imshow`` of the grid (fast for any number of cells); vector
+    worlds as a single compound patch of all obstacle polygons.
+    """
+    ax = _axes(ax, world.bounds)
+    color = color or COLORS["obstacle"]
+    if world.grid is not None:
+        g = world.grid
+        ext = g.extent
+        cmap = ListedColormap([COLORS["free"], color])
+        ax.imshow(
+            np.asarray(g.occupied, dtype=np.uint8),
+            cmap=cmap,
+            vmin=0,
+            vmax=1,
+            origin="lower",
+            extent=(ext.xmin, ext.xmax, ext.ymin, ext.ymax),
+            interpolation="nearest",
+            zorder=1,
+        )
+    else:
+        polys = [p for geom in world.obstacles for p in _polygons(geom)]
+        if polys:
+            ax.add_patch(
+                PathPatch(_polygon_path(polys), facecolor=color, edgecolor=color, lw=0.5, zorder=1)
+            )
+    return ax
+
+
+def _draw_bounds(bounds: Bounds, ax: Axes) -> None:
+    ax.add_patch(
+        MplRectangle(
+            (bounds.xmin, bounds.ymin),
+            bounds.width,
+            bounds.height,
+            fill=False,
+            edgecolor=COLORS["bounds"],
+            lw=1.5,
+            zorder=2,
+        )
+    )
+    mx, my = 0.03 * bounds.width, 0.03 * bounds.height
+    m = max(mx, my)
+    ax.set_xlim(bounds.xmin - m, bounds.xmax + m)
+    ax.set_ylim(bounds.ymin - m, bounds.ymax + m)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
+def _nice_length(span: float) -> float:
+    """A 1-2-5 length close to a fifth of ``span``."""
+    target = max(span / 5.0, 1e-9)
+    base = 10.0 ** math.floor(math.log10(target))
+    for k in (5.0, 2.0, 1.0):
+        if k * base <= target:
+            return k * base
+    return base
+
+
+def _add_scale_bar(bounds: Bounds, ax: Axes) -> None:
+    """A scale bar in metres just above the top-right corner of the axes (never over the map)."""
+    length = _nice_length(bounds.width)
+    bar = AnchoredSizeBar(
+        ax.transData,
+        length,
+        f"{length:g} m",
+        loc="lower right",
+        bbox_to_anchor=(1.0, 1.0),
+        bbox_transform=ax.transAxes,
+        pad=0.1,
+        borderpad=0.2,
+        sep=2,
+        frameon=False,
+        size_vertical=max(bounds.height, bounds.width) / 300.0,
+        color="black",
+        label_top=True,
+    )
+    ax.add_artist(bar)
+
+
+# --- vehicles ---------------------------------------------------------------------------------
+def _footprint_polygons(vehicle: Vehicle, states: ArrayLike) -> NDArray[np.float64]:
+    """``(N * n_bodies, 4, 2)`` world corners of every body at every state."""
+    s = np.asarray(states, dtype=float).reshape(-1, len(vehicle.state_names))
+    poses = np.asarray(vehicle.body_poses(s), dtype=float)
+    parts = [
+        rectangle_corners(poses[:, b], body.rectangle) for b, body in enumerate(vehicle.bodies)
+    ]
+    return np.concatenate(parts, axis=0) if parts else np.zeros((0, 4, 2))
+
+
+def draw_footprints(
+    vehicle: Vehicle,
+    states: ArrayLike,
+    ax: Axes | None = None,
+    *,
+    color: str | None = None,
+    fill: bool = False,
+    alpha: float = 1.0,
+    lw: float = 0.8,
+    zorder: float = 3,
+) -> Axes:
+    """Draw every body rectangle of ``vehicle`` at each of ``states`` (one collection)."""
+    ax = _axes(ax, None)
+    color = color or COLORS["footprint"]
+    polys = _footprint_polygons(vehicle, states)
+    ax.add_collection(
+        PolyCollection(
+            list(polys),
+            closed=True,
+            facecolors=color if fill else "none",
+            edgecolors=color,
+            linewidths=lw,
+            alpha=alpha,
+            zorder=zorder,
+        )
+    )
+    return ax
+
+
+def draw_pose(
+    pose: Pose | ArrayLike,
+    ax: Axes | None = None,
+    *,
+    vehicle: Vehicle | None = None,
+    color: str = "black",
+    arrow_length: float | None = None,
+    state: ArrayLike | None = None,
+) -> Axes:
+    """Draw a pose: the vehicle's footprint (when given) and a heading arrow.
+
+    ``state`` is the full vehicle state when it has more than ``(x, y, yaw)`` (trailers).
+    """
+    ax = _axes(ax, None)
+    p = Pose.of(pose)
+    if vehicle is not None:
+        st = np.asarray(state if state is not None else [p.x, p.y, p.yaw], dtype=float)
+        draw_footprints(vehicle, st, ax, color=color, fill=True, alpha=0.3, lw=0, zorder=4)
+        draw_footprints(vehicle, st, ax, color=color, lw=1.5, zorder=4)
+        if arrow_length is None:
+            rect = vehicle.bodies[0].rectangle
+            arrow_length = 0.8 * rect.xmax if rect.xmax > 0 else 0.5 * rect.length
+    if arrow_length is None:
+        arrow_length = 1.0
+    tip = (p.x + arrow_length * math.cos(p.yaw), p.y + arrow_length * math.sin(p.yaw))
+    ax.annotate(
+        "",
+        xy=tip,
+        xytext=(p.x, p.y),
+        arrowprops={"arrowstyle": "-|>", "color": color, "lw": 2.0, "mutation_scale": 14},
+        zorder=5,
+    )
+    ax.plot([p.x], [p.y], "o", color=color, ms=4, zorder=5)
+    return ax
+
+
+def _problem_handles(has_obstacles: bool) -> list[Any]:
+    handles: list[Any] = []
+    if has_obstacles:
+        handles.append(Patch(facecolor=COLORS["obstacle"], label="obstacle"))
+    handles.append(Patch(facecolor=COLORS["start"], alpha=0.6, label="start"))
+    handles.append(Patch(facecolor=COLORS["goal"], alpha=0.6, label="goal"))
+    return handles
+
+
+def _legend(ax: Axes, handles: list[Any]) -> None:
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.12),
+        ncol=min(len(handles), 5),
+        frameon=False,
+        fontsize="small",
+    )
+
+
+def _draw_problem(
+    world: World,
+    vehicle: Vehicle | None,
+    start: Pose | None,
+    goal: Pose | None,
+    ax: Axes,
+) -> None:
+    arrow = None if vehicle is not None else 0.06 * max(world.bounds.width, world.bounds.height)
+    if start is not None:
+        draw_pose(start, ax, vehicle=vehicle, color=COLORS["start"], arrow_length=arrow)
+    if goal is not None:
+        draw_pose(goal, ax, vehicle=vehicle, color=COLORS["goal"], arrow_length=arrow)
+
+
+# --- primitives used by the result picture (nhplan.render.pictures) ------------------------------
+def draw_lines(
+    segments: ArrayLike,
+    ax: Axes,
+    *,
+    colors: str | Sequence[str],
+    lw: float = 1.0,
+    zorder: float = 2,
+) -> Axes:
+    """Draw ``(E, 2, 2)`` line segments as one collection (one colour or one per segment)."""
+    segs = np.asarray(segments, dtype=float).reshape(-1, 2, 2)
+    cols = colors if isinstance(colors, str) else list(colors)
+    ax.add_collection(LineCollection(list(segs), colors=cols, linewidths=lw, zorder=zorder))
+    return ax
+
+
+def draw_markers(
+    xy: ArrayLike,
+    ax: Axes,
+    *,
+    marker: str,
+    color: str,
+    size: float = 6.0,
+    mew: float = 1.0,
+    zorder: float = 6,
+) -> Axes:
+    """Draw a marker at each point of ``(N, 2)`` ``xy``."""
+    pts = np.asarray(xy, dtype=float).reshape(-1, 2)
+    ax.plot(pts[:, 0], pts[:, 1], marker=marker, ls="", color=color, ms=size, mew=mew,
+            zorder=zorder)
+    return ax
+
+
+def legend_handle(label: str, color: str, kind: str = "line", **style: Any) -> Any:
+    """A legend entry: ``kind`` is ``"line"``, ``"patch"`` or a marker such as ``"x"``."""
+    if kind == "patch":
+        return Patch(facecolor=color, label=label, **style)
+    if kind == "line":
+        return Line2D([], [], color=color, label=label, **{"lw": 1.5, **style})
+    return Line2D([], [], color=color, marker=kind, ls="", label=label, **style)
+
+
+def draw_background(world: World, ax: Axes | None = None) -> tuple[Axes, list[Any]]:
+    """Obstacles and bounds (equal aspect); returns the axes and the legend entries so far."""
+    ax = _axes(ax, world.bounds)
+    draw_obstacles(world, ax)
+    _draw_bounds(world.bounds, ax)
+    return ax, _problem_handles(bool(world.obstacles) or world.grid is not None)
+
+
+def finish_picture(
+    ax: Axes,
+    world: World,
+    vehicle: Vehicle | None,
+    start: Pose | None,
+    goal: Pose | None,
+    title: str,
+    handles: list[Any],
+) -> Axes:
+    """Start and goal with arrows, scale bar, title and legend."""
+    _draw_problem(world, vehicle, start, goal, ax)
+    _add_scale_bar(world.bounds, ax)
+    ax.set_title(title, loc="left", fontsize="medium")
+    _legend(ax, handles)
+    return ax
+
+
+# --- output -----------------------------------------------------------------------------------
+def image_format(path: str | os.PathLike[str]) -> str:
+    """The image format of ``path`` from its extension (``png`` or ``svg``)."""
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in IMAGE_FORMATS:
+        raise InputError(
+            f"unsupported image type '{Path(path).suffix or '(none)'}' (use .png or .svg)",
+            source=str(path),
+        )
+    return fmt
+
+
+def save_figure(fig: Figure | Axes, path: str | os.PathLike[str], *, dpi: int = 120) -> Path:
+    """Save a figure as PNG or SVG (chosen by the extension), atomically.
+
+    The picture is written to a temporary file in the same folder and renamed over ``path``,
+    so an existing file is never left half-written.
+
+    Raises
+    ------
+    InputError
+        The extension is not ``.png`` or ``.svg``.
+    OSError
+        The folder does not exist or is not writable.
+    """
+    figure = fig.get_figure(root=True) if isinstance(fig, Axes) else fig
+    if not isinstance(figure, Figure):
+        raise TypeError("save_figure needs a Figure or an Axes placed in one")
+    fmt = image_format(path)
+
+    def write(fh: BinaryIO) -> None:
+        figure.savefig(fh, format=fmt, dpi=dpi)
+
+    return atomic_write(path, write)
