@@ -9,7 +9,7 @@ from nhplan.geometry import Pose, Rectangle, wrap_angle
 from nhplan.planning import Result, Status
 from nhplan.vehicles import PRESETS, Body, Car, VehicleModel, load_vehicle, vehicle
 from nhplan.verify import Verification, verify
-from nhplan.world import Bounds, OccupancyGrid, World
+from nhplan.world import Bounds, OccupancyGrid, Scenario, World, load_scenarios, load_world
 
 __version__ = "0.1.0"
 
@@ -26,12 +26,15 @@ __all__ = [
     "Pose",
     "Rectangle",
     "Result",
+    "Scenario",
     "Status",
     "VehicleModel",
     "Verification",
     "World",
     "__version__",
+    "load_scenarios",
     "load_vehicle",
+    "load_world",
     "vehicle",
     "verify",
     "wrap_angle",

@@ -1,0 +1,208 @@
+"""MovingAI grid benchmark files: ``.map`` grids and ``.scen`` problem lists.
+
+``.map``: a header ``type octile`` / ``height H`` / ``width W`` / ``map`` and then ``H`` rows of
+``W`` characters; ``.`` and ``G`` are free, every other character is blocked; row 0 is the top.
+Each cell is a ``cell_size`` square (default 1 m); the map spans ``[0, W*cell] x [0, H*cell]``.
+
+``.scen``: ``version 1`` then tab-separated ``bucket map W H sx sy gx gy optimal_length`` lines;
+the map path is relative to the ``.scen``'s folder.  Cell ``(x, y)`` (``x`` = column, ``y`` = row
+from the top) becomes the point ``((x + 0.5) * cell, (H - y - 0.5) * cell)``.  The files give no
+heading: start and goal both face from the start towards the goal (yaw 0 if they coincide).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from nhplan.errors import MapFormatError
+from nhplan.geometry import Pose
+from nhplan.world.io._common import read_text
+from nhplan.world.io.cells import grid_to_boxes
+from nhplan.world.io.scenario import Scenario
+from nhplan.world.model import Bounds, OccupancyGrid, World
+
+__all__ = ["FREE_CHARS", "read_movingai_map", "read_movingai_scen"]
+
+FREE_CHARS = ".G"
+
+
+def _header_int(src: str, lineno: int, line: str, key: str) -> int:
+    parts = line.split()
+    if len(parts) != 2 or parts[0].lower() != key:
+        raise MapFormatError(
+            f"expected '{key} <number>', got {line.strip()[:40]!r}", source=src, line=lineno,
+            field=key,
+        )
+    try:
+        value = int(parts[1])
+    except ValueError:
+        raise MapFormatError(
+            f"must be a whole number, got {parts[1]!r}", source=src, line=lineno, field=key
+        ) from None
+    if value <= 0:
+        raise MapFormatError(f"must be > 0, got {value}", source=src, line=lineno, field=key)
+    return value
+
+
+def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
+    """Read a MovingAI ``.map`` file.
+
+    Raises
+    ------
+    MapFormatError
+        A bad header, or a grid whose rows or row lengths do not match ``height``/``width``.
+    """
+    src = str(path)
+    lines = read_text(path).splitlines()
+    if len(lines) < 4:
+        raise MapFormatError(
+            "too short for a MovingAI map (needs type, height, width, map lines)", source=src
+        )
+    first = lines[0].split()
+    if len(first) != 2 or first[0].lower() != "type":
+        raise MapFormatError(
+            f"expected 'type octile', got {lines[0].strip()[:40]!r}", source=src, line=1,
+            field="type",
+        )
+    height = _header_int(src, 2, lines[1], "height")
+    width = _header_int(src, 3, lines[2], "width")
+    if lines[3].strip().lower() != "map":
+        raise MapFormatError(
+            f"expected 'map', got {lines[3].strip()[:40]!r}", source=src, line=4, field="map"
+        )
+    rows = [r.rstrip() for r in lines[4:]]
+    while rows and not rows[-1]:
+        rows.pop()
+    if len(rows) != height:
+        raise MapFormatError(
+            f"header says height {height} but the grid has {len(rows)} rows",
+            source=src, line=2, field="height",
+        )
+    for i, row in enumerate(rows):
+        if len(row) != width:
+            raise MapFormatError(
+                f"header says width {width} but grid row {i} has {len(row)} characters",
+                source=src, line=5 + i, field="width",
+            )
+    chars = np.frombuffer("".join(rows).encode("utf-8", "replace"), dtype=np.uint8)
+    if chars.size != width * height:  # a non-ASCII character somewhere
+        raise MapFormatError("grid contains non-ASCII characters", source=src, field="map")
+    top_down = chars.reshape(height, width)
+    free = np.isin(top_down, np.frombuffer(FREE_CHARS.encode(), dtype=np.uint8))
+    grid = OccupancyGrid(np.ascontiguousarray(np.flipud(~free)), float(cell_size), (0.0, 0.0))
+    return World(
+        bounds=Bounds(0.0, 0.0, width * cell_size, height * cell_size),
+        obstacles=grid_to_boxes(grid),
+        grid=grid,
+        source=src,
+        format="movingai",
+        name=path.name.removesuffix(".map"),
+        metadata={
+            "type": first[1],
+            "width": width,
+            "height": height,
+            "cell_size": float(cell_size),
+            "occupied_cells": int((~free).sum()),
+        },
+    )
+
+
+def cell_center(col: int, row: int, height: int, cell_size: float) -> tuple[float, float]:
+    """Metres of the centre of MovingAI cell ``(col, row)`` (row counted from the top)."""
+    return ((col + 0.5) * cell_size, (height - row - 0.5) * cell_size)
+
+
+def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
+    """Read a MovingAI ``.scen`` file and the maps it names.
+
+    Raises
+    ------
+    MapFormatError
+        A bad version line, a line without 9 tab-separated fields, a missing map, a size that
+        does not match the map, or a cell outside the map.
+    """
+    src = str(path)
+    lines = read_text(path).splitlines()
+    head = lines[0].split()
+    if len(head) != 2 or head[0].lower() != "version":
+        raise MapFormatError(
+            f"expected 'version 1', got {lines[0].strip()[:40]!r}", source=src, line=1,
+            field="version",
+        )
+    maps: dict[str, World] = {}
+    out: list[Scenario] = []
+    for lineno, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        parts = line.split("\t")
+        if len(parts) != 9:
+            parts = line.split()
+        if len(parts) != 9:
+            raise MapFormatError(
+                "expected 9 tab-separated fields (bucket map W H sx sy gx gy optimal_length), "
+                f"got {len(parts)}",
+                source=src, line=lineno,
+            )
+        names = ("bucket", "map", "width", "height", "sx", "sy", "gx", "gy", "optimal_length")
+        ints: dict[str, int] = {}
+        for key, raw in zip(names, parts, strict=True):
+            if key in ("map", "optimal_length"):
+                continue
+            try:
+                ints[key] = int(raw)
+            except ValueError:
+                raise MapFormatError(
+                    f"must be a whole number, got {raw.strip()!r}", source=src, line=lineno,
+                    field=key,
+                ) from None
+        try:
+            optimal = float(parts[8])
+        except ValueError:
+            raise MapFormatError(
+                f"must be a number, got {parts[8].strip()!r}", source=src, line=lineno,
+                field="optimal_length",
+            ) from None
+        if not math.isfinite(optimal) or optimal < 0:
+            raise MapFormatError(
+                f"must be a finite number >= 0, got {optimal}", source=src, line=lineno,
+                field="optimal_length",
+            )
+        map_name = parts[1].strip()
+        if map_name not in maps:
+            map_path = path.parent / map_name
+            if not map_path.is_file():
+                raise MapFormatError(
+                    f"map file not found: {map_path}", source=src, line=lineno, field="map"
+                )
+            maps[map_name] = read_movingai_map(map_path, cell_size=cell_size)
+        world = maps[map_name]
+        w, h = int(world.metadata["width"]), int(world.metadata["height"])  # type: ignore[call-overload]
+        if (ints["width"], ints["height"]) != (w, h):
+            raise MapFormatError(
+                f"says the map is {ints['width']} x {ints['height']} but {map_name} is {w} x {h}",
+                source=src, line=lineno, field="width",
+            )
+        for cx, cy in (("sx", "sy"), ("gx", "gy")):
+            if not (0 <= ints[cx] < w and 0 <= ints[cy] < h):
+                raise MapFormatError(
+                    f"cell ({ints[cx]}, {ints[cy]}) is outside the {w} x {h} map",
+                    source=src, line=lineno, field=cx,
+                )
+        sx, sy = cell_center(ints["sx"], ints["sy"], h, cell_size)
+        gx, gy = cell_center(ints["gx"], ints["gy"], h, cell_size)
+        yaw = math.atan2(gy - sy, gx - sx) if (gx, gy) != (sx, sy) else 0.0
+        out.append(
+            Scenario(
+                world=world.with_problem(Pose(sx, sy, yaw), Pose(gx, gy, yaw)),
+                index=len(out),
+                bucket=ints["bucket"],
+                optimal_length=optimal * cell_size,
+                source=src,
+            )
+        )
+    if not out:
+        raise MapFormatError("no problems in the scenario file", source=src)
+    return out

@@ -1,0 +1,256 @@
+"""ROS ``map_server`` maps: a YAML file (``image``, ``resolution``, ``origin``, ...) + PGM/PNG.
+
+Interpretation follows map_server: the gray level of a pixel (the mean of its colour channels)
+gives ``p = (255 - gray) / 255`` (``gray / 255`` with ``negate``); ``p > occupied_thresh`` is
+occupied, ``p < free_thresh`` is free, anything between is unknown.  ``mode``:
+
+* ``trinary`` (default): as above.
+* ``scale``: as above, and a pixel with alpha < 255 is unknown.  Cells whose ``p`` lies between
+  the thresholds (map_server gives them a scaled probability) count as unknown.
+* ``raw``: the pixel value ``v`` is the occupancy in percent; ``v > 100`` is unknown, otherwise
+  ``v / 100`` is compared with the thresholds as above.
+
+Occupied *and* unknown cells are obstacles.  The image's top row is the highest y; the
+:class:`~nhplan.world.OccupancyGrid` is flipped so that its row 0 is the lowest y.  16-bit images
+are scaled to the 8-bit gray range.  ``origin`` is the lower-left pixel's corner; its yaw is
+**ignored** (as most ROS consumers, e.g. costmap_2d, do) and a non-zero yaw is recorded in
+``World.metadata["notes"]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nhplan.errors import InputError, MapFormatError
+from nhplan.world.io._common import YamlDoc, check_number, describe, read_bytes, read_yaml
+from nhplan.world.io.cells import grid_to_boxes
+from nhplan.world.model import Bounds, OccupancyGrid, World
+
+__all__ = ["MODES", "image_occupancy", "load_ros_image", "read_ros_map"]
+
+MODES = ("trinary", "scale", "raw")
+_KNOWN = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
+
+
+def read_ros_map(path: Path, doc: YamlDoc | None = None) -> World:
+    """Read a ROS map_server YAML file and its image.
+
+    Raises
+    ------
+    MapFormatError
+        A missing or invalid field (with its line), or a missing, truncated or unreadable image.
+    """
+    if doc is None:
+        doc = read_yaml(path)
+    data = doc.data
+    if not isinstance(data, Mapping):
+        doc.fail(f"a ROS map YAML must be a mapping, got {describe(data)}")
+    for key in ("image", "resolution", "origin"):
+        if key not in data:
+            doc.fail(f"missing required key '{key}'")
+    image = data["image"]
+    if not isinstance(image, str) or not image.strip():
+        doc.fail(f"must be an image file name, got {describe(image)}", ("image",))
+    resolution = doc.number(("resolution",))
+    if resolution <= 0:
+        doc.fail(f"must be > 0 (metres per pixel), got {resolution:g}", ("resolution",))
+    origin = doc.numbers(("origin",), (2, 3), "[x, y, yaw]")
+    negate_raw = data.get("negate", 0)
+    if negate_raw not in (0, 1, True, False):
+        doc.fail(f"must be 0 or 1, got {describe(negate_raw)}", ("negate",))
+    occ = doc.number(("occupied_thresh",)) if "occupied_thresh" in data else 0.65
+    free = doc.number(("free_thresh",)) if "free_thresh" in data else 0.196
+    for key, val in (("occupied_thresh", occ), ("free_thresh", free)):
+        if not 0.0 <= val <= 1.0:
+            doc.fail(f"must be between 0 and 1, got {val:g}", (key,))
+    if free > occ:
+        doc.fail(f"free_thresh {free:g} is above occupied_thresh {occ:g}", ("free_thresh",))
+    mode = data.get("mode", "trinary")
+    if mode not in MODES:
+        doc.fail(f"unknown mode {describe(mode)} (known: {', '.join(MODES)})", ("mode",))
+    image_path = Path(image)
+    if not image_path.is_absolute():
+        image_path = path.parent / image_path
+    try:
+        world = load_ros_image(
+            image_path,
+            resolution,
+            origin,
+            negate=bool(negate_raw),
+            occupied_thresh=occ,
+            free_thresh=free,
+            mode=mode,
+            name=path.stem,
+        )
+    except MapFormatError as err:
+        if err.source == str(image_path) and err.message == "file not found":
+            doc.fail(f"image file not found: {image_path}", ("image",))
+        raise
+    extra = sorted(str(k) for k in data if k not in _KNOWN)
+    meta = dict(world.metadata, yaml=str(path), image=str(image_path))
+    if extra:
+        meta["ignored_keys"] = extra
+    return World(
+        bounds=world.bounds,
+        obstacles=world.obstacles,
+        grid=world.grid,
+        source=str(path),
+        format="ros",
+        name=path.stem,
+        metadata=meta,
+    )
+
+
+def load_ros_image(
+    image: str | Path,
+    resolution: float,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    *,
+    negate: bool = False,
+    occupied_thresh: float = 0.65,
+    free_thresh: float = 0.196,
+    mode: str = "trinary",
+    name: str | None = None,
+) -> World:
+    """A world from an occupancy image with map_server parameters given directly.
+
+    Parameters
+    ----------
+    image
+        A PGM or PNG file (8- or 16-bit, gray, RGB, with or without alpha, palette).
+    resolution
+        Metres per pixel.
+    origin
+        ``(x, y[, yaw])`` of the lower-left pixel's corner; yaw is ignored (noted in metadata).
+    negate, occupied_thresh, free_thresh, mode
+        As in the map_server YAML.
+    name
+        The world's name (default: the image's stem).
+
+    Returns
+    -------
+    World
+        Bounds = the image extent; ``grid`` and ``obstacles`` (merged rectangles of the
+        occupied and unknown cells); ``metadata`` has ``occupied_cells``, ``unknown_cells``.
+    """
+    path = Path(image)
+    src = str(path)
+    res = check_number(resolution, lambda m: _bad(m, "resolution"))
+    if res <= 0:
+        raise InputError(f"must be > 0, got {res:g}", field="resolution")
+    org = [check_number(v, lambda m: _bad(m, "origin")) for v in origin]
+    if len(org) not in (2, 3):
+        raise InputError("must be [x, y] or [x, y, yaw]", field="origin")
+    if mode not in MODES:
+        raise InputError(f"unknown mode {mode!r} (known: {', '.join(MODES)})", field="mode")
+    occupied, unknown = image_occupancy(
+        path, negate=negate, occupied_thresh=occupied_thresh, free_thresh=free_thresh, mode=mode
+    )
+    blocked = np.flipud(occupied | unknown)  # row 0 = lowest y
+    grid = OccupancyGrid(np.ascontiguousarray(blocked), res, (org[0], org[1]))
+    ext = grid.extent
+    notes: list[str] = []
+    if len(org) == 3 and org[2] != 0.0:
+        notes.append(f"origin yaw {org[2]:g} rad ignored (map kept axis-aligned)")
+    meta: dict[str, object] = {
+        "occupied_cells": int(occupied.sum()),
+        "unknown_cells": int(unknown.sum()),
+        "mode": mode,
+    }
+    if notes:
+        meta["notes"] = notes
+    return World(
+        bounds=Bounds(ext.xmin, ext.ymin, ext.xmax, ext.ymax),
+        obstacles=grid_to_boxes(grid),
+        grid=grid,
+        source=src,
+        format="ros-image",
+        name=name or path.stem,
+        metadata=meta,
+    )
+
+
+def _bad(message: str, field: str) -> Any:
+    raise InputError(message, field=field)
+
+
+def image_occupancy(
+    path: Path,
+    *,
+    negate: bool = False,
+    occupied_thresh: float = 0.65,
+    free_thresh: float = 0.196,
+    mode: str = "trinary",
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """``(occupied, unknown)`` boolean arrays in image orientation (row 0 = top row)."""
+    values, alpha = _read_pixels(path)
+    if mode == "raw":
+        unknown = values > 100
+        p = values / 100.0
+    else:
+        p = values / 255.0 if negate else (255.0 - values) / 255.0
+        unknown = np.zeros(values.shape, dtype=bool)
+    occupied = (p > occupied_thresh) & ~unknown
+    free = (p < free_thresh) & ~unknown
+    unknown = ~(occupied | free)
+    if mode == "scale" and alpha is not None:
+        transparent = alpha < 1.0
+        occupied &= ~transparent
+        unknown |= transparent
+    return occupied, unknown
+
+
+def _read_pixels(path: Path) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """Gray values in [0, 255] (mean of the colour channels; 16-bit scaled) and alpha in [0, 1]."""
+    from PIL import Image, UnidentifiedImageError
+
+    src = str(path)
+    read_bytes(path)  # missing / empty file -> MapFormatError
+    try:
+        with Image.open(path) as im:
+            im.load()
+            img = im.copy()
+    except UnidentifiedImageError:
+        raise MapFormatError("not a readable image (unknown format)", source=src) from None
+    except Image.DecompressionBombError as err:
+        raise MapFormatError(f"image too large: {err}", source=src) from None
+    except (OSError, ValueError, SyntaxError, EOFError) as err:
+        msg = str(err) or type(err).__name__
+        if "truncated" in msg or isinstance(err, EOFError):
+            msg = f"truncated image ({msg})"
+        raise MapFormatError(f"cannot read image: {msg}", source=src) from None
+    m = img.mode
+    if m == "P":
+        img = img.convert("RGBA" if "transparency" in img.info else "RGB")
+        m = img.mode
+    elif m in ("1", "CMYK", "YCbCr", "LAB", "HSV"):
+        img = img.convert("L" if m == "1" else "RGB")
+        m = img.mode
+    elif m == "PA":
+        img = img.convert("RGBA")
+        m = "RGBA"
+    arr = np.asarray(img)
+    alpha: NDArray[np.float64] | None = None
+    if m in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
+        values = arr.astype(np.float64) * (255.0 / 65535.0)
+    elif m == "F":
+        values = np.clip(arr.astype(np.float64), 0.0, 1.0) * 255.0
+    elif m == "L":
+        values = arr.astype(np.float64)
+    elif m == "LA":
+        values = arr[..., 0].astype(np.float64)
+        alpha = arr[..., 1].astype(np.float64) / 255.0
+    elif m in ("RGB", "RGBA", "RGBX"):
+        values = arr[..., :3].astype(np.float64).sum(axis=2) / 3.0
+        if m == "RGBA":
+            alpha = arr[..., 3].astype(np.float64) / 255.0
+    else:
+        raise MapFormatError(f"unsupported image mode {m}", source=src)
+    if values.ndim != 2 or values.size == 0:
+        raise MapFormatError(f"image has no pixels (shape {values.shape})", source=src)
+    return values, alpha
