@@ -288,5 +288,5 @@ def test_tpcap_case1_values() -> None:
     )  # type: ignore[union-attr]
     assert len(w.obstacles) == 3
     first = w.obstacles[0]
-    assert list(first.exterior.coords)[0] == pytest.approx((-27.4772772205217, -20.1206970670547))  # type: ignore[attr-defined]
+    assert first.exterior.coords[0] == pytest.approx((-27.4772772205217, -20.1206970670547))  # type: ignore[attr-defined]
     assert w.name == "Case1" and w.metadata["bounds_margin"] == 8.0
