@@ -62,7 +62,7 @@ COLORS: dict[str, str] = {
     "forward": "#1f77b4",
     "reverse": "#ff7f0e",
     "footprint": "#8c8c8c",
-    "tree": "#b0c4de",
+    "tree": "#8fb3d9",
     "cusp": "#000000",
     "violation": "#ff0000",
 }

@@ -150,7 +150,7 @@ def draw_result(
 
     if tree and result.tree is not None and len(result.tree):
         edges = np.asarray(result.tree, dtype=float).reshape(-1, 2, 2)
-        draw_lines(edges, ax, colors=COLORS["tree"], lw=0.5, zorder=2)
+        draw_lines(edges, ax, colors=COLORS["tree"], lw=0.7, zorder=2)
         handles.append(legend_handle(f"tree ({len(edges)} edges)", COLORS["tree"]))
 
     states = np.asarray(result.states, dtype=float)

@@ -1,0 +1,66 @@
+"""The ``nhplan`` command: parse the arguments, run one subcommand, return an exit code.
+
+Exit codes: 0 success, 1 the task ran but did not succeed (no exact path; a start or goal in
+collision), 2 bad input (one line on stderr naming the file, the field and the problem).
+Only :class:`nhplan.NhplanError` is caught here: a genuine bug still shows its traceback.
+The heavy parts (OMPL, matplotlib) are imported only by the subcommands that need them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import NoReturn
+
+from nhplan_cli import plan as plan_cmd
+from nhplan_cli import show as show_cmd
+from nhplan_cli import validate as validate_cmd
+
+from nhplan import __version__
+from nhplan.errors import NhplanError
+
+__all__ = ["build_parser", "main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr (exit code 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of the ``nhplan`` command and its subcommands."""
+    parser = _Parser(
+        prog="nhplan",
+        description="Motion planning for non-holonomic vehicles (cars, Dubins, Reeds-Shepp).",
+    )
+    parser.add_argument("--version", action="version", version=f"nhplan {__version__}")
+    sub = parser.add_subparsers(title="commands", metavar="COMMAND", parser_class=_Parser)
+    validate_cmd.add_parser(sub)
+    show_cmd.add_parser(sub)
+    plan_cmd.add_parsers(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``nhplan`` with ``argv`` (default: ``sys.argv[1:]``) and return its exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    run = getattr(args, "run", None)
+    if run is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(run(args))
+    except NhplanError as err:
+        print(str(err), file=sys.stderr, flush=True)
+        return 2
+    except KeyboardInterrupt:
+        print("nhplan: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
