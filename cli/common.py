@@ -89,15 +89,15 @@ def resolve_vehicle(spec: str | None) -> Car | None:
 def check_output(path: str, option: str, extensions: tuple[str, ...]) -> None:
     """Fail early (before any work) if ``path`` cannot be written or has the wrong extension."""
     p = Path(path)
+    folder = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise InputError("is a directory, not a file name", source=path, field=option)
     if p.suffix.lower() not in extensions:
         raise InputError(
             f"unsupported file type '{p.suffix or '(none)'}' (use {' or '.join(extensions)})",
             source=path,
             field=option,
         )
-    folder = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise InputError("is a directory, not a file name", source=path, field=option)
     if not folder.is_dir():
         raise InputError(f"cannot write: folder '{folder}' does not exist", source=path,
                          field=option)
