@@ -6,7 +6,7 @@ through FCL, readers for the map formats users already have, and a command-line 
 
 from nhplan.errors import InputError, MapFormatError, NhplanError, PlannerError
 from nhplan.geometry import Pose, Rectangle, wrap_angle
-from nhplan.planning import Result, Status
+from nhplan.planning import Result, Status, plan
 from nhplan.vehicles import PRESETS, Body, Car, VehicleModel, load_vehicle, vehicle
 from nhplan.verify import Verification, verify
 from nhplan.world import Bounds, OccupancyGrid, Scenario, World, load_scenarios, load_world
@@ -35,6 +35,7 @@ __all__ = [
     "load_scenarios",
     "load_vehicle",
     "load_world",
+    "plan",
     "vehicle",
     "verify",
     "wrap_angle",

@@ -24,7 +24,8 @@ import shapely
 from numpy.typing import ArrayLike, NDArray
 
 from nhplan.errors import InputError
-from nhplan.vehicles import VehicleModel
+from nhplan.geometry import Pose
+from nhplan.vehicles import Car, VehicleModel
 from nhplan.world import World
 
 __all__ = ["VIOLATION_NAMES", "Verification", "verify"]
@@ -148,9 +149,9 @@ def verify(
     states: ArrayLike,
     directions: ArrayLike | None,
     world: World,
-    vehicle: VehicleModel,
-    start: ArrayLike | None = None,
-    goal: ArrayLike | None = None,
+    vehicle: VehicleModel | Car,
+    start: Pose | ArrayLike | None = None,
+    goal: Pose | ArrayLike | None = None,
     *,
     check_step: float = 0.0125,
     max_spacing: float = 0.05,

@@ -1,0 +1,325 @@
+"""The public entry point :func:`plan`.
+
+Frames.  The problem is moved to a local frame whose origin is the centre of the bounds before
+any coordinate reaches OMPL or FCL, and the path is moved back afterwards, so worlds with
+UTM-like coordinates (1e6 m) plan exactly as well as the same world at the origin.
+
+Determinism.  OMPL's global RNG can be seeded only before the first planner or sampler of a
+process exists.  Every plan therefore runs in a child process forked from the caller (which
+never creates an OMPL object itself): the child seeds the RNG first, builds the collision model
+and the planner, plans and sends back plain arrays.  The child exits without running OMPL
+destructors at interpreter shutdown, so no nanobind "leaked" lines are printed either.
+A wall-clock limit stops anytime planners after a machine-dependent amount of work, so a seeded
+run of an anytime planner (RRT*, Informed RRT*, BIT*, PRM, PRM*) stops by a work budget counted
+in motion checks: after the first exact solution, ``improve_checks`` more motion checks (default
+:data:`SEEDED_IMPROVE_CHECKS`), or after ``max_checks`` in total.  Seeded runs that end by the
+budget are reproducible on any machine; a run that hits ``time_limit`` first is still valid but
+reports ``stats["stopped_by"] == "time"`` and is only as reproducible as the machine's speed.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import pickle
+import traceback
+from typing import Any
+
+import numpy as np
+
+from nhplan.errors import InputError, PlannerError
+from nhplan.geometry import Pose
+from nhplan.planning.registry import ANYTIME_PLANNERS, METRICS, PLANNERS
+from nhplan.planning.result import Result, Status
+from nhplan.vehicles import Car
+from nhplan.vehicles import vehicle as make_vehicle
+from nhplan.verify import verify
+from nhplan.world import World
+
+__all__ = ["SEEDED_IMPROVE_CHECKS", "default_margin", "plan"]
+
+#: Motion checks an anytime planner may spend improving after its first exact solution, in a
+#: seeded run that gives neither ``improve_checks`` nor ``max_checks``.
+SEEDED_IMPROVE_CHECKS = 3000
+
+
+def default_margin(vehicle: Car, resolution: float) -> float:
+    """The footprint inflation (m) that makes checks every ``resolution`` metres conservative.
+
+    Between two checked poses ``ds`` apart along a curve of curvature at most ``k``, a body point
+    ``rho`` from the reference point travels at most ``ds * (1 + k * rho)``; every intermediate
+    position is within half of that of one of the two checked positions.  Inflating the footprint
+    by that half (plus 1 mm) therefore covers the whole swept area between check points.
+    """
+    rho = max(b.rectangle.circumradius() for b in vehicle.bodies)
+    k = 1.0 / float(vehicle.min_turning_radius)
+    return 0.5 * resolution * (1.0 + k * rho) + 1e-3
+
+
+def _pose(value: Any, name: str) -> Pose:
+    try:
+        return Pose.of(value)
+    except InputError as err:
+        raise InputError(err.message, field=name) from None
+
+
+def _checker_for(job: Any, auto_margin: bool) -> tuple[Any, Any, str | None]:
+    """The collision checker for ``job``, or the invalid start/goal status.
+
+    With the automatic margin, a start or goal closer to an obstacle than the margin (but not
+    touching it) shrinks margin and resolution together, keeping the guarantee.
+    """
+    from dataclasses import replace
+
+    from nhplan.collision import CollisionChecker
+
+    ends = np.array([job.start, job.goal], dtype=float)
+    checker = CollisionChecker(job.world, job.vehicle, margin=job.margin)
+    ok = np.asarray(checker.is_valid(ends), dtype=bool)
+    if ok.all():
+        return job, checker, None
+    exact = CollisionChecker(job.world, job.vehicle, margin=0.0)
+    ok0 = np.asarray(exact.is_valid(ends), dtype=bool)
+    if not ok0[0]:
+        return job, None, Status.INVALID_START.value
+    if not ok0[1]:
+        return job, None, Status.INVALID_GOAL.value
+    if not auto_margin:
+        return job, None, (Status.INVALID_START if not ok[0] else Status.INVALID_GOAL).value
+    while job.margin > 2e-3:
+        job = replace(job, margin=job.margin / 2, resolution=job.resolution / 2)
+        checker = CollisionChecker(job.world, job.vehicle, margin=job.margin)
+        if np.asarray(checker.is_valid(ends), dtype=bool).all():
+            return job, checker, None
+    return replace(job, margin=0.0, resolution=min(job.resolution, 0.005)), exact, None
+
+
+def _child(conn: Any, job: Any, auto_margin: bool) -> None:
+    try:
+        from nhplan.planning import ompl_backend
+
+        seeded = True
+        if job.seed is not None:
+            seeded = ompl_backend.seed_rng(job.seed)
+        job, checker, invalid = _checker_for(job, auto_margin)
+        if invalid is not None:
+            outcome = ompl_backend.Outcome(
+                status=invalid,
+                states=np.zeros((0, 3)),
+                directions=np.zeros(0, dtype=np.int8),
+                length=0.0,
+                cusps=0,
+                planning_time=0.0,
+                stats={"margin": job.margin, "resolution": job.resolution},
+            )
+        else:
+            outcome = ompl_backend.run(job, checker)
+        outcome.stats["seed_applied"] = bool(seeded and job.seed is not None)
+        conn.send_bytes(pickle.dumps(("ok", outcome)))
+    except BaseException as err:  # report every failure to the parent
+        detail = (type(err).__name__, str(err), traceback.format_exc())
+        conn.send_bytes(pickle.dumps(("error", detail)))
+    finally:
+        conn.close()
+
+
+def _run_isolated(job: Any, auto_margin: bool) -> Any:
+    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+    ctx: Any = mp.get_context(method)
+    recv, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(send, job, auto_margin), daemon=True)
+    proc.start()
+    send.close()
+    try:
+        data = recv.recv_bytes()
+    except EOFError:
+        proc.join()
+        raise PlannerError(f"the planning process died (exit code {proc.exitcode})") from None
+    finally:
+        recv.close()
+    proc.join()
+    kind, payload = pickle.loads(data)
+    if kind == "error":
+        name, message, tb = payload
+        if name == "InputError":
+            raise InputError(message)
+        raise PlannerError(f"planning failed: {name}: {message}\n{tb}")
+    return payload
+
+
+def plan(
+    world: World,
+    vehicle: Car | str | None = None,
+    start: Any = None,
+    goal: Any = None,
+    *,
+    planner: str = "rrtstar",
+    metric: str = "reeds_shepp",
+    time_limit: float = 2.0,
+    seed: int | None = None,
+    resolution: float = 0.05,
+    margin: float | None = None,
+    simplify: bool = False,
+    max_checks: int | None = None,
+    improve_checks: int | None = None,
+    record_tree: bool = False,
+    verbose: bool = False,
+    planner_options: dict[str, Any] | None = None,
+) -> Result:
+    """Plan a path for ``vehicle`` from ``start`` to ``goal`` in ``world``.
+
+    Parameters
+    ----------
+    world
+        Bounds and obstacles; its ``start``, ``goal`` and ``vehicle`` are the defaults.
+    vehicle
+        A :class:`~nhplan.vehicles.Car` or a preset name.
+    start, goal
+        Poses ``(x, y, yaw)`` of the rear-axle centre.
+    planner
+        A name from :data:`nhplan.planning.PLANNERS`.
+    metric
+        ``"reeds_shepp"``, ``"dubins"`` or ``"se2"`` (see :data:`nhplan.planning.METRICS`).
+    time_limit
+        Wall-clock limit (s) for the planner's search.
+    seed
+        Seed for OMPL's RNG; the same seed and inputs give identical states.
+    resolution
+        Spacing (m) of the footprint checks along every motion.
+    margin
+        Footprint inflation (m) in the planner's collision checks; default
+        :func:`default_margin`, which makes the checks at ``resolution`` conservative for the
+        whole swept area, so the verifier at any finer resolution finds no contact.
+    simplify
+        Post-process an exact path with OMPL's ``PathSimplifier`` (shortcuts along the exact
+        curves); the CLI turns it on by default.
+    max_checks
+        Work budget: stop after this many motion checks in total.
+    improve_checks
+        Work budget after the first exact solution (anytime planners); see the module notes
+        for the default of a seeded run.
+    record_tree
+        Return the planner's tree/roadmap edges in ``Result.tree``.
+    verbose
+        Show OMPL's progress log.
+    planner_options
+        OMPL planner settings by snake_case name, e.g. ``{"range": 2.0, "goal_bias": 0.1}``.
+
+    Returns
+    -------
+    Result
+        ``status`` says how planning ended; invalid start/goal is a status, not an exception.
+
+    Raises
+    ------
+    InputError
+        Unknown planner or metric, missing start/goal/vehicle, bad numbers.
+    """
+    if not isinstance(world, World):
+        raise InputError(f"expected a World, got {type(world).__name__}", field="world")
+    if planner not in PLANNERS:
+        raise InputError(
+            f"unknown planner '{planner}' (known: {', '.join(PLANNERS)})", field="planner"
+        )
+    if metric not in METRICS:
+        raise InputError(f"unknown metric '{metric}' (known: {', '.join(METRICS)})", field="metric")
+    veh = vehicle if vehicle is not None else world.vehicle
+    if veh is None:
+        raise InputError("no vehicle given and the world names none", field="vehicle")
+    veh = make_vehicle(veh) if not isinstance(veh, Car) else veh
+    s = _pose(start, "start") if start is not None else world.start
+    g = _pose(goal, "goal") if goal is not None else world.goal
+    if s is None:
+        raise InputError("no start given and the world has none", field="start")
+    if g is None:
+        raise InputError("no goal given and the world has none", field="goal")
+    for name, value in (("time_limit", time_limit), ("resolution", resolution)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise InputError(f"must be a positive number, got {value!r}", field=name)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
+                             or not 0 < int(seed) < 2**63):
+        raise InputError(f"must be a positive integer, got {seed!r}", field="seed")
+    for name, budget in (("max_checks", max_checks), ("improve_checks", improve_checks)):
+        if budget is not None and (not isinstance(budget, (int, np.integer)) or budget < 0):
+            raise InputError(f"must be a non-negative integer, got {budget!r}", field=name)
+    m = default_margin(veh, float(resolution)) if margin is None else float(margin)
+    if not (math.isfinite(m) and m >= 0):
+        raise InputError(f"must be >= 0, got {margin!r}", field="margin")
+    if seed is not None and planner in ANYTIME_PLANNERS and improve_checks is None and (
+        max_checks is None
+    ):
+        improve_checks = SEEDED_IMPROVE_CHECKS
+
+    cx, cy = world.bounds.center
+    local = world.translated(-cx, -cy)
+    ls = (s.x - cx, s.y - cy, s.yaw)
+    lg = (g.x - cx, g.y - cy, g.yaw)
+    from nhplan.planning.ompl_backend import Job  # lazy: ompl only when planning
+
+    job = Job(
+        world=local,
+        vehicle=veh,
+        start=ls,
+        goal=lg,
+        planner=planner,
+        metric=metric,
+        time_limit=float(time_limit),
+        seed=None if seed is None else int(seed),
+        resolution=float(resolution),
+        margin=m,
+        simplify=bool(simplify),
+        max_checks=None if max_checks is None else int(max_checks),
+        improve_checks=None if improve_checks is None else int(improve_checks),
+        record_tree=bool(record_tree),
+        verbose=bool(verbose),
+        planner_options=dict(planner_options or {}),
+    )
+    outcome = _run_isolated(job, margin is None)
+    return _result(outcome, world, veh, s, g, planner, metric, seed, (cx, cy))
+
+
+def _result(
+    outcome: Any,
+    world: World,
+    veh: Car,
+    s: Pose,
+    g: Pose,
+    planner: str,
+    metric: str,
+    seed: int | None,
+    offset: tuple[float, float],
+) -> Result:
+    states = np.asarray(outcome.states, dtype=float).reshape(-1, 3).copy()
+    status = Status(outcome.status)
+    if len(states):
+        states[:, 0] += offset[0]
+        states[:, 1] += offset[1]
+        states[0] = s.as_array()
+        if status is Status.EXACT:
+            states[-1] = g.as_array()
+    tree = None
+    if outcome.tree is not None:
+        tree = np.asarray(outcome.tree, dtype=float).copy()
+        tree[..., 0] += offset[0]
+        tree[..., 1] += offset[1]
+    verification = None
+    if len(states):
+        verification = verify(states, outcome.directions, world, veh, s, g)
+    return Result(
+        status=status,
+        states=states,
+        directions=np.asarray(outcome.directions, dtype=np.int8),
+        length=float(outcome.length),
+        cusps=int(outcome.cusps),
+        planning_time=float(outcome.planning_time),
+        planner=planner,
+        metric=metric,
+        seed=None if seed is None else int(seed),
+        world=world,
+        vehicle=veh,
+        start=s,
+        goal=g,
+        stats=dict(outcome.stats),
+        verification=verification,
+        tree=tree,
+    )
