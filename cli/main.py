@@ -1,8 +1,9 @@
 """The ``nhplan`` command: parse the arguments, run one subcommand, return an exit code.
 
 Exit codes: 0 success, 1 the task ran but did not succeed (no exact path; a start or goal in
-collision), 2 bad input (one line on stderr naming the file, the field and the problem).
-Only :class:`nhplan.NhplanError` is caught here: a genuine bug still shows its traceback.
+collision), 2 bad input (one line on stderr naming the file, the field and the problem),
+3 the planning backend failed (:class:`nhplan.PlannerError`).  Only :class:`nhplan.NhplanError`
+is caught here: any other exception is a genuine bug and still shows its traceback.
 The heavy parts (OMPL, matplotlib) are imported only by the subcommands that need them.
 """
 
@@ -18,7 +19,7 @@ from nhplan_cli import show as show_cmd
 from nhplan_cli import validate as validate_cmd
 
 from nhplan import __version__
-from nhplan.errors import NhplanError
+from nhplan.errors import InputError, NhplanError
 
 __all__ = ["build_parser", "main"]
 
@@ -54,9 +55,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(run(args))
-    except NhplanError as err:
+    except InputError as err:
         print(str(err), file=sys.stderr, flush=True)
         return 2
+    except NhplanError as err:  # the backend failed: not the user's input, not a planning outcome
+        print(f"nhplan: error: {err}", file=sys.stderr, flush=True)
+        return 3
     except KeyboardInterrupt:
         print("nhplan: interrupted", file=sys.stderr)
         return 130
