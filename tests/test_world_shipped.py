@@ -1,0 +1,99 @@
+"""The worlds shipped in maps/: all load, each has start, goal and vehicle, and both footprints
+are free and inside the bounds (checked with shapely polygons of the footprint corners)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+import nhplan
+from nhplan.geometry import to_world
+
+MAPS = Path(__file__).resolve().parents[1] / "maps"
+REQUIRED = (
+    "parallel_parking",
+    "bay_parking",
+    "narrow_corridor",
+    "maze",
+    "open_field",
+    "trailer_yard",
+)
+SHIPPED = sorted(MAPS.glob("*.yaml"))
+
+
+def footprint(world: nhplan.World, pose: nhplan.Pose) -> shapely.Polygon:
+    assert world.vehicle is not None
+    polys = []
+    for body, bpose in zip(
+        world.vehicle.bodies, world.vehicle.body_poses(pose.as_array()[None])[0], strict=True
+    ):
+        polys.append(shapely.Polygon(to_world(bpose[None], body.rectangle.corners())[0]))
+    return shapely.union_all(polys)
+
+
+def test_required_worlds_are_shipped() -> None:
+    names = {p.stem for p in SHIPPED}
+    assert set(REQUIRED) <= names
+    assert len(SHIPPED) >= 6
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_shipped_world_is_valid(path: Path) -> None:
+    world = nhplan.load_world(path)
+    assert world.format == "nhplan-yaml" and world.name == path.stem
+    assert world.start is not None and world.goal is not None and world.vehicle is not None
+    assert world.metadata.get("description")
+    assert len(world.obstacles) >= 3
+    assert all(o.is_valid and o.area > 0 for o in world.obstacles)
+    box = shapely.box(*world.bounds.as_list())
+    for pose in (world.start, world.goal):
+        fp = footprint(world, pose)
+        assert box.contains(fp), f"{path.name}: footprint at {pose} leaves the bounds"
+        assert not fp.intersects(world.obstacle_union), f"{path.name}: {pose} collides"
+        # room for the planners' collision margin (a few centimetres) and then some
+        assert fp.distance(world.obstacle_union) >= 0.3, f"{path.name}: {pose} too tight"
+        assert box.buffer(-0.3).contains(fp)
+
+
+def test_parallel_parking_gap_needs_a_manoeuvre() -> None:
+    world = nhplan.load_world(MAPS / "parallel_parking.yaml")
+    assert world.vehicle is not None and world.goal is not None
+    fp = footprint(world, world.goal)
+    # the cars in front of and behind the goal along the kerb
+    lane = shapely.box(0, fp.bounds[1], 32, fp.bounds[3])
+    xs = sorted(o.bounds for o in world.obstacles if o.intersects(lane) and o.area < 10)
+    behind = max(b[2] for b in xs if b[2] <= fp.bounds[0])
+    ahead = min(b[0] for b in xs if b[0] >= fp.bounds[2])
+    gap = ahead - behind
+    length = world.vehicle.length
+    # a real parallel-parking gap: longer than the car, much shorter than a drive-in gap
+    assert 1.3 * length <= gap <= 1.7 * length, gap
+
+
+def test_demo_map_is_parallel_parking() -> None:
+    makefile = (MAPS.parent / "Makefile").read_text()
+    assert "maps/parallel_parking.yaml" in makefile
+
+
+def test_shipped_worlds_gaps_fit_the_car() -> None:
+    """No passage the car must use is narrower than 1.3 x its width: the free space eroded by
+    0.65 x width (half of 1.3 x width) still connects start and goal."""
+    for name in REQUIRED:
+        world = nhplan.load_world(MAPS / f"{name}.yaml")
+        assert world.vehicle is not None and world.start is not None and world.goal is not None
+        free = shapely.box(*world.bounds.as_list()).difference(world.obstacle_union)
+        core = free.buffer(-0.65 * world.vehicle.width)
+        parts = list(getattr(core, "geoms", [core]))
+        s = shapely.Point(world.start.x, world.start.y)
+        g = shapely.Point(world.goal.x, world.goal.y)
+        # the reference points sit inside the car, at least half a width from its sides, so
+        # they lie in the eroded space; both must be in the same connected part
+        ids = [
+            next((i for i, p in enumerate(parts) if p.distance(q) < 0.7 * world.vehicle.width), -1)
+            for q in (s, g)
+        ]
+        assert ids[0] >= 0 and ids[0] == ids[1], name
+        assert np.isfinite(core.area)
