@@ -142,9 +142,6 @@ def run_plan(args: argparse.Namespace) -> int:
 
     say(f"planning with {planner} over {metric} for up to {args.time:g} s "
         f"(seed {args.seed}, vehicle {vehicle.name}, r_min {vehicle.min_turning_radius:.3g} m)")
-    options: dict[str, object] = {"record_tree": True} if args.tree else {}
-    if args.verbose:
-        options["verbose"] = True
     result = plan(
         world,
         vehicle,
@@ -155,7 +152,8 @@ def run_plan(args: argparse.Namespace) -> int:
         time_limit=args.time,
         seed=args.seed,
         simplify=not args.no_simplify,
-        **options,
+        record_tree=args.tree,
+        verbose=args.verbose,
     )
     if args.verbose:
         stats = ", ".join(f"{k} {v}" for k, v in result.stats.items())

@@ -58,9 +58,10 @@ def summary(world: World, vehicle: Car | None) -> tuple[str, bool]:
     else:
         parts.append(f"vehicle {vehicle.name}")
     if poses and vehicle is not None:
-        from nhplan import CollisionChecker
+        from nhplan.collision import CollisionChecker
 
-        checker = CollisionChecker(world, vehicle)
+        # (Car is frozen, so mypy rejects it for the protocol's settable `name`.)
+        checker = CollisionChecker(world, vehicle)  # type: ignore[arg-type]
         free = np.asarray(checker.is_valid(np.array([p.as_array() for _, p in poses])))
         for (name, pose), is_free in zip(poses, free, strict=True):
             state = f"({_fmt(pose.x)}, {_fmt(pose.y)}, {pose.yaw:.3f})"
