@@ -1,0 +1,504 @@
+"""Footprint collision checking: bounds, a conservative clearance prefilter, then FCL.
+
+A state is valid when every body of the vehicle, its rectangle grown by ``margin`` metres on
+every side (sharp corners, so it contains the rounded Minkowski inflation), meets no obstacle
+(touching counts as meeting) and lies wholly inside ``world.bounds`` (a corner on the boundary
+is inside).  Batches are decided in three stages, none of which changes an answer:
+
+1. bounds: the rectangle's axis-aligned extent against the bounds, vectorized;
+2. the prefilter (:mod:`nhplan.collision.distance_field`): the rectangle is covered by ``k``
+   equal discs along its long axis; when every disc is farther than its radius from every
+   obstacle the body is free, and when a disc inscribed in the body reaches a point surely inside
+   an obstacle it collides - both from conservative distance bounds on a raster;
+3. FCL (:mod:`nhplan.collision.fcl_model`) for the bodies left in the doubtful band only.
+
+All geometry is shifted by the centre of the bounds before it reaches the raster or FCL, so a
+world far from the origin (UTM-like coordinates) gets the same answers as the same world near it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any, cast
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from nhplan.collision.cover import BodyShape, DiscCover, body_shape
+from nhplan.collision.distance_field import ClearanceField, build_clearance_field
+from nhplan.errors import InputError
+from nhplan.vehicles import VehicleModel
+from nhplan.world import World
+
+if TYPE_CHECKING:
+    from nhplan.collision.fcl_model import FclObstacleModel
+
+__all__ = ["CheckerStats", "CollisionChecker"]
+
+#: Upper limit on raster cells of the prefilter (memory ~ 9 bytes per cell).
+MAX_CELLS = 2_500_000
+
+
+@dataclass
+class CheckerStats:
+    """Counters of a :class:`CollisionChecker` since construction or :meth:`reset`.
+
+    Attributes
+    ----------
+    states_checked
+        States passed to ``is_valid`` / ``is_state_valid``.
+    bounds_rejected
+        States rejected because a body leaves the bounds.
+    prefilter_free, prefilter_collision
+        States decided valid / invalid by the clearance field alone.
+    fcl_states
+        States that needed FCL (the doubtful band).
+    fcl_queries
+        FCL collide calls (one per doubtful body).
+    clearance_queries
+        States passed to ``clearance``.
+    """
+
+    states_checked: int = 0
+    bounds_rejected: int = 0
+    prefilter_free: int = 0
+    prefilter_collision: int = 0
+    fcl_states: int = 0
+    fcl_queries: int = 0
+    clearance_queries: int = 0
+
+    @property
+    def prefilter_decided_fraction(self) -> float:
+        """Fraction of checked states decided without FCL (bounds or clearance field)."""
+        if self.states_checked == 0:
+            return 0.0
+        return 1.0 - self.fcl_states / self.states_checked
+
+    def as_dict(self) -> dict[str, float]:
+        out: dict[str, float] = dict(asdict(self))
+        out["prefilter_decided_fraction"] = self.prefilter_decided_fraction
+        return out
+
+    def reset(self) -> None:
+        for name in self.__dataclass_fields__:
+            setattr(self, name, 0)
+
+
+class CollisionChecker:
+    """Checks vehicle states against a world's obstacles and bounds.
+
+    Parameters
+    ----------
+    world
+        The world; its obstacles must be polygons (occupancy worlds give merged cell boxes).
+    vehicle
+        Any :class:`~nhplan.vehicles.VehicleModel`; defaults to ``world.vehicle``.
+    margin
+        Metres added on every side of every body rectangle (>= 0).  Planners that check
+        motions at discrete points use it to make the continuous motion safe.
+    cell_size
+        Prefilter raster cell (m); by default a sixteenth of the narrowest body, never so small
+        that the raster exceeds :data:`MAX_CELLS`.  Occupancy worlds use the grid resolution
+        divided by an integer, aligned with the grid.
+    n_discs
+        Discs covering each body in the prefilter (default ``ceil(1.5 * length / width)``).
+    prefilter
+        ``False`` sends every in-bounds state to FCL (for measurements and tests).
+
+    Notes
+    -----
+    Not thread-safe (FCL objects are moved per query); pickling rebuilds the checker.
+
+    Examples
+    --------
+    >>> from nhplan import World, Bounds, vehicle
+    >>> import shapely
+    >>> w = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> cc = CollisionChecker(w, vehicle("car"))
+    >>> cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0], [-1.0, 5.0, 0.0]]).tolist()
+    [True, False, False]
+    """
+
+    def __init__(
+        self,
+        world: World,
+        vehicle: VehicleModel | None = None,
+        *,
+        margin: float = 0.0,
+        cell_size: float | None = None,
+        n_discs: int | None = None,
+        prefilter: bool = True,
+    ) -> None:
+        from nhplan.collision.fcl_model import FclObstacleModel, polygon_parts, triangulate
+
+        if vehicle is None:
+            if world.vehicle is None:
+                raise InputError("no vehicle given and the world names none", field="vehicle")
+            vehicle = cast(VehicleModel, world.vehicle)
+        try:
+            margin = float(margin)
+        except (TypeError, ValueError):
+            raise InputError(f"must be a number, got {margin!r}", field="margin") from None
+        if not (math.isfinite(margin) and margin >= 0.0):
+            raise InputError(f"must be finite and >= 0, got {margin}", field="margin")
+        if n_discs is not None and (int(n_discs) != n_discs or n_discs < 1):
+            raise InputError(f"must be a positive integer, got {n_discs!r}", field="n_discs")
+        self.world = world
+        self.vehicle: VehicleModel = vehicle
+        self.margin = margin
+        self.stats = CheckerStats()
+        self._n_state = len(vehicle.state_names)
+        self._n_discs = n_discs
+        self._use_prefilter = bool(prefilter)
+        b = world.bounds
+        self._ref = (0.5 * (b.xmin + b.xmax), 0.5 * (b.ymin + b.ymax))
+        rx, ry = self._ref
+        self._lbounds = (b.xmin - rx, b.ymin - ry, b.xmax - rx, b.ymax - ry)
+
+        self.cell_size = self._choose_cell(cell_size)
+        self._bodies: tuple[BodyShape, ...] = tuple(
+            body_shape(b.rectangle, margin, self.cell_size, n_discs) for b in vehicle.bodies
+        )
+        local = polygon_parts(
+            shapely.transform(np.array(world.obstacles, dtype=object), lambda c: c - (rx, ry))
+        )
+        self.model: FclObstacleModel = FclObstacleModel(
+            triangulate(local), [(g.hx, g.hy) for g in self._bodies]
+        )
+        self.field: ClearanceField | None = None
+        if self._use_prefilter:
+            union = polygon_parts([shapely.union_all(local)]) if local else []
+            self.field = build_clearance_field(union, *self._raster_frame())
+
+    # --- construction helpers ------------------------------------------------------------
+    def _choose_cell(self, cell_size: float | None) -> float:
+        x0, y0, x1, y1 = self._lbounds
+        floor_h = math.sqrt((x1 - x0) * (y1 - y0) / MAX_CELLS)
+        if cell_size is not None:
+            h = float(cell_size)
+            if not (math.isfinite(h) and h > 0):
+                raise InputError(f"must be > 0, got {cell_size!r}", field="cell_size")
+        else:
+            narrow = min(
+                min(b.rectangle.length, b.rectangle.width) for b in self.vehicle.bodies
+            )
+            h = (narrow + 2.0 * self.margin) / 24.0
+        h = max(h, floor_h)
+        grid = self.world.grid
+        if grid is not None:
+            h = grid.resolution / max(1, math.ceil(grid.resolution / h - 1e-9))
+        return h
+
+    def _raster_frame(self) -> tuple[tuple[float, float], float, tuple[int, int]]:
+        h = self.cell_size
+        x0, y0, x1, y1 = self._lbounds
+        pad = 2
+        if self.world.grid is not None:  # align cell lines with the grid's
+            gx = self.world.grid.origin[0] - self._ref[0]
+            gy = self.world.grid.origin[1] - self._ref[1]
+            ox = gx + (math.floor((x0 - gx) / h) - pad) * h
+            oy = gy + (math.floor((y0 - gy) / h) - pad) * h
+        else:
+            ox, oy = x0 - pad * h, y0 - pad * h
+        cols = math.ceil((x1 - ox) / h) + pad
+        rows = math.ceil((y1 - oy) / h) + pad
+        return (ox, oy), h, (rows, cols)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (
+            _rebuild,
+            (self.world, self.vehicle, self.margin, self.cell_size, self._n_discs,
+             self._use_prefilter),
+        )
+
+    # --- inputs --------------------------------------------------------------------------
+    def _states(self, states: ArrayLike) -> NDArray[np.float64]:
+        try:
+            arr = np.asarray(states, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError("states must be numbers", field="states") from None
+        if arr.ndim == 1:
+            arr = arr.reshape(1, -1)
+        if arr.ndim != 2 or arr.shape[1] != self._n_state:
+            raise InputError(
+                f"expected shape (N, {self._n_state}) for state names "
+                f"{self.vehicle.state_names}, got {arr.shape}",
+                field="states",
+            )
+        if not np.all(np.isfinite(arr)):
+            raise InputError("contains NaN or infinite values", field="states")
+        return arr
+
+    def _placed(
+        self, states: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Local rectangle centres ``X, Y`` and headings, each ``(N, n_bodies)``."""
+        poses = np.asarray(self.vehicle.body_poses(states), dtype=float)
+        poses = poses.reshape(len(states), len(self._bodies), 3)
+        yaw = poses[..., 2]
+        c, s = np.cos(yaw), np.sin(yaw)
+        cx = np.array([g.cx for g in self._bodies])
+        cy = np.array([g.cy for g in self._bodies])
+        x = poses[..., 0] - self._ref[0] + c * cx - s * cy
+        y = poses[..., 1] - self._ref[1] + s * cx + c * cy
+        return x, y, yaw
+
+    # --- queries -------------------------------------------------------------------------
+    def is_valid(self, states: ArrayLike) -> NDArray[np.bool_]:
+        """Validity of each state.
+
+        Parameters
+        ----------
+        states
+            ``(N, len(vehicle.state_names))`` or a single state.
+
+        Returns
+        -------
+        ndarray
+            ``bool[N]``.
+
+        Raises
+        ------
+        InputError
+            Wrong shape or non-finite values.
+        """
+        arr = self._states(states)
+        n = len(arr)
+        x, y, yaw = self._placed(arr)
+        c, s = np.cos(yaw), np.sin(yaw)
+        outside = self._outside(x, y, c, s)
+        hit = np.zeros(n, dtype=bool)
+        doubt = np.ones((n, len(self._bodies)), dtype=bool)
+        if self.field is not None:
+            for k, g in enumerate(self._bodies):
+                sel = np.flatnonzero(~outside & ~hit)
+                for cov in g.covers:
+                    if sel.size == 0:
+                        break
+                    rows = self._cover_rows(cov, x[sel, k], y[sel, k], c[sel, k], s[sel, k])
+                    body_free = np.all(rows[..., 0] > cov.radius, axis=1)
+                    body_hit = np.any(rows[..., 1] <= cov.inner, axis=1)
+                    hit[sel[body_hit]] = True
+                    doubt[sel[body_free], k] = False
+                    sel = sel[~body_free & ~body_hit]
+        free = ~np.any(doubt, axis=1)
+        hit &= ~outside
+        free &= ~outside
+        valid = free.copy()
+        need = np.flatnonzero(~outside & ~hit & ~free)
+        st = self.stats
+        st.states_checked += n
+        st.bounds_rejected += int(np.count_nonzero(outside))
+        st.prefilter_collision += int(np.count_nonzero(hit))
+        st.prefilter_free += int(np.count_nonzero(free))
+        if need.size:
+            st.fcl_states += int(need.size)
+            valid[need] = self._fcl_valid(x[need], y[need], yaw[need], doubt[need])
+        return valid
+
+    def _outside(
+        self,
+        x: NDArray[np.float64],
+        y: NDArray[np.float64],
+        c: NDArray[np.float64],
+        s: NDArray[np.float64],
+    ) -> NDArray[np.bool_]:
+        """States ``(N,)`` with some body rectangle not wholly inside the bounds."""
+        bx0, by0, bx1, by1 = self._lbounds
+        out = np.zeros(x.shape[0], dtype=bool)
+        for k, g in enumerate(self._bodies):
+            ac, as_ = np.abs(c[:, k]), np.abs(s[:, k])
+            ex = ac * g.hx + as_ * g.hy
+            ey = as_ * g.hx + ac * g.hy
+            X, Y = x[:, k], y[:, k]
+            out |= (X - ex < bx0) | (X + ex > bx1) | (Y - ey < by0) | (Y + ey > by1)
+        return out
+
+    def _cover_rows(
+        self,
+        cov: DiscCover,
+        X: NDArray[np.float64],
+        Y: NDArray[np.float64],
+        c: NDArray[np.float64],
+        s: NDArray[np.float64],
+    ) -> NDArray[np.float32]:
+        """Clearance-field rows ``(M, cov.size, 2)`` at the cover's disc centres.
+
+        Only meaningful for bodies inside the bounds (the raster covers the bounds with a pad);
+        indices of other bodies are clipped, not flagged.
+        """
+        f = self.field
+        assert f is not None
+        inv = 1.0 / f.cell
+        ci, si = (c * inv)[:, None], (s * inv)[:, None]
+        jf = ((X - f.origin[0]) * inv)[:, None] + ci * cov.ox - si * cov.oy
+        if_ = ((Y - f.origin[1]) * inv)[:, None] + si * cov.ox + ci * cov.oy
+        idx = np.floor(if_) * f.cols + np.floor(jf)
+        np.clip(idx, 0, f.sentinel, out=idx)
+        return f.table[idx.astype(np.intp)]
+
+    def _fcl_valid(
+        self,
+        x: NDArray[np.float64],
+        y: NDArray[np.float64],
+        yaw: NDArray[np.float64],
+        doubt: NDArray[np.bool_],
+    ) -> NDArray[np.bool_]:
+        """FCL decision for in-bounds states, querying only their ``doubt`` bodies."""
+        model = self.model
+        xs, ys, yaws, dbt = x.tolist(), y.tolist(), yaw.tolist(), doubt.tolist()
+        res = np.ones(len(xs), dtype=bool)
+        queries = 0
+        for i in range(len(xs)):
+            xi, yi, ai, di = xs[i], ys[i], yaws[i], dbt[i]
+            for k in range(len(di)):
+                if di[k]:
+                    queries += 1
+                    if model.collides(k, xi[k], yi[k], ai[k]):
+                        res[i] = False
+                        break
+        self.stats.fcl_queries += queries
+        return res
+
+    def is_state_valid(self, state: ArrayLike) -> bool:
+        """Validity of one state, as a plain ``bool`` (a fast path for per-state callbacks).
+
+        Same answer as ``is_valid(state)[0]``.
+        """
+        poses = np.asarray(self.vehicle.body_poses(self._states(state)), dtype=float)
+        poses_l = poses.reshape(len(self._bodies), 3).tolist()
+        bx0, by0, bx1, by1 = self._lbounds
+        rx, ry = self._ref
+        st = self.stats
+        st.states_checked += 1
+        placed = []
+        doubtful = []
+        for g, (px, py, yaw) in zip(self._bodies, poses_l, strict=True):
+            c, s = math.cos(yaw), math.sin(yaw)
+            X = px - rx + c * g.cx - s * g.cy
+            Y = py - ry + s * g.cx + c * g.cy
+            ac, as_ = abs(c), abs(s)
+            ex = ac * g.hx + as_ * g.hy
+            ey = as_ * g.hx + ac * g.hy
+            if X - ex < bx0 or X + ex > bx1 or Y - ey < by0 or Y + ey > by1:
+                st.bounds_rejected += 1
+                return False
+            placed.append((X, Y, yaw, c, s))
+        field = self.field
+        if field is None:
+            doubtful = list(range(len(self._bodies)))
+        else:
+            for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
+                body_free = False
+                for cov in g.covers:
+                    rows = self._cover_rows(
+                        cov, np.array([X]), np.array([Y]), np.array([c]), np.array([s])
+                    )[0]
+                    if np.any(rows[:, 1] <= cov.inner):
+                        st.prefilter_collision += 1
+                        return False
+                    if np.all(rows[:, 0] > cov.radius):
+                        body_free = True
+                        break
+                if not body_free:
+                    doubtful.append(k)
+            if not doubtful:
+                st.prefilter_free += 1
+                return True
+        st.fcl_states += 1
+        for k in doubtful:
+            X, Y, yaw, _c, _s = placed[k]
+            st.fcl_queries += 1
+            if self.model.collides(k, X, Y, yaw):
+                return False
+        return True
+
+    def clearance(self, states: ArrayLike) -> NDArray[np.float64]:
+        """Distance (m) from the inflated footprint(s) to the nearest obstacle or bounds edge.
+
+        Positive for valid states.  A state whose body leaves the bounds gets minus the largest
+        distance a corner sticks out; a state whose body meets an obstacle (inside the bounds)
+        gets ``0.0``, since FCL gives no penetration depth for triangle meshes.  Obstacle
+        distances are FCL's exact triangle-to-triangle distances.
+
+        Returns
+        -------
+        ndarray
+            ``float[N]``; ``inf`` in a world without obstacles is replaced by the distance to
+            the bounds, so the result is always finite.
+        """
+        arr = self._states(states)
+        n = len(arr)
+        x, y, yaw = self._placed(arr)
+        c, s = np.cos(yaw), np.sin(yaw)
+        bx0, by0, bx1, by1 = self._lbounds
+        result = np.full(n, np.inf)
+        hit = np.zeros((n, len(self._bodies)), dtype=bool)
+        for k, g in enumerate(self._bodies):
+            ac, as_ = np.abs(c[:, k]), np.abs(s[:, k])
+            ex = ac * g.hx + as_ * g.hy
+            ey = as_ * g.hx + ac * g.hy
+            X, Y = x[:, k], y[:, k]
+            edge = np.minimum.reduce([X - ex - bx0, bx1 - X - ex, Y - ey - by0, by1 - Y - ey])
+            result = np.minimum(result, edge)
+            if self.field is not None:
+                cov = g.covers[-1]
+                rows = self._cover_rows(cov, X, Y, c[:, k], s[:, k])
+                hit[:, k] = np.any(rows[..., 1] <= cov.inner, axis=1)
+        self.stats.clearance_queries += n
+        xs, ys, yaws = x.tolist(), y.tolist(), yaw.tolist()
+        res = result.tolist()
+        hits = hit.tolist()
+        for i in range(n):
+            if res[i] <= 0.0:
+                continue  # outside the bounds: already the (negative) bounds figure
+            best = res[i]
+            for k in range(len(self._bodies)):
+                d = 0.0 if hits[i][k] else self.model.distance(k, xs[i][k], ys[i][k], yaws[i][k])
+                best = min(best, d)
+                if best <= 0.0:
+                    break
+            res[i] = best
+        return np.asarray(res, dtype=float)
+
+    def footprints(self, states: ArrayLike, *, inflated: bool = True) -> NDArray[np.object_]:
+        """Shapely polygons ``(N, n_bodies)`` of the body rectangles in world coordinates.
+
+        ``inflated=True`` (default) gives the rectangles grown by ``margin``, as checked.
+        """
+        arr = self._states(states)
+        poses = np.asarray(self.vehicle.body_poses(arr), dtype=float)
+        poses = poses.reshape(len(arr), len(self._bodies), 3)
+        grow = self.margin if inflated else 0.0
+        out = np.empty((len(arr), len(self._bodies)), dtype=object)
+        for k, body in enumerate(self.vehicle.bodies):
+            r = body.rectangle
+            local = np.array(
+                [
+                    [r.xmin - grow, r.ymin - grow],
+                    [r.xmax + grow, r.ymin - grow],
+                    [r.xmax + grow, r.ymax + grow],
+                    [r.xmin - grow, r.ymax + grow],
+                ]
+            )
+            p = poses[:, k, :]
+            cs, sn = np.cos(p[:, 2])[:, None], np.sin(p[:, 2])[:, None]
+            wx = p[:, 0:1] + cs * local[None, :, 0] - sn * local[None, :, 1]
+            wy = p[:, 1:2] + sn * local[None, :, 0] + cs * local[None, :, 1]
+            out[:, k] = shapely.polygons(np.stack([wx, wy], axis=-1))
+        return out
+
+
+def _rebuild(
+    world: World,
+    vehicle: VehicleModel,
+    margin: float,
+    cell_size: float,
+    n_discs: int | None,
+    prefilter: bool,
+) -> CollisionChecker:
+    return CollisionChecker(
+        world, vehicle, margin=margin, cell_size=cell_size, n_discs=n_discs, prefilter=prefilter
+    )
