@@ -4,6 +4,7 @@ Exact Dubins and Reeds-Shepp metrics, OMPL planners over them, footprint collisi
 through FCL, readers for the map formats users already have, and a command-line front end.
 """
 
+from nhplan.collision import CheckerStats, CollisionChecker
 from nhplan.errors import InputError, MapFormatError, NhplanError, PlannerError
 from nhplan.geometry import Pose, Rectangle, wrap_angle
 from nhplan.planning import Result, Status, plan
@@ -18,6 +19,8 @@ __all__ = [
     "Body",
     "Bounds",
     "Car",
+    "CheckerStats",
+    "CollisionChecker",
     "InputError",
     "MapFormatError",
     "NhplanError",
