@@ -7,6 +7,18 @@ through FCL, readers for the map formats users already have, and a command-line 
 from nhplan.collision import CheckerStats, CollisionChecker
 from nhplan.errors import InputError, MapFormatError, NhplanError, PlannerError
 from nhplan.geometry import Pose, Rectangle, wrap_angle
+from nhplan.metrics import (
+    DubinsMetric,
+    ReedsSheppMetric,
+    SteeringPath,
+    dubins_distance,
+    dubins_path,
+    reeds_shepp_distance,
+    reeds_shepp_path,
+    se2_distance,
+    so2_distance,
+    so3_distance,
+)
 from nhplan.planning import Result, Status, plan
 from nhplan.vehicles import PRESETS, Body, Car, VehicleModel, load_vehicle, vehicle
 from nhplan.verify import Verification, verify
@@ -21,6 +33,7 @@ __all__ = [
     "Car",
     "CheckerStats",
     "CollisionChecker",
+    "DubinsMetric",
     "InputError",
     "MapFormatError",
     "NhplanError",
@@ -28,17 +41,26 @@ __all__ = [
     "PlannerError",
     "Pose",
     "Rectangle",
+    "ReedsSheppMetric",
     "Result",
     "Scenario",
     "Status",
+    "SteeringPath",
     "VehicleModel",
     "Verification",
     "World",
     "__version__",
+    "dubins_distance",
+    "dubins_path",
     "load_scenarios",
     "load_vehicle",
     "load_world",
     "plan",
+    "reeds_shepp_distance",
+    "reeds_shepp_path",
+    "se2_distance",
+    "so2_distance",
+    "so3_distance",
     "vehicle",
     "verify",
     "wrap_angle",

@@ -1,0 +1,137 @@
+"""Dubins metric and steering: shortest forward-only paths of bounded curvature.
+
+The six words ``LSL RSR RSL LSR RLR LRL`` are evaluated in closed form (Dubins 1957; formulas
+after Shkel & Lumelsky 2001) by a compiled kernel, loaded on first use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from nhplan.errors import InputError
+from nhplan.metrics.path import (
+    SteeringPath,
+    check_pose,
+    check_radius,
+    pair_arrays,
+    wrapped,
+)
+
+__all__ = ["DUBINS_WORDS", "DubinsMetric", "dubins_distance", "dubins_path"]
+
+#: The six Dubins words, in the kernel's order.
+DUBINS_WORDS = ("LSL", "RSR", "RSL", "LSR", "RLR", "LRL")
+#: Batches at least this large are spread over the CPU cores (``parallel=None``).
+PARALLEL_MIN = 20_000
+
+_kernel_mod: ModuleType | None = None
+
+
+def _kernel() -> ModuleType:
+    global _kernel_mod
+    if _kernel_mod is None:
+        from nhplan.metrics import _dubins_kernel
+
+        _kernel_mod = _dubins_kernel
+    return _kernel_mod
+
+
+def dubins_path(
+    q0: ArrayLike, q1: ArrayLike, radius: float, word: str | None = None
+) -> SteeringPath | None:
+    """The shortest Dubins path from ``q0`` to ``q1`` (or the one with ``word``).
+
+    Parameters
+    ----------
+    q0, q1
+        Poses ``(x, y, yaw)``; any yaw is accepted (it is wrapped).
+    radius
+        Minimum turning radius, metres (> 0).
+    word
+        ``None`` for the shortest path, else one of :data:`DUBINS_WORDS` (case-insensitive).
+
+    Returns
+    -------
+    SteeringPath or None
+        ``None`` only when the requested ``word`` cannot connect the poses.  The word always has
+        three segments (a zero-length one is kept, so ``kinds`` is the word).
+
+    >>> round(dubins_path((0, 0, 0), (4, 0, 0), 1.0).length, 12)
+    4.0
+    """
+    a = wrapped(check_pose(q0, "q0"))
+    b = wrapped(check_pose(q1, "q1"))
+    r = check_radius(radius)
+    k = _kernel()
+    if word is None:
+        w, t, p, q = k.shortest(a[0], a[1], a[2], b[0], b[1], b[2], r)
+    else:
+        key = str(word).upper()
+        if key not in DUBINS_WORDS:
+            raise InputError(
+                f"must be one of {', '.join(DUBINS_WORDS)}, got {word!r}", field="word"
+            )
+        w = DUBINS_WORDS.index(key)
+        ok, t, p, q = k.fixed(w, a[0], a[1], a[2], b[0], b[1], b[2], r)
+        if not ok:
+            return None
+    name = DUBINS_WORDS[w]
+    return SteeringPath.build(a, b, r, name, tuple(name), (t * r, p * r, q * r))
+
+
+def dubins_distance(
+    Q0: ArrayLike, Q1: ArrayLike, radius: float, *, parallel: bool | None = None
+) -> Any:
+    """Shortest Dubins path lengths (metres) from poses ``Q0`` to poses ``Q1``.
+
+    Parameters
+    ----------
+    Q0, Q1
+        Arrays ``(N, 3)`` of ``(x, y, yaw)``, or single poses ``(3,)``; one pose is paired with
+        every row of the other.
+    radius
+        Minimum turning radius, metres.
+    parallel
+        Use all cores; ``None`` does so for batches of at least :data:`PARALLEL_MIN` pairs.
+
+    Returns
+    -------
+    float or ndarray
+        A float for two single poses, else an array ``(N,)``.  Not symmetric in general.
+    """
+    a, b, single = pair_arrays(Q0, Q1)
+    r = check_radius(radius)
+    out = np.empty(a.shape[0])
+    k = _kernel()
+    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN):
+        k.distances_parallel(a, b, r, out)
+    else:
+        k.distances(a, b, r, out)
+    return float(out[0]) if single else out
+
+
+@dataclass(frozen=True)
+class DubinsMetric:
+    """The Dubins distance and steering function for one turning radius (not symmetric)."""
+
+    radius: float
+    name: str = "dubins"
+    is_symmetric: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", check_radius(self.radius))
+
+    def distance(self, a: ArrayLike, b: ArrayLike) -> Any:
+        """Length of the shortest path from ``a`` to ``b`` (see :func:`dubins_distance`)."""
+        return dubins_distance(a, b, self.radius)
+
+    def path(self, a: ArrayLike, b: ArrayLike) -> SteeringPath:
+        """The shortest path from ``a`` to ``b``."""
+        p = dubins_path(a, b, self.radius)
+        assert p is not None  # the shortest path always exists
+        return p

@@ -1,0 +1,186 @@
+"""Reeds-Shepp metric and steering: shortest paths of bounded curvature, forward and reverse.
+
+All 48 words of Reeds & Shepp's sufficient family (CSC, CCC, CCCC, CCSC, CCSCC with time-flip
+and reflection) are evaluated in closed form by a compiled kernel, loaded on first use.  Words
+are written with a gear after each letter, e.g. ``"L+R-L+"``; zero-length segments are dropped.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from nhplan.errors import InputError
+from nhplan.metrics.path import (
+    SteeringPath,
+    check_pose,
+    check_radius,
+    pair_arrays,
+    wrapped,
+)
+
+__all__ = ["ReedsSheppMetric", "reeds_shepp_distance", "reeds_shepp_path"]
+
+#: Batches at least this large are spread over the CPU cores (``parallel=None``).
+PARALLEL_MIN = 20_000
+#: Segments shorter than this (in radius units) are rounding noise and are dropped.
+ZERO_SEGMENT = 1e-11
+_LETTER = {1: "L", 0: "S", -1: "R"}
+_WORD_RE = re.compile(r"(?:[LSR][+-]?)+")
+
+_kernel_mod: ModuleType | None = None
+
+
+def _kernel() -> ModuleType:
+    global _kernel_mod
+    if _kernel_mod is None:
+        from nhplan.metrics import _rs_kernel
+
+        _kernel_mod = _rs_kernel
+    return _kernel_mod
+
+
+def _segments(k: int, segs: Any, r: float) -> tuple[tuple[str, ...], tuple[float, ...], str]:
+    letters = _kernel().LETTERS[k]
+    kinds: list[str] = []
+    lengths: list[float] = []
+    for code, d in zip(letters.tolist(), segs, strict=False):
+        if code == 2 or abs(d) < ZERO_SEGMENT:
+            continue
+        kinds.append(_LETTER[code])
+        lengths.append(float(d) * r)
+    word = "".join(kd + ("-" if d < 0.0 else "+") for kd, d in zip(kinds, lengths, strict=True))
+    return tuple(kinds), tuple(lengths), word
+
+
+def _matches(request: str, k: int, segs: Any) -> bool:
+    """Whether candidate ``k`` with segments ``segs`` has the requested word."""
+    letters = [c for c in _kernel().LETTERS[k].tolist() if c != 2]
+    full = [(_LETTER[c], float(d)) for c, d in zip(letters, segs, strict=False)]
+    kept = [(kd, d) for kd, d in full if abs(d) >= ZERO_SEGMENT]
+    tokens = re.findall(r"([LSR])([+-]?)", request)
+    for cand in (kept, full):
+        if len(cand) != len(tokens):
+            continue
+        good = True
+        for (kd, d), (want_kind, want_gear) in zip(cand, tokens, strict=True):
+            if kd != want_kind:
+                good = False
+                break
+            if want_gear and abs(d) >= ZERO_SEGMENT and (d < 0.0) != (want_gear == "-"):
+                good = False
+                break
+        if good:
+            return True
+    return False
+
+
+def reeds_shepp_path(
+    q0: ArrayLike, q1: ArrayLike, radius: float, word: str | None = None
+) -> SteeringPath | None:
+    """The shortest Reeds-Shepp path from ``q0`` to ``q1`` (or the shortest with ``word``).
+
+    Parameters
+    ----------
+    q0, q1
+        Poses ``(x, y, yaw)``; any yaw is accepted (it is wrapped).
+    radius
+        Minimum turning radius, metres (> 0).
+    word
+        ``None`` for the shortest path; else letters with optional gears, e.g. ``"L+R-L+"`` or
+        ``"LRL"`` (any gears).  A word matches a candidate with or without its zero-length
+        segments.
+
+    Returns
+    -------
+    SteeringPath or None
+        ``None`` only when no candidate has the requested ``word``.
+
+    >>> p = reeds_shepp_path((0, 0, 0), (-1, 0, 0), 1.0)
+    >>> p.word, round(p.length, 12)
+    ('S-', 1.0)
+    """
+    a = wrapped(check_pose(q0, "q0"))
+    b = wrapped(check_pose(q1, "q1"))
+    r = check_radius(radius)
+    kern = _kernel()
+    if word is None:
+        k, *segs = kern.shortest(a[0], a[1], a[2], b[0], b[1], b[2], r)
+    else:
+        request = str(word).upper().replace(" ", "")
+        if not _WORD_RE.fullmatch(request):
+            raise InputError(
+                f"must be letters L/S/R each with an optional +/-, got {word!r}", field="word"
+            )
+        all_segs, ok = kern.all_candidates(a[0], a[1], a[2], b[0], b[1], b[2], r)
+        best = math.inf
+        k = -1
+        for c in np.flatnonzero(ok).tolist():
+            if _matches(request, c, all_segs[c]):
+                length = float(np.abs(all_segs[c]).sum())
+                if length < best:
+                    best, k = length, c
+        if k < 0:
+            return None
+        segs = all_segs[k].tolist()
+    kinds, lengths, name = _segments(k, segs, r)
+    return SteeringPath.build(a, b, r, name, kinds, lengths)
+
+
+def reeds_shepp_distance(
+    Q0: ArrayLike, Q1: ArrayLike, radius: float, *, parallel: bool | None = None
+) -> Any:
+    """Shortest Reeds-Shepp path lengths (metres) from poses ``Q0`` to poses ``Q1``.
+
+    Parameters
+    ----------
+    Q0, Q1
+        Arrays ``(N, 3)`` of ``(x, y, yaw)``, or single poses ``(3,)``; one pose is paired with
+        every row of the other.
+    radius
+        Minimum turning radius, metres.
+    parallel
+        Use all cores; ``None`` does so for batches of at least :data:`PARALLEL_MIN` pairs.
+
+    Returns
+    -------
+    float or ndarray
+        A float for two single poses, else an array ``(N,)``.  Symmetric: d(a, b) = d(b, a).
+    """
+    a, b, single = pair_arrays(Q0, Q1)
+    r = check_radius(radius)
+    out = np.empty(a.shape[0])
+    k = _kernel()
+    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN):
+        k.distances_parallel(a, b, r, out)
+    else:
+        k.distances(a, b, r, out)
+    return float(out[0]) if single else out
+
+
+@dataclass(frozen=True)
+class ReedsSheppMetric:
+    """The Reeds-Shepp distance and steering function for one turning radius (symmetric)."""
+
+    radius: float
+    name: str = "reeds_shepp"
+    is_symmetric: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", check_radius(self.radius))
+
+    def distance(self, a: ArrayLike, b: ArrayLike) -> Any:
+        """Length of the shortest path between ``a`` and ``b`` (:func:`reeds_shepp_distance`)."""
+        return reeds_shepp_distance(a, b, self.radius)
+
+    def path(self, a: ArrayLike, b: ArrayLike) -> SteeringPath:
+        """The shortest path from ``a`` to ``b``."""
+        p = reeds_shepp_path(a, b, self.radius)
+        assert p is not None  # the shortest path always exists
+        return p
