@@ -1,0 +1,198 @@
+"""Cost-to-go estimates for Hybrid A*: an obstacle-aware 2D distance field and the RS distance.
+
+The 2D field is a Dijkstra distance from the target over a grid of the rear-axle position.  A cell
+is blocked only when *no* pose of the car could have its rear axle there: the footprint rectangle
+contains the disc of radius ``r_in`` (its in-radius about the rear axle, ``min(rear overhang,
+half width, front part)``), so a rear axle closer than ``r_in`` to an obstacle (or to the bounds)
+is always in collision.  Cells are judged at their centres, with the slack ``res/sqrt(2)`` taken
+off so that any point of a free cell counts: every position a collision-free car can occupy lies in
+a free cell, and a continuous path of such positions crosses 8-adjacent free cells, so the field
+never blocks a reachable state (this is what a circular-car heuristic gets wrong in parking slots:
+a disc of the car's half *length* blocks the goal itself).  Moves are 16-connected (including
+knight moves), which overestimates Euclidean geodesics by at most 2.7 %; the lookup subtracts the
+distance to the cell centre, so the field is admissible up to that 2.7 %.
+
+The combined heuristic is ``max(reeds_shepp_distance, field)``: the first knows the car's turning
+limits and ignores obstacles, the second knows obstacles and ignores turning limits.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from nhplan.world import World
+
+__all__ = ["DistanceField", "Heuristic", "distance_field"]
+
+FloatArray = NDArray[np.float64]
+
+# Neighbour offsets (di, dj) for one direction of each undirected edge, and for knight moves the
+# two cells the straight segment crosses (they must be free too).
+_MOVES: tuple[tuple[int, int, tuple[tuple[int, int], ...]], ...] = (
+    (0, 1, ()),
+    (1, 0, ()),
+    (1, 1, ()),
+    (1, -1, ()),
+    (1, 2, ((0, 1), (1, 1))),
+    (2, 1, ((1, 0), (1, 1))),
+    (1, -2, ((0, -1), (1, -1))),
+    (2, -1, ((1, 0), (1, -1))),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class DistanceField:
+    """Shortest obstacle-avoiding 2D distances (m) from a target to every grid cell.
+
+    ``dist[i, j]`` belongs to the cell centred at ``origin + ((j + .5) res, (i + .5) res)``;
+    ``inf`` marks blocked or unreachable cells.
+    """
+
+    dist: FloatArray
+    free: NDArray[np.bool_]
+    origin: tuple[float, float]
+    resolution: float
+    #: Distance (m) from each cell centre to the nearest obstacle or bound (``inf`` if none).
+    clearance: FloatArray | None = None
+
+    def cell_clearance(self, xy: FloatArray) -> FloatArray:
+        """:attr:`clearance` of the cells holding points ``(N, 2)`` (0 outside the grid)."""
+        p = np.asarray(xy, dtype=float).reshape(-1, 2)
+        j = np.floor((p[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        i = np.floor((p[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        rows, cols = self.dist.shape
+        inside = (i >= 0) & (i < rows) & (j >= 0) & (j < cols)
+        out = np.zeros(len(p))
+        if self.clearance is not None:
+            out[inside] = self.clearance[i[inside], j[inside]]
+        return out
+
+    def lookup(self, xy: FloatArray) -> FloatArray:
+        """Lower bound of the distance at points ``(N, 2)`` (``inf`` outside or unreachable)."""
+        p = np.asarray(xy, dtype=float).reshape(-1, 2)
+        res = self.resolution
+        fj = (p[:, 0] - self.origin[0]) / res
+        fi = (p[:, 1] - self.origin[1]) / res
+        j = np.floor(fj).astype(np.int64)
+        i = np.floor(fi).astype(np.int64)
+        rows, cols = self.dist.shape
+        inside = (i >= 0) & (i < rows) & (j >= 0) & (j < cols)
+        out = np.full(len(p), np.inf)
+        ii, jj = i[inside], j[inside]
+        off = np.hypot(fj[inside] - jj - 0.5, fi[inside] - ii - 0.5) * res
+        out[inside] = np.maximum(self.dist[ii, jj] - off, 0.0)
+        return out
+
+
+def distance_field(
+    world: World, target: tuple[float, float], clearance: float, resolution: float
+) -> DistanceField:
+    """Dijkstra distances from ``target`` (x, y) over rear-axle positions.
+
+    Parameters
+    ----------
+    world
+        Obstacles and bounds.
+    target
+        The point distances are measured from (the rear axle of the search's target pose).
+    clearance
+        Distance (m) below which a rear-axle position is certainly in collision (the footprint's
+        in-radius about the rear axle); the grid blocks only cells whose every point is closer.
+    resolution
+        Cell size (m).
+    """
+    b = world.bounds
+    res = float(resolution)
+    cols = max(1, math.ceil(b.width / res))
+    rows = max(1, math.ceil(b.height / res))
+    cx = b.xmin + (np.arange(cols) + 0.5) * res
+    cy = b.ymin + (np.arange(rows) + 0.5) * res
+    X, Y = np.meshgrid(cx, cy)
+    slack = res / math.sqrt(2.0)
+    need = clearance - slack
+    clear = np.minimum(np.minimum(X - b.xmin, b.xmax - X), np.minimum(Y - b.ymin, b.ymax - Y))
+    union = world.obstacle_union
+    if not union.is_empty:
+        d = shapely.distance(shapely.points(X.ravel(), Y.ravel()), union).reshape(X.shape)
+        inside = shapely.contains_xy(union, X, Y)
+        clear = np.minimum(clear, np.where(inside, 0.0, d))
+    free = clear > max(need, 0.0)
+    ti = min(max(int((target[1] - b.ymin) // res), 0), rows - 1)
+    tj = min(max(int((target[0] - b.xmin) // res), 0), cols - 1)
+    free[ti, tj] = True
+
+    idx = np.arange(rows * cols).reshape(rows, cols)
+    src: list[NDArray[np.int64]] = []
+    dst: list[NDArray[np.int64]] = []
+    wts: list[FloatArray] = []
+    for di, dj, via in _MOVES:
+        i0, i1 = 0, rows - di
+        j0, j1 = max(0, -dj), cols - max(0, dj)
+        if i1 <= i0 or j1 <= j0:
+            continue
+        ok = free[i0:i1, j0:j1] & free[i0 + di : i1 + di, j0 + dj : j1 + dj]
+        for vi, vj in via:
+            ok &= free[i0 + vi : i1 + vi, j0 + vj : j1 + vj]
+        a = idx[i0:i1, j0:j1][ok]
+        src.append(a)
+        dst.append(idx[i0 + di : i1 + di, j0 + dj : j1 + dj][ok])
+        wts.append(np.full(len(a), math.hypot(di, dj) * res))
+    s = np.concatenate(src) if src else np.zeros(0, np.int64)
+    t = np.concatenate(dst) if dst else np.zeros(0, np.int64)
+    w = np.concatenate(wts) if wts else np.zeros(0)
+    graph = coo_matrix((w, (s, t)), shape=(rows * cols, rows * cols)).tocsr()
+    dist = dijkstra(graph, directed=False, indices=int(idx[ti, tj]))
+    return DistanceField(
+        np.asarray(dist, dtype=float).reshape(rows, cols), free, (b.xmin, b.ymin), res, clear
+    )
+
+
+class Heuristic:
+    """``h(q) = max(RS distance(q, target), 2D field(q))``, vectorized over states ``(N, 3)``.
+
+    Parameters
+    ----------
+    field
+        The obstacle-aware distance field from the target.
+    target
+        The target pose ``(3,)``.
+    radius
+        The car's minimum turning radius (for the RS distance).
+    rs_distance
+        A vectorized RS distance ``(Q0 (N, 3), Q1 (N, 3), radius) -> (N,)``
+        (``nhplan.metrics.reeds_shepp_distance``).
+    """
+
+    def __init__(
+        self,
+        field: DistanceField,
+        target: FloatArray,
+        radius: float,
+        rs_distance: Callable[[FloatArray, FloatArray, float], FloatArray],
+    ) -> None:
+        self.field = field
+        self.target = np.asarray(target, dtype=float).reshape(3)
+        self.radius = float(radius)
+        self._rs = rs_distance
+
+    def __call__(self, states: FloatArray) -> FloatArray:
+        q = np.asarray(states, dtype=float).reshape(-1, 3)
+        d2 = self.field.lookup(q[:, :2])
+        out = d2.copy()
+        finite = np.isfinite(d2)
+        if finite.any():
+            qf = q[finite]
+            rs = np.asarray(
+                self._rs(qf, np.broadcast_to(self.target, qf.shape).copy(), self.radius),
+                dtype=float,
+            )
+            out[finite] = np.maximum(rs, d2[finite])
+        return out
