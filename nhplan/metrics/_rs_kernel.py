@@ -327,7 +327,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                 if t >= -ZERO:
                     v = _m2pi((-pr if tf else pr) - t)
                     if v >= -ZERO:
-                        best, kbest = _upd(t + arho + v, 2 * refl + tf, best, kbest)
+                        best, kbest = _upd(abs(t) + arho + abs(v), 2 * refl + tf, best, kbest)
         bxi = x + sr
         beta_ = Yr - 1.0 - c
         brho2 = bxi * bxi + beta_ * beta_
@@ -341,7 +341,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                     t = _m2pi((_mirror(bth) if tf else bth) + rot)
                     v = _m2pi(t - (-pr if tf else pr))
                     if t >= -ZERO and v >= -ZERO:
-                        best, kbest = _upd(t + u + v, 4 + 2 * refl + tf, best, kbest)
+                        best, kbest = _upd(abs(t) + u + abs(v), 4 + 2 * refl + tf, best, kbest)
     # ---- pass 2: CCC, CCCC, CCSC, CCSCC on the forward and backward problems
     xb = x * c + y * s
     yb = x * s - y * c
@@ -370,7 +370,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                     if t >= -ZERO:
                         v = _m2pi((-pr if tf else pr) - t + u)
                         k = (12 if back else 8) + 2 * refl + tf
-                        best, kbest = _upd(t - u + abs(v), k, best, kbest)
+                        best, kbest = _upd(abs(t) - u + abs(v), k, best, kbest)
             # 8.7 / 8.8 L R L R (only when the circles are close)
             if not back and brho2 <= 20.0:
                 for tf in range(2):
@@ -390,7 +390,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                             t, v = _tau_omega(u, u, bxj, beta_, ph)
                             if t >= -ZERO and v >= -ZERO:
                                 k = 20 + 2 * refl + tf
-                                best, kbest = _upd(t - 2.0 * u + v, k, best, kbest)
+                                best, kbest = _upd(abs(t) - 2.0 * u + abs(v), k, best, kbest)
             # copies seeing +phi have heading equation t + v = phi - pi/2 (8.9) etc.
             wa = wp if refl else wm  # tf = 0 sees pr = -phi when reflected
             wb = wm if refl else wp
@@ -408,7 +408,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                             v = _m2pi((-pr if tf else pr) - HALF_PI - t)
                             if t >= -ZERO and v <= ZERO:
                                 k = (32 if back else 24) + 2 * refl + tf
-                                best, kbest = _upd(t + HALF_PI - u - v, k, best, kbest)
+                                best, kbest = _upd(abs(t) + HALF_PI + abs(u) + abs(v), k, best, kbest)
             # 8.10 L R S R (backwards: R S R L); angle of (-eta, xi)
             if brho2 >= 4.0:
                 u = 2.0 - brho
@@ -420,7 +420,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                             v = _m2pi(t + HALF_PI - (-pr if tf else pr))
                             if t >= -ZERO and v <= ZERO:
                                 k = (36 if back else 28) + 2 * refl + tf
-                                best, kbest = _upd(t + HALF_PI - u - v, k, best, kbest)
+                                best, kbest = _upd(abs(t) + HALF_PI + abs(u) + abs(v), k, best, kbest)
             # 8.11 L R S L R
             if not back and brho2 >= 20.0:
                 u = 4.0 - math.sqrt(brho2 - 4.0)
@@ -434,7 +434,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                         )
                         v = _m2pi(t - (-pr if tf else pr))
                         if t >= -ZERO and v >= -ZERO:
-                            best, kbest = _upd(t + PI - u + v, 40 + 2 * refl + tf, best, kbest)
+                            best, kbest = _upd(abs(t) + PI + abs(u) + abs(v), 40 + 2 * refl + tf, best, kbest)
     return best, kbest
 
 
