@@ -242,6 +242,14 @@ def plan(
     for name, budget in (("max_checks", max_checks), ("improve_checks", improve_checks)):
         if budget is not None and (not isinstance(budget, (int, np.integer)) or budget < 0):
             raise InputError(f"must be a non-negative integer, got {budget!r}", field=name)
+    if planner == "hybrid-astar":
+        if metric != "reeds_shepp":
+            raise InputError("hybrid-astar plans with reeds_shepp only", field="metric")
+        from nhplan.planning.hybrid_astar import hybrid_astar_plan
+
+        return hybrid_astar_plan(
+            world, veh, s, g, time_limit=float(time_limit), seed=seed, record_tree=record_tree
+        )
     m = default_margin(veh, float(resolution)) if margin is None else float(margin)
     if not (math.isfinite(m) and m >= 0):
         raise InputError(f"must be >= 0, got {margin!r}", field="margin")

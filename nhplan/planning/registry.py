@@ -18,6 +18,8 @@ PLANNERS: dict[str, str] = {
     "bitstar": "BIT*: batch-informed trees, an anytime optimal search over sample batches",
     "fmt": "FMT*: fast marching tree over a fixed sample set (one batch, then stops)",
     "kpiece": "KPIECE: tree expanded through a grid projection of the state space; not optimal",
+    "hybrid-astar": "Hybrid A*: lattice search with RS analytic expansion and an obstacle-aware "
+    "heuristic, then RS shortcuts; deterministic, made for parking (reeds_shepp only)",
 }
 
 #: Planners that keep improving a solution until the time limit or work budget ends.
