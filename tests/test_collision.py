@@ -189,7 +189,7 @@ def test_random_world_matches_shapely(rand_world: World) -> None:
 def test_tpcap_matches_shapely(case: int) -> None:
     world = nhplan.load_world(TPCAP / f"Case{case}.csv")
     veh = world.vehicle
-    assert veh is not None
+    assert veh is not None and world.start is not None and world.goal is not None
     states = np.vstack(
         [
             uniform_states(world, N_POSES // 2, case),

@@ -92,9 +92,9 @@ def test_every_body_is_checked() -> None:
     tractor_hits = [8.0, 5.0, 0.0, 0.0]  # tractor x 7.5 .. 10.5, trailer x 4.5 .. 7.2
     trailer_out = [3.0, 5.0, 0.0, 0.0]  # trailer x -0.5 .. 2.2 leaves the bounds
     free = [6.0, 5.0, 0.0, 0.0]  # tractor x 5.5 .. 8.5, trailer x 2.5 .. 5.2
-    states = [trailer_hits, tractor_hits, trailer_out, free]
-    assert cc.is_valid(states).tolist() == [False, False, False, True]
-    assert [cc.is_state_valid(s) for s in states] == [False, False, False, True]
+    cases = [trailer_hits, tractor_hits, trailer_out, free]
+    assert cc.is_valid(cases).tolist() == [False, False, False, True]
+    assert [cc.is_state_valid(s) for s in cases] == [False, False, False, True]
     # the single body the tractor alone would be: trailer_hits is free for it
     assert CollisionChecker(world, vehicle("robot")).is_state_valid([7.5, 5.0, math.pi])
     # and against shapely on random states of both bodies
@@ -151,7 +151,8 @@ def test_margin_lowers_clearance() -> None:
 def test_world_without_obstacles_checks_bounds_only() -> None:
     world = World(Bounds(0, 0, 10, 10))
     cc = CollisionChecker(world, vehicle("car"))
-    assert cc.is_valid([[5, 5, 0], [0.5, 5, 0], [5, 5, 1.0]]).tolist() == [True, False, True]
+    got = cc.is_valid([[5.0, 5.0, 0.0], [0.5, 5.0, 0.0], [5.0, 5.0, 1.0]])
+    assert got.tolist() == [True, False, True]
     assert cc.clearance([5, 5, 0])[0] == pytest.approx(10 - (5 + 4.5 - 0.85))  # the front
     assert cc.stats.fcl_queries == 0
 

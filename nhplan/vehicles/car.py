@@ -41,7 +41,8 @@ class Body:
 class VehicleModel(Protocol):
     """What planners, collision checking and rendering need to know about a vehicle."""
 
-    name: str
+    @property
+    def name(self) -> str: ...  # read-only, so frozen dataclasses such as Car satisfy it
 
     @property
     def state_names(self) -> tuple[str, ...]: ...
