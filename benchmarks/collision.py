@@ -1,0 +1,260 @@
+"""Batch footprint validity: nhplan's CollisionChecker against the naive per-state FCL query.
+
+Worlds
+    ``random100``: 100 obstacles (rotated boxes, 16-gon discs, convex 7-point hulls) over a
+    100 m x 100 m square, vehicle ``car``; ``tb3``: nav2's ``tb3_sandbox`` occupancy map (0.05 m
+    cells, merged into rectangles by the ROS reader), vehicle ``robot`` (the full-size car fits
+    nowhere in it).
+States (drawn with a fixed seed, the same states for both methods)
+    ``uniform``: x, y uniform in the world bounds, yaw uniform in [-pi, pi) - the headline;
+    ``near``: the reference point within half a vehicle length of an obstacle boundary point
+    (the hard band, reported for honesty); ``tb3`` also gets ``free_cells``: uniform over the
+    map's free cells.
+Naive baseline
+    What one writes with python-fcl directly: one ``DynamicAABBTreeCollisionManager`` holding
+    one object per obstacle (a ``Box`` for rectangles, the obstacle's own triangle ``BVHModel``
+    otherwise), and per state a new transform on the footprint box, a Python-callback
+    ``manager.collide`` and a bounds test of the four corners.  It is timed on a subset and
+    its answers are compared with the checker's on that subset.
+
+Run: ``.venv/bin/python benchmarks/collision.py [--quick]``.  The last stdout line is one JSON
+object; ``states_per_s`` and ``ratio_vs_naive`` are the minima over worlds of the ``uniform``
+figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+import fcl
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+import nhplan
+from nhplan import Bounds, CollisionChecker, World, vehicle
+from nhplan.collision.fcl_model import polygon_parts, triangulate
+from nhplan.vehicles import VehicleModel
+
+EXTERNAL = Path(__file__).resolve().parents[1].parent / "shared" / "external"
+TB3 = EXTERNAL / "maps" / "ros" / "nav2" / "tb3_sandbox.yaml"
+
+
+def random_world(n: int = 100, seed: int = 0, size: float = 100.0) -> World:
+    rng = np.random.default_rng(seed)
+    obstacles = []
+    for i in range(n):
+        cx, cy = rng.uniform(0, size, 2)
+        if i % 3 == 0:
+            length, width = rng.uniform(1, 6, 2)
+            box = shapely.box(cx - length / 2, cy - width / 2, cx + length / 2, cy + width / 2)
+            obstacles.append(shapely.affinity.rotate(box, rng.uniform(-180, 180)))
+        elif i % 3 == 1:
+            obstacles.append(shapely.Point(cx, cy).buffer(rng.uniform(0.5, 3), 16))
+        else:
+            pts = rng.uniform(-3, 3, (7, 2)) + np.array([cx, cy])
+            obstacles.append(shapely.MultiPoint(pts).convex_hull)
+    return World(Bounds(0, 0, size, size), tuple(obstacles))
+
+
+# --- states ------------------------------------------------------------------------------------
+def uniform_states(world: World, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+    b = world.bounds
+    return np.column_stack(
+        [rng.uniform(b.xmin, b.xmax, n), rng.uniform(b.ymin, b.ymax, n),
+         rng.uniform(-np.pi, np.pi, n)]
+    )
+
+
+def near_states(
+    world: World, n: int, rng: np.random.Generator, spread: float
+) -> NDArray[np.float64]:
+    pts = shapely.get_coordinates(
+        shapely.line_interpolate_point(
+            world.obstacle_union.boundary, rng.uniform(0, 1, n), normalized=True
+        )
+    )
+    pts += rng.uniform(-spread, spread, (n, 2))
+    return np.column_stack([pts, rng.uniform(-np.pi, np.pi, n)])
+
+
+def free_cell_states(world: World, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+    grid = world.grid
+    assert grid is not None
+    rows, cols = np.nonzero(~grid.occupied)
+    pick = rng.integers(0, rows.size, n)
+    return np.column_stack(
+        [grid.origin[0] + (cols[pick] + rng.uniform(0, 1, n)) * grid.resolution,
+         grid.origin[1] + (rows[pick] + rng.uniform(0, 1, n)) * grid.resolution,
+         rng.uniform(-np.pi, np.pi, n)]
+    )
+
+
+# --- the naive baseline ------------------------------------------------------------------------
+class NaiveChecker:
+    """Per-state python-fcl broadphase query with the default Python callback."""
+
+    def __init__(self, world: World, veh: VehicleModel) -> None:
+        self.objects = []
+        for poly in polygon_parts(world.obstacles):
+            rect = poly.minimum_rotated_rectangle
+            if len(poly.exterior.coords) == 5 and abs(rect.area - poly.area) < 1e-9 * poly.area:
+                xy = np.asarray(rect.exterior.coords)[:4]
+                e1, e2 = xy[1] - xy[0], xy[3] - xy[0]
+                c = xy.mean(axis=0)
+                yaw = math.atan2(e1[1], e1[0])
+                geom = fcl.Box(float(np.hypot(*e1)), float(np.hypot(*e2)), 2.0)
+                tf = fcl.Transform(_rot(yaw), np.array([c[0], c[1], 0.0]))
+            else:
+                tri = triangulate([poly])
+                verts = np.zeros((3 * len(tri), 3))
+                verts[:, :2] = tri.reshape(-1, 2)
+                geom = fcl.BVHModel()
+                geom.beginModel(len(verts), len(tri))
+                geom.addSubModel(verts, np.arange(len(verts)).reshape(-1, 3))
+                geom.endModel()
+                tf = fcl.Transform()
+            self.objects.append(fcl.CollisionObject(geom, tf))
+        self.manager = fcl.DynamicAABBTreeCollisionManager()
+        self.manager.registerObjects(self.objects)
+        self.manager.setup()
+        (body,) = veh.bodies
+        r = body.rectangle
+        self.rect = r
+        self.center = r.center
+        self.box = fcl.CollisionObject(fcl.Box(r.length, r.width, 2.0), fcl.Transform())
+        self.bounds = world.bounds
+        self.corners = r.corners()
+
+    def is_valid(self, state: NDArray[np.float64]) -> bool:
+        x, y, yaw = (float(v) for v in state)
+        c, s = math.cos(yaw), math.sin(yaw)
+        b = self.bounds
+        for px, py in self.corners:
+            wx, wy = x + c * px - s * py, y + s * px + c * py
+            if wx < b.xmin or wx > b.xmax or wy < b.ymin or wy > b.ymax:
+                return False
+        cx, cy = self.center
+        self.box.setTransform(
+            fcl.Transform(_rot(yaw), np.array([x + c * cx - s * cy, y + s * cx + c * cy, 0.0]))
+        )
+        data = fcl.CollisionData()
+        self.manager.collide(self.box, data, fcl.defaultCollisionCallback)
+        return not data.result.is_collision
+
+
+def _rot(yaw: float) -> NDArray[np.float64]:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+# --- measurement -------------------------------------------------------------------------------
+def measure(
+    world: World,
+    veh: VehicleModel,
+    states: NDArray[np.float64],
+    checker: CollisionChecker,
+    naive: NaiveChecker,
+    n_naive: int,
+    repeats: int,
+) -> dict[str, Any]:
+    rates = []
+    decided = []
+    for _ in range(repeats):
+        checker.stats.reset()
+        t0 = time.perf_counter()
+        got = checker.is_valid(states)
+        rates.append(len(states) / (time.perf_counter() - t0))
+        decided.append(checker.stats.prefilter_decided_fraction)
+    sub = states[:n_naive]
+    naive_rates = []
+    for _ in range(max(1, repeats - 1)):
+        t0 = time.perf_counter()
+        ref = np.array([naive.is_valid(s) for s in sub])
+        naive_rates.append(len(sub) / (time.perf_counter() - t0))
+    differ = np.flatnonzero(ref != got[: len(sub)])
+    # classify disagreements with shapely: within 1 mm of touching is allowed
+    fps = checker.footprints(sub[differ], inflated=False)[:, 0]
+    gap = shapely.distance(fps, world.obstacle_union) if differ.size else np.zeros(0)
+    rate = statistics.median(rates)
+    naive_rate = statistics.median(naive_rates)
+    return {
+        "n_states": len(states),
+        "states_per_s": round(rate),
+        "states_per_s_runs": [round(r) for r in rates],
+        "naive_states_per_s": round(naive_rate),
+        "naive_states": len(sub),
+        "ratio_vs_naive": round(rate / naive_rate, 1),
+        "prefilter_decided_fraction": round(statistics.median(decided), 4),
+        "valid_fraction": round(float(got.mean()), 4),
+        "disagreements_vs_naive": int(differ.size),
+        "disagreements_beyond_1mm": int(np.count_nonzero(gap > 1e-3)),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="fewer states (a smoke run)")
+    parser.add_argument("--n", type=int, default=200_000, help="states per distribution")
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    n = 20_000 if args.quick else args.n
+    n_naive = 2_000 if args.quick else 10_000
+    repeats = 2 if args.quick else args.repeats
+
+    setups = [
+        ("random100", random_world(), vehicle("car")),
+        ("tb3", nhplan.load_world(TB3), vehicle("robot")),
+    ]
+    report: dict[str, Any] = {"worlds": {}}
+    for name, world, veh in setups:
+        t0 = time.perf_counter()
+        checker = CollisionChecker(world, veh)
+        build = time.perf_counter() - t0
+        naive = NaiveChecker(world, veh)
+        rng = np.random.default_rng(42)
+        length = max(b.rectangle.length for b in veh.bodies)
+        dists = {
+            "uniform": uniform_states(world, n, rng),
+            "near": near_states(world, n, rng, 0.5 * length),
+        }
+        if world.grid is not None:
+            dists["free_cells"] = free_cell_states(world, n, rng)
+        entry: dict[str, Any] = {
+            "vehicle": veh.name,
+            "obstacles": len(world.obstacles),
+            "fcl_triangles": checker.model.n_triangles,
+            "cell_size": round(checker.cell_size, 5),
+            "build_s": round(build, 3),
+        }
+        for dname, states in dists.items():
+            entry[dname] = measure(world, veh, states, checker, naive, n_naive, repeats)
+            fig = entry[dname]
+            print(
+                f"{name:10s} {dname:10s} {fig['states_per_s']:>10,d} states/s  "
+                f"naive {fig['naive_states_per_s']:>7,d}/s  x{fig['ratio_vs_naive']:<6} "
+                f"decided w/o FCL {fig['prefilter_decided_fraction']:.3f}  "
+                f"valid {fig['valid_fraction']:.3f}  "
+                f"disagree {fig['disagreements_vs_naive']} "
+                f"(>1mm {fig['disagreements_beyond_1mm']})"
+            )
+        report["worlds"][name] = entry
+    uniform = [w["uniform"] for w in report["worlds"].values()]
+    report["states_per_s"] = min(u["states_per_s"] for u in uniform)
+    report["ratio_vs_naive"] = min(u["ratio_vs_naive"] for u in uniform)
+    report["near_states_per_s"] = min(w["near"]["states_per_s"] for w in report["worlds"].values())
+    report["near_ratio_vs_naive"] = min(
+        w["near"]["ratio_vs_naive"] for w in report["worlds"].values()
+    )
+    report["distribution"] = "uniform x, y in bounds, uniform yaw (headline); near, free_cells"
+    print(json.dumps(report, sort_keys=True))
+
+
+if __name__ == "__main__":
+    main()
