@@ -513,3 +513,8 @@ def test_mutated_images_raise_only_input_errors(tmp_path: Path) -> None:
             nhplan.load_world(yaml_path)
         except InputError as err:
             assert "\n" not in str(err) and "TenByTen.pgm" in str(err), str(err)
+
+
+def test_duplicate_key_is_reported(tmp_path: Path) -> None:
+    p = yaml_with(tmp_path, "bounds: [0, 0, 10, 10]\nstart: [1, 1, 0]\nstart: [2, 2, 0]\n")
+    rejected(p, field="start", line=3, match="twice")

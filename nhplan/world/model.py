@@ -134,6 +134,16 @@ class World:
     name: str = "world"
     metadata: dict[str, object] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        # Occupancy maps hold thousands of obstacles: summarize instead of printing them all.
+        grid = "None" if self.grid is None else f"<{self.grid.shape[0]}x{self.grid.shape[1]}>"
+        car = None if self.vehicle is None else self.vehicle.name
+        return (
+            f"World(name={self.name!r}, format={self.format!r}, bounds={self.bounds.as_list()}, "
+            f"obstacles=<{len(self.obstacles)}>, start={self.start}, goal={self.goal}, "
+            f"vehicle={car!r}, grid={grid}, source={self.source!r})"
+        )
+
     @cached_property
     def obstacle_union(self) -> BaseGeometry:
         """All obstacles as one (prepared) geometry."""

@@ -178,4 +178,31 @@ def read_yaml(path: Path, text: str | None = None) -> YamlDoc:
         loader.dispose()
     if data is None:
         raise MapFormatError("file is empty (no YAML content)", source=src)
+    _reject_duplicate_keys(node, src)
     return YamlDoc(src, data, node)
+
+
+def _reject_duplicate_keys(root: yaml.Node | None, src: str) -> None:
+    """PyYAML keeps the last of repeated keys silently; a repeated key is a mistake: report it."""
+    stack = [root] if root is not None else []
+    seen_nodes: set[int] = set()
+    while stack:
+        node = stack.pop()
+        if id(node) in seen_nodes:  # aliases share nodes
+            continue
+        seen_nodes.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            keys: set[str] = set()
+            for key, value in node.value:
+                if isinstance(key, yaml.ScalarNode):
+                    if key.value in keys and key.value != "<<":
+                        raise MapFormatError(
+                            "key appears twice in the same mapping",
+                            source=src,
+                            field=key.value,
+                            line=key.start_mark.line + 1,
+                        )
+                    keys.add(key.value)
+                stack.append(value)
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend(node.value)
