@@ -123,9 +123,11 @@ class Motions:
 class _PrimSet:
     """Primitives of one length, stacked for vectorized placement."""
 
-    def __init__(self, r_min: float, length: float, ds: float, ds_fine: float, n_steer: int):
-        coarse = make_primitives(r_min, length, ds, n_steer)
-        fine = make_primitives(r_min, length, ds_fine, n_steer)
+    def __init__(
+        self, r_min: float, length: float, ds: float, ds_fine: float, n_steer: int, straight: float
+    ) -> None:
+        coarse = make_primitives(r_min, length, ds, n_steer, straight)
+        fine = make_primitives(r_min, length, ds_fine, n_steer, straight)
         self.n = len(coarse)
         self.kappa = [p.kappa for p in coarse]
         self.length = [p.length for p in coarse]
@@ -160,7 +162,12 @@ class Search:
         self.h = heuristic
         self.pen = penalized_gear
         self.clearance = clearance
-        self.sets = [_PrimSet(m.r_min, L, m.ds, m.ds_fine, cfg.n_steer) for L in cfg.lengths]
+        # Straight moves must leave a coarse cell (diagonal 1.42 res); with fine cells and
+        # truncation they may be short.
+        straight = 0.0 if cfg.fine_clearance > 0 else 1.5 * cfg.xy_resolution
+        self.sets = [
+            _PrimSet(m.r_min, L, m.ds, m.ds_fine, cfg.n_steer, straight) for L in cfg.lengths
+        ]
         b = m.world.bounds
         self.res = cfg.xy_resolution
         self.x0, self.y0 = b.xmin, b.ymin

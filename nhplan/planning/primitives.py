@@ -86,21 +86,28 @@ class Primitive:
 
 
 def make_primitives(
-    r_min: float, length: float, check_step: float, n_steer: int = 5
+    r_min: float,
+    length: float,
+    check_step: float,
+    n_steer: int = 5,
+    straight_length: float | None = None,
 ) -> tuple[Primitive, ...]:
     """Forward and reverse primitives over ``n_steer`` curvature levels (odd, >= 3).
 
     The levels are evenly spread in curvature from ``-1/r_min`` to ``+1/r_min``; ``steer`` is the
-    signed level index (``-(n_steer // 2) .. n_steer // 2``).
+    signed level index (``-(n_steer // 2) .. n_steer // 2``).  ``straight_length`` (default
+    ``length``) is the length of the straight ones: a straight move must leave its start cell,
+    which a turning move does through its yaw change.
     """
     if n_steer < 3 or n_steer % 2 == 0:
         raise ValueError("n_steer must be odd and >= 3")
     half = n_steer // 2
     prims = []
-    n = max(1, math.ceil(length / check_step - 1e-9))
     for gear in (1, -1):
         for k in range(-half, half + 1):
             kappa = k / half / r_min
-            s = np.linspace(0.0, gear * length, n + 1)[1:]
-            prims.append(Primitive(kappa, gear * length, k, arc_offsets(kappa, s)))
+            L = length if k != 0 or straight_length is None else max(length, straight_length)
+            n = max(1, math.ceil(L / check_step - 1e-9))
+            s = np.linspace(0.0, gear * L, n + 1)[1:]
+            prims.append(Primitive(kappa, gear * L, k, arc_offsets(kappa, s)))
     return tuple(prims)
