@@ -518,3 +518,20 @@ def test_mutated_images_raise_only_input_errors(tmp_path: Path) -> None:
 def test_duplicate_key_is_reported(tmp_path: Path) -> None:
     p = yaml_with(tmp_path, "bounds: [0, 0, 10, 10]\nstart: [1, 1, 0]\nstart: [2, 2, 0]\n")
     rejected(p, field="start", line=3, match="twice")
+
+
+def test_vehicle_from_a_yaml_file(tmp_path: Path) -> None:
+    write(
+        tmp_path,
+        "van.yaml",
+        "wheelbase: 3.0\nlength: 5.0\nwidth: 2.0\nrear_overhang: 1.0\nmax_steer: 0.5\nname: van\n",
+    )
+    p = yaml_with(tmp_path, "bounds: [0, 0, 10, 10]\nvehicle: van.yaml\n")
+    car = nhplan.load_world(p).vehicle
+    assert car is not None and car.name == "van" and car.wheelbase == 3.0
+    p = yaml_with(tmp_path, "bounds: [0, 0, 10, 10]\n\nvehicle: bus.yaml\n")
+    rejected(p, field="vehicle", line=3, match="vehicle file not found")
+    write(tmp_path, "bad.yaml", "wheelbase: -3\nlength: 5\nwidth: 2\nrear_overhang: 1\n")
+    p = yaml_with(tmp_path, "bounds: [0, 0, 10, 10]\nvehicle: bad.yaml\n")
+    with pytest.raises(InputError, match=r"bad\.yaml.*wheelbase"):
+        nhplan.load_world(p)

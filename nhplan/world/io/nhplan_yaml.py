@@ -10,7 +10,8 @@
       - circle: {center: [20, 10], radius: 1.5}
     start: [2, 10, 0.0]               # rear-axle centre x, y (m), yaw (rad)
     goal: [25, 10, 3.1416]
-    vehicle: car                      # a preset name, or a mapping of Car parameters
+    vehicle: car                      # a preset name, a mapping of Car parameters,
+                                      # or a vehicle YAML file (relative to this file)
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from shapely.validation import explain_validity
 
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
-from nhplan.vehicles import Car, vehicle
+from nhplan.vehicles import Car, load_vehicle, vehicle
 from nhplan.world.io._common import FieldPath, YamlDoc, describe, read_yaml
 from nhplan.world.model import Bounds, World
 
@@ -179,6 +180,13 @@ def _vehicle(doc: YamlDoc) -> Car:
     spec = doc.data["vehicle"]
     if not isinstance(spec, (str, Mapping)):
         doc.fail(f"must be a preset name or a mapping, got {describe(spec)}", ("vehicle",))
+    if isinstance(spec, str) and spec.lower().endswith((".yaml", ".yml")):
+        vpath = Path(spec).expanduser()
+        if not vpath.is_absolute():
+            vpath = Path(doc.source).parent / vpath
+        if not vpath.is_file():
+            doc.fail(f"vehicle file not found: {vpath}", ("vehicle",))
+        return load_vehicle(vpath)  # its errors name the vehicle file
     try:
         return vehicle(spec, source=doc.source)
     except InputError as err:
