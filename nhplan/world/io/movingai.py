@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nhplan.errors import MapFormatError
+from nhplan.errors import InputError, MapFormatError
 from nhplan.geometry import Pose
 from nhplan.world.io._common import read_text
 from nhplan.world.io.cells import grid_to_boxes
@@ -47,8 +47,23 @@ def _header_int(src: str, lineno: int, line: str, key: str) -> int:
     return value
 
 
+def _check_cell(cell_size: float, src: str) -> float:
+    if isinstance(cell_size, bool) or not isinstance(cell_size, (int, float)):
+        raise InputError(f"must be a number, got {cell_size!r}", source=src, field="cell_size")
+    if not (math.isfinite(cell_size) and cell_size > 0):
+        raise InputError(f"must be > 0 and finite, got {cell_size}", source=src, field="cell_size")
+    return float(cell_size)
+
+
 def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
     """Read a MovingAI ``.map`` file.
+
+    Parameters
+    ----------
+    path
+        The file.
+    cell_size
+        Side of a cell in metres.
 
     Raises
     ------
@@ -56,6 +71,7 @@ def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
         A bad header, or a grid whose rows or row lengths do not match ``height``/``width``.
     """
     src = str(path)
+    cell_size = _check_cell(cell_size, src)
     lines = read_text(path).splitlines()
     if len(lines) < 4:
         raise MapFormatError(
@@ -125,6 +141,7 @@ def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
         does not match the map, or a cell outside the map.
     """
     src = str(path)
+    cell_size = _check_cell(cell_size, src)
     lines = read_text(path).splitlines()
     head = lines[0].split()
     if len(head) != 2 or head[0].lower() != "version":
