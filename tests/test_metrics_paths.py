@@ -87,7 +87,10 @@ def _check_sampled(path: SteeringPath, q0: tuple[float, ...], q1: tuple[float, .
 @pytest.mark.parametrize("seed", [1, 2])
 def test_shortest_paths_sample_from_q0_to_q1(seed: int) -> None:
     for q0, q1, r in _pairs(150, seed):
-        for steer, dist in ((reeds_shepp_path, reeds_shepp_distance), (dubins_path, dubins_distance)):
+        for steer, dist in (
+            (reeds_shepp_path, reeds_shepp_distance),
+            (dubins_path, dubins_distance),
+        ):
             path = steer(q0, q1, r)
             assert path is not None
             _check_sampled(path, q0, q1)

@@ -28,6 +28,8 @@ WORDS = ("LSL", "RSR", "RSL", "LSR", "RLR", "LRL")
 @njit(cache=True, inline="always")
 def _mod2pi(a: float) -> float:
     v = a - TWO_PI * math.floor(a / TWO_PI)
+    if v < 0.0:  # a tiny negative a whose quotient rounded to -0
+        v += TWO_PI
     if v >= TWO_PI:
         v -= TWO_PI
     return v

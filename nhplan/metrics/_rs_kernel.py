@@ -408,7 +408,8 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                             v = _m2pi((-pr if tf else pr) - HALF_PI - t)
                             if t >= -ZERO and v <= ZERO:
                                 k = (32 if back else 24) + 2 * refl + tf
-                                best, kbest = _upd(abs(t) + HALF_PI + abs(u) + abs(v), k, best, kbest)
+                                length = abs(t) + HALF_PI + abs(u) + abs(v)
+                                best, kbest = _upd(length, k, best, kbest)
             # 8.10 L R S R (backwards: R S R L); angle of (-eta, xi)
             if brho2 >= 4.0:
                 u = 2.0 - brho
@@ -420,7 +421,8 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                             v = _m2pi(t + HALF_PI - (-pr if tf else pr))
                             if t >= -ZERO and v <= ZERO:
                                 k = (36 if back else 28) + 2 * refl + tf
-                                best, kbest = _upd(abs(t) + HALF_PI + abs(u) + abs(v), k, best, kbest)
+                                length = abs(t) + HALF_PI + abs(u) + abs(v)
+                                best, kbest = _upd(length, k, best, kbest)
             # 8.11 L R S L R
             if not back and brho2 >= 20.0:
                 u = 4.0 - math.sqrt(brho2 - 4.0)
@@ -434,7 +436,8 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                         )
                         v = _m2pi(t - (-pr if tf else pr))
                         if t >= -ZERO and v >= -ZERO:
-                            best, kbest = _upd(abs(t) + PI + abs(u) + abs(v), 40 + 2 * refl + tf, best, kbest)
+                            length = abs(t) + PI + abs(u) + abs(v)
+                            best, kbest = _upd(length, 40 + 2 * refl + tf, best, kbest)
     return best, kbest
 
 
