@@ -97,3 +97,21 @@ def test_shipped_worlds_gaps_fit_the_car() -> None:
         ]
         assert ids[0] >= 0 and ids[0] == ids[1], name
         assert np.isfinite(core.area)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_shipped_world_start_goal_valid_for_fcl_checker(path: Path) -> None:
+    """The collision engineer's FCL checker agrees: start and goal are valid, with room to spare
+    for the planners' default margin, and the shapely clearance matches FCL's."""
+    world = nhplan.load_world(path)
+    assert world.vehicle is not None and world.start is not None and world.goal is not None
+    checker = nhplan.CollisionChecker(world, world.vehicle, margin=0.1)
+    ends = np.array([world.start.as_array(), world.goal.as_array()])
+    assert checker.is_valid(ends).all()
+    exact = nhplan.CollisionChecker(world, world.vehicle)
+    fcl_clear = exact.clearance(ends)
+    box = shapely.box(*world.bounds.as_list())
+    for pose, clear in zip((world.start, world.goal), fcl_clear, strict=True):
+        fp = footprint(world, pose)
+        expect = min(fp.distance(world.obstacle_union), fp.distance(box.exterior))
+        assert clear == pytest.approx(expect, abs=1e-3)
