@@ -33,7 +33,9 @@ def _header_int(src: str, lineno: int, line: str, key: str) -> int:
     parts = line.split()
     if len(parts) != 2 or parts[0].lower() != key:
         raise MapFormatError(
-            f"expected '{key} <number>', got {line.strip()[:40]!r}", source=src, line=lineno,
+            f"expected '{key} <number>', got {line.strip()[:40]!r}",
+            source=src,
+            line=lineno,
             field=key,
         )
     try:
@@ -80,7 +82,9 @@ def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
     first = lines[0].split()
     if len(first) != 2 or first[0].lower() != "type":
         raise MapFormatError(
-            f"expected 'type octile', got {lines[0].strip()[:40]!r}", source=src, line=1,
+            f"expected 'type octile', got {lines[0].strip()[:40]!r}",
+            source=src,
+            line=1,
             field="type",
         )
     height = _header_int(src, 2, lines[1], "height")
@@ -95,13 +99,17 @@ def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
     if len(rows) != height:
         raise MapFormatError(
             f"header says height {height} but the grid has {len(rows)} rows",
-            source=src, line=2, field="height",
+            source=src,
+            line=2,
+            field="height",
         )
     for i, row in enumerate(rows):
         if len(row) != width:
             raise MapFormatError(
                 f"header says width {width} but grid row {i} has {len(row)} characters",
-                source=src, line=5 + i, field="width",
+                source=src,
+                line=5 + i,
+                field="width",
             )
     chars = np.frombuffer("".join(rows).encode("utf-8", "replace"), dtype=np.uint8)
     if chars.size != width * height:  # a non-ASCII character somewhere
@@ -146,7 +154,9 @@ def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
     head = lines[0].split()
     if len(head) != 2 or head[0].lower() != "version":
         raise MapFormatError(
-            f"expected 'version 1', got {lines[0].strip()[:40]!r}", source=src, line=1,
+            f"expected 'version 1', got {lines[0].strip()[:40]!r}",
+            source=src,
+            line=1,
             field="version",
         )
     maps: dict[str, World] = {}
@@ -161,7 +171,8 @@ def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
             raise MapFormatError(
                 "expected 9 tab-separated fields (bucket map W H sx sy gx gy optimal_length), "
                 f"got {len(parts)}",
-                source=src, line=lineno,
+                source=src,
+                line=lineno,
             )
         names = ("bucket", "map", "width", "height", "sx", "sy", "gx", "gy", "optimal_length")
         ints: dict[str, int] = {}
@@ -172,19 +183,25 @@ def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
                 ints[key] = int(raw)
             except ValueError:
                 raise MapFormatError(
-                    f"must be a whole number, got {raw.strip()!r}", source=src, line=lineno,
+                    f"must be a whole number, got {raw.strip()!r}",
+                    source=src,
+                    line=lineno,
                     field=key,
                 ) from None
         try:
             optimal = float(parts[8])
         except ValueError:
             raise MapFormatError(
-                f"must be a number, got {parts[8].strip()!r}", source=src, line=lineno,
+                f"must be a number, got {parts[8].strip()!r}",
+                source=src,
+                line=lineno,
                 field="optimal_length",
             ) from None
         if not math.isfinite(optimal) or optimal < 0:
             raise MapFormatError(
-                f"must be a finite number >= 0, got {optimal}", source=src, line=lineno,
+                f"must be a finite number >= 0, got {optimal}",
+                source=src,
+                line=lineno,
                 field="optimal_length",
             )
         map_name = parts[1].strip()
@@ -200,13 +217,17 @@ def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
         if (ints["width"], ints["height"]) != (w, h):
             raise MapFormatError(
                 f"says the map is {ints['width']} x {ints['height']} but {map_name} is {w} x {h}",
-                source=src, line=lineno, field="width",
+                source=src,
+                line=lineno,
+                field="width",
             )
         for cx, cy in (("sx", "sy"), ("gx", "gy")):
             if not (0 <= ints[cx] < w and 0 <= ints[cy] < h):
                 raise MapFormatError(
                     f"cell ({ints[cx]}, {ints[cy]}) is outside the {w} x {h} map",
-                    source=src, line=lineno, field=cx,
+                    source=src,
+                    line=lineno,
+                    field=cx,
                 )
         sx, sy = cell_center(ints["sx"], ints["sy"], h, cell_size)
         gx, gy = cell_center(ints["gx"], ints["gy"], h, cell_size)

@@ -64,9 +64,7 @@ def read_nhplan_yaml(path: Path, doc: YamlDoc | None = None) -> World:
         doc.fail(f"an nhplan world must be a YAML mapping, got {describe(data)}")
     unknown = [str(k) for k in data if k not in _TOP_KEYS]
     if unknown:
-        doc.fail(
-            f"unknown key '{unknown[0]}' (known: {', '.join(_TOP_KEYS)})", (unknown[0],)
-        )
+        doc.fail(f"unknown key '{unknown[0]}' (known: {', '.join(_TOP_KEYS)})", (unknown[0],))
     if "bounds" not in data:
         doc.fail("missing required key 'bounds' ([xmin, ymin, xmax, ymax])")
     xmin, ymin, xmax, ymax = doc.numbers(("bounds",), 4, "[xmin, ymin, xmax, ymax]")
@@ -154,7 +152,7 @@ def _polygon(doc: YamlDoc, path: FieldPath, pts: Any) -> BaseGeometry:
     if not isinstance(pts, Sequence) or isinstance(pts, str):
         doc.fail(f"must be a list of [x, y] points, got {describe(pts)}", path)
     coords = [tuple(doc.numbers((*path, j), 2, "[x, y]")) for j in range(len(pts))]
-    distinct = {c for c in coords}
+    distinct = set(coords)
     if len(coords) < 3 or len(distinct) < 3:
         doc.fail(f"a polygon needs at least 3 distinct points, got {len(distinct)}", path)
     poly = shapely.Polygon(coords)
@@ -193,4 +191,4 @@ def _vehicle(doc: YamlDoc) -> Car:
         sub: FieldPath = ("vehicle",)
         if err.field and err.field.startswith("vehicle.") and isinstance(spec, Mapping):
             sub = ("vehicle", err.field.split(".", 1)[1])
-        doc.fail(err.message, sub if doc.line(sub) else ("vehicle",))
+        doc.fail(err.message, sub)

@@ -140,14 +140,16 @@ def load_ros_image(
     """
     path = Path(image)
     src = str(path)
-    res = check_number(resolution, lambda m: _bad(m, "resolution"))
+    res = check_number(resolution, lambda m: _bad(m, "resolution", src))
     if res <= 0:
-        raise InputError(f"must be > 0, got {res:g}", field="resolution")
-    org = [check_number(v, lambda m: _bad(m, "origin")) for v in origin]
+        raise InputError(f"must be > 0, got {res:g}", source=src, field="resolution")
+    org = [check_number(v, lambda m: _bad(m, "origin", src)) for v in origin]
     if len(org) not in (2, 3):
-        raise InputError("must be [x, y] or [x, y, yaw]", field="origin")
+        raise InputError("must be [x, y] or [x, y, yaw]", source=src, field="origin")
     if mode not in MODES:
-        raise InputError(f"unknown mode {mode!r} (known: {', '.join(MODES)})", field="mode")
+        raise InputError(
+            f"unknown mode {mode!r} (known: {', '.join(MODES)})", source=src, field="mode"
+        )
     occupied, unknown = image_occupancy(
         path, negate=negate, occupied_thresh=occupied_thresh, free_thresh=free_thresh, mode=mode
     )
@@ -175,8 +177,8 @@ def load_ros_image(
     )
 
 
-def _bad(message: str, field: str) -> Any:
-    raise InputError(message, field=field)
+def _bad(message: str, field: str, src: str) -> Any:
+    raise InputError(message, source=src, field=field)
 
 
 def image_occupancy(

@@ -65,7 +65,8 @@ def read_tpcap(path: Path) -> World:
     if len(values) < 7:
         raise MapFormatError(
             f"needs at least 7 values (x0, y0, th0, xf, yf, thf, N), got {len(values)}",
-            source=src, line=lineno,
+            source=src,
+            line=lineno,
         )
 
     def count(i: int, what: str, minimum: int) -> int:
@@ -73,7 +74,9 @@ def read_tpcap(path: Path) -> World:
         if v != int(v) or v < minimum:
             raise MapFormatError(
                 f"{what} must be a whole number >= {minimum}, got {v:g}",
-                source=src, line=lineno, field=name(i) if i == 6 else f"n_{i - 6}",
+                source=src,
+                line=lineno,
+                field=name(i) if i == 6 else f"n_{i - 6}",
             )
         return int(v)
 
@@ -81,7 +84,9 @@ def read_tpcap(path: Path) -> World:
     if len(values) < 7 + n_obs:
         raise MapFormatError(
             f"N = {n_obs} obstacles but only {len(values) - 7} vertex counts follow",
-            source=src, line=lineno, field="N",
+            source=src,
+            line=lineno,
+            field="N",
         )
     sizes = [count(7 + k, "a vertex count", 3) for k in range(n_obs)]
     expected = 7 + n_obs + 2 * sum(sizes)
@@ -89,7 +94,8 @@ def read_tpcap(path: Path) -> World:
         raise MapFormatError(
             f"expected {expected} values for {n_obs} obstacles with {sum(sizes)} vertices, "
             f"got {len(values)}",
-            source=src, line=lineno,
+            source=src,
+            line=lineno,
         )
     start = Pose(*values[0:3])
     goal = Pose(*values[3:6])
