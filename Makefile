@@ -18,7 +18,8 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 demo: $(STAMP)
 	mkdir -p demo
-	$(BIN)/nhplan show maps/parallel_parking.yaml -o demo/world.png
+	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 10 \
+		--out demo/parking.json --image demo/parking.png
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 tests

@@ -163,7 +163,8 @@ def run_plan(args: argparse.Namespace) -> int:
     if len(result.states):
         viol = ", ".join(f"{k} {v}" for k, v in result.violations.items() if v)
         print(
-            f"{result.status.value}: length {result.length:.2f} m, {result.cusps} cusps, "
+            f"{result.status.value}: length {result.length:.2f} m, "
+            f"{result.cusps} cusp{'' if result.cusps == 1 else 's'}, "
             f"{len(result.states)} states, {result.planning_time:.2f} s, {feasible}"
             + (f" ({viol})" if viol else "")
         )

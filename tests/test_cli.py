@@ -51,7 +51,7 @@ def nhplan(*args: str | Path) -> subprocess.CompletedProcess[str]:
         [sys.executable, "-m", "nhplan_cli", *map(str, args)],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=60,
     )
 
 
@@ -134,9 +134,10 @@ def test_validate_reports_a_start_in_collision(tmp_path: Path) -> None:
     assert "Traceback" not in proc.stderr
 
 
-def test_validate_does_not_import_ompl_or_matplotlib(open_map: Path) -> None:
+def _imported(*args: str | Path) -> set[str]:
+    """Top-level modules imported by running ``nhplan *args`` (from ``-X importtime``)."""
     proc = subprocess.run(
-        [sys.executable, "-X", "importtime", "-m", "nhplan_cli", "validate", open_map],
+        [sys.executable, "-X", "importtime", "-m", "nhplan_cli", *map(str, args)],
         capture_output=True,
         text=True,
         timeout=60,
@@ -144,7 +145,14 @@ def test_validate_does_not_import_ompl_or_matplotlib(open_map: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     modules = {ln.split("|")[-1].strip().split(".")[0] for ln in proc.stderr.splitlines()}
     assert "nhplan" in modules and "yaml" in modules  # importtime output really was parsed
-    assert not modules & {"ompl", "matplotlib"}, modules & {"ompl", "matplotlib"}
+    return modules
+
+
+def test_start_up_does_not_import_heavy_parts(open_map: Path, tmp_path: Path) -> None:
+    assert not _imported("validate", open_map) & {"ompl", "matplotlib"}
+    show = _imported("show", open_map, "-o", tmp_path / "w.png")
+    assert "matplotlib" in show and "ompl" not in show
+    assert not _imported("planners") & {"ompl", "matplotlib", "fcl"}
 
 
 # --- show --------------------------------------------------------------------------------

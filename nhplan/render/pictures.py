@@ -160,7 +160,8 @@ def draw_result(
     if title is None:
         title = (
             f"{result.planner} / {result.metric}: {result.status.value}, "
-            f"length {result.length:.2f} m, {result.cusps} cusps, {result.planning_time:.2f} s"
+            f"length {result.length:.2f} m, {result.cusps} cusp{'' if result.cusps == 1 else 's'}, "
+            f"{result.planning_time:.2f} s"
         )
         if len(states) and not result.feasible:
             title += ", NOT feasible"
