@@ -206,30 +206,36 @@ def test_importing_nhplan_does_not_load_fcl() -> None:
     assert out.stdout.split() == ["False", "False"]
 
 
-def test_field_bounds_are_conservative() -> None:
+def test_field_bounds_are_conservative_and_tight() -> None:
     world = hand_world()
-    parts = [g for g in shapely.get_parts(world.obstacle_union)]
-    field = build_clearance_field(parts, (-0.3, -0.3), 0.1, (230, 310))
+    parts = list(shapely.get_parts(world.obstacle_union))
+    h, reach = 0.1, 1.5
+    field = build_clearance_field(parts, (-0.3, -0.3), h, (230, 310), reach=reach)
     rng = np.random.default_rng(19)
     x, y = rng.uniform(0, 30, 20000), rng.uniform(0, 22, 20000)
     lower, upper = field.lookup(x, y)
     dist = shapely.distance(shapely.points(x, y), world.obstacle_union)
-    assert np.all(lower <= dist + 1e-9)
-    # upper bounds a distance to a point inside an obstacle, hence to the obstacles
-    assert np.all(upper + 1e-9 >= dist)
-    # and they are useful: tight to within a few cells
-    free = dist > 0
-    assert np.all(dist[free] - lower[free] <= 3 * 0.1)
+    assert np.all(lower <= dist + 1e-6)
+    assert np.all(upper >= dist - 1e-6)
+    # exact centre distances: within a cell diagonal of the truth inside the reach
+    close = dist < reach - h
+    assert np.all(dist[close] - lower[close] <= math.sqrt(2) * h + 1e-6)
+    assert np.all(upper[close] - dist[close] <= math.sqrt(2) * h + 1e-6)
+    far = dist > reach + h
+    assert np.all(lower[far] >= reach - h / math.sqrt(2) - 1e-6)
     off_lower, off_upper = field.lookup(np.array([-5.0, 40.0]), np.array([0.0, 0.0]))
     assert np.all(np.isneginf(off_lower)) and np.all(np.isposinf(off_upper))
 
 
-def test_grid_aligned_field_represents_cells_exactly() -> None:
+def test_field_centres_inside_obstacles_are_at_distance_zero() -> None:
     cells = shapely.union_all([shapely.box(2, 2, 3, 5), shapely.box(3, 4, 6, 5)])
     parts = list(shapely.get_parts(cells))
-    field = build_clearance_field(parts, (0.0, 0.0), 0.25, (40, 40))
-    grid = field.lower_grid()
-    # cells inside the obstacle are (and only they are) at distance <= 0 - sqrt(2)h
+    field = build_clearance_field(parts, (0.0, 0.0), 0.25, (40, 40), reach=1.0)
+    lo = field.lower_grid()
+    hi = field.table[:-1, 1].reshape(40, 40)
     centres = np.arange(40) * 0.25 + 0.125
     inside = shapely.contains_xy(cells, centres[None, :], centres[:, None])
-    np.testing.assert_array_equal(grid <= -math.sqrt(2) * 0.25 + 1e-6, inside)
+    np.testing.assert_array_equal(hi == 0.0, inside)
+    np.testing.assert_array_equal(lo == 0.0, inside)
+    want = shapely.distance(shapely.points(*np.meshgrid(centres, centres)), cells)
+    np.testing.assert_allclose(lo, np.minimum(want, 1.0), atol=1e-6)

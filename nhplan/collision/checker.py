@@ -170,7 +170,10 @@ class CollisionChecker:
         self.field: ClearanceField | None = None
         if self._use_prefilter:
             union = polygon_parts([shapely.union_all(local)]) if local else []
-            self.field = build_clearance_field(union, *self._raster_frame())
+            reach = max(g.covers[0].radius for g in self._bodies) + self.cell_size
+            self.field = build_clearance_field(union, *self._raster_frame(), reach=reach)
+            # (lo, hi) float32 pairs seen as one uint64 each: one gather per lookup
+            self._table64 = self.field.table.view(np.uint64).ravel()
 
     # --- construction helpers ------------------------------------------------------------
     def _choose_cell(self, cell_size: float | None) -> float:
@@ -278,8 +281,8 @@ class CollisionChecker:
                     if sel.size == 0:
                         break
                     rows = self._cover_rows(cov, x[sel, k], y[sel, k], c[sel, k], s[sel, k])
-                    body_free = np.all(rows[..., 0] > cov.radius, axis=1)
-                    body_hit = np.any(rows[..., 1] <= cov.inner, axis=1)
+                    body_free = np.all(rows[..., 0] > cov.free_above, axis=1)
+                    body_hit = np.any(rows[..., 1] <= cov.hit_at_most, axis=1)
                     hit[sel[body_hit]] = True
                     doubt[sel[body_free], k] = False
                     sel = sel[~body_free & ~body_hit]
@@ -333,11 +336,17 @@ class CollisionChecker:
         assert f is not None
         inv = 1.0 / f.cell
         ci, si = (c * inv)[:, None], (s * inv)[:, None]
-        jf = ((X - f.origin[0]) * inv)[:, None] + ci * cov.ox - si * cov.oy
-        if_ = ((Y - f.origin[1]) * inv)[:, None] + si * cov.ox + ci * cov.oy
-        idx = np.floor(if_) * f.cols + np.floor(jf)
+        jf = ((X - f.origin[0]) * inv)[:, None] + ci * cov.ox
+        if_ = ((Y - f.origin[1]) * inv)[:, None] + si * cov.ox
+        if cov.oy.any():
+            jf -= si * cov.oy
+            if_ += ci * cov.oy
+        # in-bounds bodies lie inside the raster's pad, where truncation is floor
+        idx = if_.astype(np.intp)
+        idx *= f.cols
+        idx += jf.astype(np.intp)
         np.clip(idx, 0, f.sentinel, out=idx)
-        return f.table[idx.astype(np.intp)]
+        return self._table64.take(idx).view(np.float32).reshape((*idx.shape, 2))
 
     def _fcl_valid(
         self,
@@ -396,10 +405,10 @@ class CollisionChecker:
                     rows = self._cover_rows(
                         cov, np.array([X]), np.array([Y]), np.array([c]), np.array([s])
                     )[0]
-                    if np.any(rows[:, 1] <= cov.inner):
+                    if np.any(rows[:, 1] <= cov.hit_at_most):
                         st.prefilter_collision += 1
                         return False
-                    if np.all(rows[:, 0] > cov.radius):
+                    if np.all(rows[:, 0] > cov.free_above):
                         body_free = True
                         break
                 if not body_free:
@@ -446,7 +455,7 @@ class CollisionChecker:
             if self.field is not None:
                 cov = g.covers[-1]
                 rows = self._cover_rows(cov, X, Y, c[:, k], s[:, k])
-                hit[:, k] = np.any(rows[..., 1] <= cov.inner, axis=1)
+                hit[:, k] = np.any(rows[..., 1] <= cov.hit_at_most, axis=1)
         self.stats.clearance_queries += n
         xs, ys, yaws = x.tolist(), y.tolist(), yaw.tolist()
         res = result.tolist()

@@ -29,26 +29,35 @@ __all__ = ["BodyShape", "DiscCover", "body_shape", "lattice"]
 @dataclass(frozen=True, eq=False)
 class DiscCover:
     """Disc centres ``(ox, oy)`` in the rectangle-centre frame, one covering radius, and the
-    radius of the largest disc inside the rectangle around each centre."""
+    radius of the largest disc inside the rectangle around each centre.
+
+    ``free_above`` and ``hit_at_most`` are the same tests expressed on a clearance field's
+    cell-centre bounds: ``lo > radius + slack`` proves the disc free and
+    ``hi <= inner - slack`` proves it meets an obstacle, ``slack`` being the field's cell
+    half-diagonal (the farthest a disc centre can be from its cell centre).
+    """
 
     ox: NDArray[np.float64]
     oy: NDArray[np.float64]
     radius: float
     inner: NDArray[np.float64]
+    free_above: float
+    hit_at_most: NDArray[np.float64]
 
     @property
     def size(self) -> int:
         return int(self.ox.size)
 
 
-def lattice(hx: float, hy: float, nx: int, ny: int) -> DiscCover:
+def lattice(hx: float, hy: float, nx: int, ny: int, slack: float = 0.0) -> DiscCover:
     """The ``nx x ny`` lattice cover of the rectangle ``[-hx, hx] x [-hy, hy]``."""
     ax, ay = 2.0 * hx / nx, 2.0 * hy / ny
     xs = -hx + (np.arange(nx) + 0.5) * ax
     ys = -hy + (np.arange(ny) + 0.5) * ay
     ox, oy = (a.ravel() for a in np.meshgrid(xs, ys, indexing="ij"))
     inner = np.minimum(hx - np.abs(ox), hy - np.abs(oy))
-    return DiscCover(ox, oy, math.hypot(0.5 * ax, 0.5 * ay), inner)
+    radius = math.hypot(0.5 * ax, 0.5 * ay)
+    return DiscCover(ox, oy, radius, inner, radius + slack, inner - slack)
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,7 +75,8 @@ class BodyShape:
 def body_shape(
     rect: Rectangle, margin: float, cell: float, n_discs: int | None = None
 ) -> BodyShape:
-    """Inflate ``rect`` by ``margin`` and build its covers for a raster of cell ``cell``.
+    """Inflate ``rect`` by ``margin`` and build its covers for a clearance field of cell
+    ``cell`` (see :mod:`nhplan.collision.distance_field`).
 
     The first cover is ``n_discs`` discs along the long axis (default ``ceil(1.5 * long /
     short)``); the next ones use roughly square sub-rectangles of half, then a sixth, of the
@@ -77,8 +87,12 @@ def body_shape(
     hx, hy = 0.5 * (xmax - xmin), 0.5 * (ymax - ymin)
     long_, short = max(hx, hy), min(hx, hy)
 
+    slack = cell / math.sqrt(2.0)
+
     def cover(n_long: int, n_short: int) -> DiscCover:
-        return lattice(hx, hy, n_long, n_short) if hx >= hy else lattice(hx, hy, n_short, n_long)
+        if hx >= hy:
+            return lattice(hx, hy, n_long, n_short, slack)
+        return lattice(hx, hy, n_short, n_long, slack)
 
     k = n_discs if n_discs is not None else max(1, math.ceil(1.5 * long_ / short))
     covers = [cover(k, 1)]

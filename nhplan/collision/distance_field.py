@@ -1,28 +1,24 @@
 """A conservative clearance field: a raster of distance bounds that decides most checks.
 
-The plane is cut into square cells of side ``h``.  Two masks are rasterised from the obstacle
-polygons:
+The plane is cut into square cells of side ``h``.  For every cell centre ``c`` the field stores
+bounds ``lo(c) <= d(c) <= hi(c)`` on ``d(c)``, the Euclidean distance from ``c`` to the
+obstacles (0 inside them):
 
-* ``over`` - every cell whose centre is inside an obstacle or whose open interior is crossed by
-  an obstacle boundary.  Every obstacle point lies in a closed ``over`` cell (if a cell holds an
-  obstacle point but its centre is outside, the segment between them crosses the boundary inside
-  the open cell; a boundary point on a cell edge is a limit of interior points of a neighbour).
-* ``under`` - every cell whose centre is inside an obstacle and whose open interior meets no
-  boundary: the whole closed cell is then inside that obstacle.
+* cells whose centre lies inside an obstacle: ``lo = hi = 0``;
+* cells whose centre is within ``reach`` of an obstacle boundary: ``lo = hi = d(c)``, computed
+  exactly (point-to-segment distances over every boundary segment within ``reach``);
+* all other cells: ``lo = reach`` (every segment within ``reach`` was examined and none was
+  nearer) and ``hi`` = the nearest examined segment, or ``inf``.
 
-A Euclidean distance transform of each mask (in cells) then gives, for any point ``p`` of a cell
-``c`` (``|p - centre(c)| <= h / sqrt(2)``):
+Any point ``p`` of a cell is within ``h / sqrt(2)`` of its centre, so
+``lo(c) - h / sqrt(2) <= distance(p, obstacles) <= hi(c) + h / sqrt(2)``: a disc of radius
+``r`` around ``p`` is surely free when the left side exceeds ``r`` and surely meets an obstacle
+when the right side is at most ``r``.
 
-* ``lower(c) = h * (edt_over(c) - sqrt(2))  <=  distance(p, obstacles)`` (the point and the
-  nearest obstacle point are each within ``h / sqrt(2)`` of their cell centres);
-* ``upper(c) = h * edt_under(c) + h / sqrt(2)  >=  distance(p, a point inside an obstacle)``
-  (and ``0`` inside ``under`` cells).
-
-So a disc of radius ``r`` centred at ``p`` is surely free when ``lower > r`` and surely meets an
-obstacle when ``upper < r``.  Boundary crossings are decided in floating point against cells
-shrunk by ``1e-7 h``, so the bounds hold up to that sliver (well below a micrometre).
-Boundaries that lie exactly on cell lines (occupancy grids rasterised at an aligned cell size)
-therefore mark no extra cells, and such grids are represented without loss.
+Compared with a distance transform of a rasterised obstacle mask (where the bound loses
+``h / sqrt(2)`` at the query point *and* at the obstacle's cell), exact centre distances lose
+only the first, and the collision side needs no cell wholly inside an obstacle.  Values are
+stored as float32 rounded outward.
 """
 
 from __future__ import annotations
@@ -38,7 +34,7 @@ from numpy.typing import NDArray
 __all__ = ["ClearanceField", "build_clearance_field"]
 
 _SQRT2 = math.sqrt(2.0)
-_SHRINK = 1e-7  # cells are shrunk by this fraction of h for the boundary-crossing test
+_PAIRS_PER_CHUNK = 2_000_000  # (cell, segment) pairs evaluated per numpy batch
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,22 +49,29 @@ class ClearanceField:
         Cell side ``h`` (m).
     rows, cols
         Raster size.
+    reach
+        Centre distances below this are exact.
     table
-        ``float32[rows * cols + 1, 2]``: column 0 the lower bound on the distance from any point
-        of the cell to the obstacles, column 1 the upper bound on the distance to a point inside
-        an obstacle.  The last row is a sentinel ``(-inf, inf)`` for points off the raster.
-        Both are rounded outward when stored as float32.
+        ``float32[rows * cols + 1, 2]``: bounds ``(lo, hi)`` on the distance from each cell
+        centre to the obstacles, row-major from the lowest row; the last row is a sentinel
+        ``(-inf, inf)`` for points off the raster.
     """
 
     origin: tuple[float, float]
     cell: float
     rows: int
     cols: int
+    reach: float
     table: NDArray[np.float32]
 
     @property
     def sentinel(self) -> int:
         return self.rows * self.cols
+
+    @property
+    def half_diagonal(self) -> float:
+        """The farthest a point of a cell can be from its centre."""
+        return self.cell / _SQRT2
 
     def cell_index(self, x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.intp]:
         """Flat cell index of each point (the sentinel for points off the raster)."""
@@ -81,18 +84,20 @@ class ClearanceField:
 
     def lookup(
         self, x: NDArray[np.float64], y: NDArray[np.float64]
-    ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-        """``(lower, upper)`` distance bounds at points ``x, y`` (any matching shapes)."""
-        rows = self.table[self.cell_index(np.asarray(x), np.asarray(y))]
-        return rows[..., 0], rows[..., 1]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(lower, upper)`` bounds on the distance from points ``x, y`` to the obstacles."""
+        rows = self.table[self.cell_index(np.asarray(x), np.asarray(y))].astype(np.float64)
+        return rows[..., 0] - self.half_diagonal, rows[..., 1] + self.half_diagonal
 
     def lower_grid(self) -> NDArray[np.float32]:
-        """The lower bounds as a ``(rows, cols)`` image (row 0 = lowest y)."""
+        """The centre lower bounds as a ``(rows, cols)`` image (row 0 = lowest y)."""
         return self.table[:-1, 0].reshape(self.rows, self.cols)
 
 
-def _ring_segments(polygons: Sequence[shapely.Polygon]) -> NDArray[np.float64]:
-    """All boundary segments ``(S, 2, 2)`` of the polygons (exteriors and holes)."""
+def _ring_segments(polygons: Sequence[shapely.Polygon], max_length: float) -> NDArray[np.float64]:
+    """All boundary segments ``(S, 2, 2)`` of the polygons (exteriors and holes), long ones
+    cut into pieces of at most ``max_length`` (the distance to a segment is the least distance
+    to its pieces)."""
     rings = []
     for poly in polygons:
         rings.append(poly.exterior)
@@ -101,52 +106,69 @@ def _ring_segments(polygons: Sequence[shapely.Polygon]) -> NDArray[np.float64]:
         return np.zeros((0, 2, 2))
     coords, index = shapely.get_coordinates(np.array(rings, dtype=object), return_index=True)
     same = index[1:] == index[:-1]
-    return np.stack([coords[:-1][same], coords[1:][same]], axis=1)
+    a, b = coords[:-1][same], coords[1:][same]
+    pieces = np.maximum(np.ceil(np.hypot(*(b - a).T) / max_length).astype(np.int64), 1)
+    seg = np.repeat(np.arange(len(a)), pieces)
+    k = np.arange(int(pieces.sum())) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    t0 = (k / pieces[seg])[:, None]
+    t1 = ((k + 1) / pieces[seg])[:, None]
+    d = (b - a)[seg]
+    start = a[seg] + t0 * d
+    end = np.where(t1 >= 1.0, b[seg], a[seg] + t1 * d)
+    return np.stack([start, end], axis=1)
 
 
-def _crossed_cells(
-    segments: NDArray[np.float64], ox: float, oy: float, h: float, rows: int, cols: int
-) -> NDArray[np.intp]:
-    """Flat indices of raster cells whose (shrunk) interior a segment passes through."""
+def _centre_distances(
+    segments: NDArray[np.float64],
+    ox: float,
+    oy: float,
+    h: float,
+    rows: int,
+    cols: int,
+    reach: float,
+) -> NDArray[np.float64]:
+    """Least distance from each cell centre to the segments that come within ``reach`` of it
+    (``inf`` where none does); exact for every centre closer than ``reach`` to a segment."""
+    best = np.full(rows * cols, np.inf)
     if len(segments) == 0:
-        return np.zeros(0, dtype=np.intp)
+        return best
     a, b = segments[:, 0, :], segments[:, 1, :]
-    length = np.hypot(*(b - a).T)
-    n = np.maximum(np.ceil(length / (0.5 * h)).astype(np.int64), 1) + 1  # samples <= h/2 apart
-    seg = np.repeat(np.arange(len(segments)), n)
-    start = np.cumsum(n) - n
-    t = (np.arange(int(n.sum())) - np.repeat(start, n)) / np.repeat(n - 1, n)
-    p = a[seg] + t[:, None] * (b - a)[seg]
-    cj = np.floor((p[:, 0] - ox) / h).astype(np.int64)
-    ci = np.floor((p[:, 1] - oy) / h).astype(np.int64)
-    # Candidate (cell, segment) pairs: the 3x3 neighbourhood of every sample's cell holds every
-    # cell the segment passes through (a passing point is within h/4 of a sample).
-    di, dj = np.meshgrid(np.arange(-1, 2), np.arange(-1, 2), indexing="ij")
-    ci = (ci[:, None] + di.ravel()[None, :]).ravel()
-    cj = (cj[:, None] + dj.ravel()[None, :]).ravel()
-    seg = np.repeat(seg, 9)
-    ok = (ci >= 0) & (ci < rows) & (cj >= 0) & (cj < cols)
-    key = np.unique((ci[ok] * cols + cj[ok]) * len(segments) + seg[ok])
-    cell, seg = np.divmod(key, len(segments))
-    ci, cj = np.divmod(cell, cols)
-    # Exact-in-floating-point Liang-Barsky clip of the segment against the shrunk cell.
-    eps = _SHRINK * h
-    lo = np.stack([ox + cj * h + eps, oy + ci * h + eps], axis=1)
-    hi = np.stack([ox + (cj + 1) * h - eps, oy + (ci + 1) * h - eps], axis=1)
-    pa, d = a[seg], (b - a)[seg]
-    t0 = np.zeros(len(seg))
-    t1 = np.ones(len(seg))
-    hit = np.ones(len(seg), dtype=bool)
-    for k in range(2):
-        flat = d[:, k] == 0.0
-        hit &= ~flat | ((pa[:, k] >= lo[:, k]) & (pa[:, k] <= hi[:, k]))
+    lo = np.minimum(a, b) - reach
+    hi = np.maximum(a, b) + reach
+    # centre j is ox + (j + 0.5) h; take every centre within the segment's reach box
+    j0 = np.clip(np.ceil((lo[:, 0] - ox) / h - 0.5), 0, cols).astype(np.int64)
+    j1 = np.clip(np.floor((hi[:, 0] - ox) / h - 0.5) + 1, 0, cols).astype(np.int64)
+    i0 = np.clip(np.ceil((lo[:, 1] - oy) / h - 0.5), 0, rows).astype(np.int64)
+    i1 = np.clip(np.floor((hi[:, 1] - oy) / h - 0.5) + 1, 0, rows).astype(np.int64)
+    nx = np.maximum(j1 - j0, 0)
+    ny = np.maximum(i1 - i0, 0)
+    count = nx * ny
+    ends = np.cumsum(count)
+    first = 0
+    while first < len(segments):
+        last = int(np.searchsorted(ends, ends[first] - count[first] + _PAIRS_PER_CHUNK, "right"))
+        last = max(last, first + 1)
+        sl = slice(first, last)
+        cnt = count[sl]
+        total = int(cnt.sum())
+        first = last
+        if total == 0:
+            continue
+        seg = np.repeat(np.arange(sl.start, sl.stop), cnt)
+        local = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        jj = j0[seg] + local % nx[seg]
+        ii = i0[seg] + local // nx[seg]
+        px = ox + (jj + 0.5) * h
+        py = oy + (ii + 0.5) * h
+        ax, ay = a[seg, 0], a[seg, 1]
+        dx, dy = b[seg, 0] - ax, b[seg, 1] - ay
+        dd = dx * dx + dy * dy
         with np.errstate(divide="ignore", invalid="ignore"):
-            ta = (lo[:, k] - pa[:, k]) / d[:, k]
-            tb = (hi[:, k] - pa[:, k]) / d[:, k]
-        t0 = np.where(flat, t0, np.maximum(t0, np.minimum(ta, tb)))
-        t1 = np.where(flat, t1, np.minimum(t1, np.maximum(ta, tb)))
-    hit &= t0 <= t1
-    return np.unique(cell[hit]).astype(np.intp)
+            t = np.where(dd > 0, ((px - ax) * dx + (py - ay) * dy) / dd, 0.0)
+        t = np.clip(t, 0.0, 1.0)
+        dist = np.hypot(px - (ax + t * dx), py - (ay + t * dy))
+        np.minimum.at(best, ii * cols + jj, dist)
+    return best
 
 
 def _inside_centres(
@@ -182,43 +204,37 @@ def build_clearance_field(
     origin: tuple[float, float],
     cell: float,
     shape: tuple[int, int],
+    reach: float,
 ) -> ClearanceField:
-    """Rasterise ``polygons`` and build the distance bounds.
+    """Build the distance bounds of ``polygons`` on a raster.
 
     Parameters
     ----------
     polygons
-        Obstacle polygons in the local frame (best: the parts of their union, so that a cell
-        covered by two touching obstacles counts as inside).
+        Obstacle polygons in the local frame (best: the parts of their union, so that shared
+        edges of touching obstacles are not boundaries).
     origin
         Lower-left corner of the raster.
     cell
         Cell side ``h`` (m), > 0.
     shape
         ``(rows, cols)``.
+    reach
+        Distance (m) up to which centre distances are computed exactly; beyond it the field
+        only knows "at least ``reach``".  Cost grows with ``reach`` times the boundary length.
     """
-    from scipy.ndimage import distance_transform_edt  # scipy is slow to import: only here
-
     rows, cols = int(shape[0]), int(shape[1])
     ox, oy = float(origin[0]), float(origin[1])
-    h = float(cell)
-    inside = _inside_centres(polygons, ox, oy, h, rows, cols)
-    flat_crossed = np.zeros(rows * cols, dtype=bool)
-    flat_crossed[_crossed_cells(_ring_segments(polygons), ox, oy, h, rows, cols)] = True
-    crossed = flat_crossed.reshape(rows, cols)
-    over = inside | crossed
-    under = inside & ~crossed
+    h, reach = float(cell), float(reach)
+    inside = _inside_centres(polygons, ox, oy, h, rows, cols).ravel()
+    segments = _ring_segments(polygons, max(reach, 4.0 * h))
+    near = _centre_distances(segments, ox, oy, h, rows, cols, reach)
+    lo = np.where(near < reach, near, reach)
+    hi = near
+    lo[inside] = 0.0
+    hi[inside] = 0.0
     table = np.empty((rows * cols + 1, 2), dtype=np.float32)
-    if over.any():
-        lower = h * (distance_transform_edt(~over) - _SQRT2)
-        table[:-1, 0] = _round_out(lower.ravel(), -np.inf)
-    else:
-        table[:-1, 0] = np.inf
-    if under.any():
-        upper = h * distance_transform_edt(~under) + h / _SQRT2
-        upper[under] = 0.0
-        table[:-1, 1] = _round_out(upper.ravel(), np.inf)
-    else:
-        table[:-1, 1] = np.inf
+    table[:-1, 0] = _round_out(lo, -np.inf)
+    table[:-1, 1] = _round_out(hi, np.inf)
     table[-1] = (-np.inf, np.inf)
-    return ClearanceField((ox, oy), h, rows, cols, table)
+    return ClearanceField((ox, oy), h, rows, cols, reach, table)
