@@ -17,8 +17,11 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from nhplan.metrics._fastmath import atan2, sincos
+
 PI = math.pi
 TWO_PI = 2.0 * math.pi
+INV_TWO_PI = 1.0 / TWO_PI
 #: An arc this close to a full turn is rounding noise around zero (1e-11 rad).
 SNAP = 1e-11
 #: Word order, shared with the Python side: 0 LSL, 1 RSR, 2 RSL, 3 LSR, 4 RLR, 5 LRL.
@@ -27,7 +30,7 @@ WORDS = ("LSL", "RSR", "RSL", "LSR", "RLR", "LRL")
 
 @njit(cache=True, inline="always")
 def _mod2pi(a: float) -> float:
-    v = a - TWO_PI * math.floor(a / TWO_PI)
+    v = a - TWO_PI * math.floor(a * INV_TWO_PI)
     if v < 0.0:  # a tiny negative a whose quotient rounded to -0
         v += TWO_PI
     if v >= TWO_PI:
@@ -47,17 +50,15 @@ def _arc(a: float) -> float:
 @njit(cache=True)
 def word(w: int, d: float, alpha: float, beta: float) -> tuple[bool, float, float, float]:
     """Segments ``(ok, t, p, q)`` of Dubins word ``w`` (see ``WORDS``)."""
-    sa = math.sin(alpha)
-    ca = math.cos(alpha)
-    sb = math.sin(beta)
-    cb = math.cos(beta)
+    sa, ca = sincos(alpha)
+    sb, cb = sincos(beta)
     if w == 0:  # LSL
         ex = d + sa - sb
         ey = cb - ca
         p = math.hypot(ex, ey)
         if p < 1e-14:  # both left circles coincide: a single left arc
             return True, 0.0, 0.0, _arc(beta - alpha)
-        h = math.atan2(ey, ex)
+        h = atan2(ey, ex)
         return True, _arc(h - alpha), p, _arc(beta - h)
     if w == 1:  # RSR
         ex = d - sa + sb
@@ -65,7 +66,7 @@ def word(w: int, d: float, alpha: float, beta: float) -> tuple[bool, float, floa
         p = math.hypot(ex, ey)
         if p < 1e-14:
             return True, 0.0, 0.0, _arc(alpha - beta)
-        h = math.atan2(ey, ex)
+        h = atan2(ey, ex)
         return True, _arc(alpha - h), p, _arc(h - beta)
     if w == 2:  # RSL
         ex = d - sa - sb
@@ -74,7 +75,7 @@ def word(w: int, d: float, alpha: float, beta: float) -> tuple[bool, float, floa
         if c < 2.0:
             return False, 0.0, 0.0, 0.0
         p = math.sqrt((c - 2.0) * (c + 2.0))
-        h = math.atan2(ey, ex) - math.atan2(2.0, p)
+        h = atan2(ey, ex) - atan2(2.0, p)
         return True, _arc(alpha - h), p, _arc(beta - h)
     if w == 3:  # LSR
         ex = d + sa + sb
@@ -83,7 +84,7 @@ def word(w: int, d: float, alpha: float, beta: float) -> tuple[bool, float, floa
         if c < 2.0:
             return False, 0.0, 0.0, 0.0
         p = math.sqrt((c - 2.0) * (c + 2.0))
-        h = math.atan2(ey, ex) - math.atan2(-2.0, p)
+        h = atan2(ey, ex) - atan2(-2.0, p)
         return True, _arc(h - alpha), p, _arc(h - beta)
     if w == 4:  # RLR
         ex = d - sa + sb
@@ -91,7 +92,7 @@ def word(w: int, d: float, alpha: float, beta: float) -> tuple[bool, float, floa
         c = 1.0 - (ex * ex + ey * ey) / 8.0
         if c < -1.0 or c > 1.0:
             return False, 0.0, 0.0, 0.0
-        h = math.atan2(ey, ex)
+        h = atan2(ey, ex)
         p = _arc(TWO_PI - math.acos(c))
         t = _arc(alpha - h + 0.5 * p)
         return True, t, p, _arc(alpha - beta - t + p)
@@ -101,7 +102,7 @@ def word(w: int, d: float, alpha: float, beta: float) -> tuple[bool, float, floa
     c = 1.0 - (ex * ex + ey * ey) / 8.0
     if c < -1.0 or c > 1.0:
         return False, 0.0, 0.0, 0.0
-    h = math.atan2(ey, ex)
+    h = atan2(ey, ex)
     p = _arc(TWO_PI - math.acos(c))
     t = _arc(h - alpha + 0.5 * p)
     return True, t, p, _arc(beta - alpha - t + p)
@@ -114,7 +115,7 @@ def _normalize(
     dx = x1 - x0
     dy = y1 - y0
     d = math.hypot(dx, dy) / radius
-    theta = math.atan2(dy, dx) if d > 0.0 else 0.0
+    theta = atan2(dy, dx) if d > 0.0 else 0.0
     return d, _mod2pi(th0 - theta), _mod2pi(th1 - theta)
 
 
@@ -189,7 +190,7 @@ def min_length(
                 if pl < 1e-14:
                     best = ml
                 else:
-                    h = math.atan2(ly, lx)
+                    h = atan2(ly, lx)
                     length = _arc(h - th0) + pl + _arc(th1 - h)
                     if length < best:
                         best = length
@@ -197,7 +198,7 @@ def min_length(
             if pr < 1e-14:
                 best = mr
             else:
-                h = math.atan2(ry, rx)
+                h = atan2(ry, rx)
                 length = _arc(th0 - h) + pr + _arc(h - th1)
                 if length < best:
                     best = length
@@ -206,7 +207,7 @@ def min_length(
     if c2 >= 4.0:
         p = math.sqrt(c2 - 4.0)
         if p + turn < best:
-            h = math.atan2(lry * p + 2.0 * lrx, lrx * p - 2.0 * lry)
+            h = atan2(lry * p + 2.0 * lrx, lrx * p - 2.0 * lry)
             length = _arc(h - th0) + p + _arc(h - th1)
             if length < best:
                 best = length
@@ -215,7 +216,7 @@ def min_length(
     if c2 >= 4.0:
         p = math.sqrt(c2 - 4.0)
         if p + turn < best:
-            h = math.atan2(rly * p - 2.0 * rlx, rlx * p + 2.0 * rly)
+            h = atan2(rly * p - 2.0 * rlx, rlx * p + 2.0 * rly)
             length = _arc(th0 - h) + p + _arc(th1 - h)
             if length < best:
                 best = length
@@ -224,7 +225,7 @@ def min_length(
         c = 1.0 - pr * pr / 8.0
         p = _arc(TWO_PI - math.acos(c))
         if p < best:
-            h = math.atan2(ry, rx)
+            h = atan2(ry, rx)
             t = _arc(th0 - h + 0.5 * p)
             length = t + p + _arc(th0 - th1 - t + p)
             if length < best:
@@ -233,7 +234,7 @@ def min_length(
         c = 1.0 - pl * pl / 8.0
         p = _arc(TWO_PI - math.acos(c))
         if p < best:
-            h = math.atan2(ly, lx)
+            h = atan2(ly, lx)
             t = _arc(h - th0 + 0.5 * p)
             length = t + p + _arc(th1 - th0 - t + p)
             if length < best:
@@ -245,15 +246,17 @@ def min_length(
 def _pair(q0: np.ndarray, q1: np.ndarray, i: int, radius: float) -> float:
     th0 = q0[i, 2]
     th1 = q1[i, 2]
+    s0, c0 = sincos(th0)
+    s1, c1 = sincos(th1)
     return radius * min_length(
         (q1[i, 0] - q0[i, 0]) / radius,
         (q1[i, 1] - q0[i, 1]) / radius,
         th0,
         th1,
-        math.sin(th0),
-        math.cos(th0),
-        math.sin(th1),
-        math.cos(th1),
+        s0,
+        c0,
+        s1,
+        c1,
         np.inf,
     )
 
@@ -270,3 +273,23 @@ def distances_parallel(q0: np.ndarray, q1: np.ndarray, radius: float, out: np.nd
     """:func:`distances` spread over the CPU cores (for large batches)."""
     for i in prange(out.shape[0]):
         out[i] = _pair(q0, q1, i, radius)
+
+
+@njit(cache=True)
+def pair_distance(
+    x0: float, y0: float, th0: float, x1: float, y1: float, th1: float, radius: float
+) -> float:
+    """Shortest Dubins length (metres) of one pair of poses."""
+    s0, c0 = sincos(th0)
+    s1, c1 = sincos(th1)
+    return radius * min_length(
+        (x1 - x0) / radius,
+        (y1 - y0) / radius,
+        th0,
+        th1,
+        s0,
+        c0,
+        s1,
+        c1,
+        np.inf,
+    )

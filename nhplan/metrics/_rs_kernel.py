@@ -19,9 +19,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from nhplan.metrics._fastmath import atan2, sincos
+
 PI = math.pi
 HALF_PI = 0.5 * math.pi
 TWO_PI = 2.0 * math.pi
+INV_TWO_PI = 1.0 / TWO_PI
 #: Slack on the sign conditions of the formulas (rounding noise), as in the paper's use.
 ZERO = 10.0 * float(np.finfo(np.float64).eps)
 N_CAND = 44
@@ -62,7 +65,7 @@ LETTERS = _letters()
 @njit(cache=True, inline="always")
 def _m2pi(a: float) -> float:
     """Angle wrapped to [-pi, pi)."""
-    return a - TWO_PI * math.floor(a / TWO_PI + 0.5)
+    return a - TWO_PI * math.floor(a * INV_TWO_PI + 0.5)
 
 
 @njit(cache=True, inline="always")
@@ -70,10 +73,12 @@ def _tau_omega(
     u: float, v: float, xi: float, eta: float, phi: float
 ) -> tuple[float, float]:
     delta = _m2pi(u - v)
-    a = math.sin(u) - math.sin(delta)
-    b = math.cos(u) - math.cos(delta) - 1.0
-    t1 = math.atan2(eta * a - xi * b, xi * a + eta * b)
-    t2 = 2.0 * (math.cos(delta) - math.cos(v) - math.cos(u)) + 3.0
+    su, cu = sincos(u)
+    sd, cd = sincos(delta)
+    a = su - sd
+    b = cu - cd - 1.0
+    t1 = atan2(eta * a - xi * b, xi * a + eta * b)
+    t2 = 2.0 * (cd - sincos(v)[1] - cu) + 3.0
     tau = _m2pi(t1 + PI) if t2 < 0.0 else _m2pi(t1)
     return tau, _m2pi(tau - u + v - phi)
 
@@ -92,7 +97,7 @@ def _base(
         xi = x - s
         eta = y - 1.0 + c
         u = math.hypot(xi, eta)
-        t = math.atan2(eta, xi)
+        t = atan2(eta, xi)
         if t < -ZERO:
             return False
         v = _m2pi(phi - t)
@@ -107,7 +112,7 @@ def _base(
         if r2 < 4.0:
             return False
         u = math.sqrt(r2 - 4.0)
-        t = _m2pi(math.atan2(eta, xi) + math.atan2(2.0, u))
+        t = _m2pi(atan2(eta, xi) + atan2(2.0, u))
         v = _m2pi(t - phi)
         seg[0] = t
         seg[1] = u
@@ -120,7 +125,7 @@ def _base(
         if rho > 4.0:
             return False
         u = -2.0 * math.asin(0.25 * rho)
-        t = _m2pi(math.atan2(eta, xi) + 0.5 * u + PI)
+        t = _m2pi(atan2(eta, xi) + 0.5 * u + PI)
         v = _m2pi(phi - t + u)
         if f == 2:
             seg[0] = t
@@ -166,7 +171,7 @@ def _base(
             return False
         r = math.sqrt(rho * rho - 4.0)
         u = 2.0 - r
-        t = _m2pi(math.atan2(eta, xi) + math.atan2(r, -2.0))
+        t = _m2pi(atan2(eta, xi) + atan2(r, -2.0))
         v = _m2pi(phi - HALF_PI - t)
         if f == 6:
             seg[0] = t
@@ -185,7 +190,7 @@ def _base(
         rho = math.hypot(eta, xi)
         if rho < 2.0:
             return False
-        t = math.atan2(xi, -eta)
+        t = atan2(xi, -eta)
         u = 2.0 - rho
         v = _m2pi(t + HALF_PI - phi)
         if f == 7:
@@ -208,7 +213,7 @@ def _base(
     u = 4.0 - math.sqrt(rho * rho - 4.0)
     if u > ZERO:
         return False
-    t = _m2pi(math.atan2((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
+    t = _m2pi(atan2((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
     v = _m2pi(t - phi)
     seg[0] = t
     seg[1] = -HALF_PI
@@ -224,8 +229,7 @@ def candidate(k: int, x: float, y: float, phi: float, seg: np.ndarray) -> bool:
     f = k // 4
     j = k % 4
     if f == 3 or f == 8 or f == 9:  # the reversed problem (goal to start, seen from the goal)
-        c = math.cos(phi)
-        s = math.sin(phi)
+        s, c = sincos(phi)
         x, y = x * c + y * s, x * s - y * c
     if j == 1 or j == 3:
         x = -x
@@ -233,7 +237,8 @@ def candidate(k: int, x: float, y: float, phi: float, seg: np.ndarray) -> bool:
         y = -y
     if j == 1 or j == 2:
         phi = -phi
-    good = _base(f, x, y, phi, math.sin(phi), math.cos(phi), seg)
+    sp, cp = sincos(phi)
+    good = _base(f, x, y, phi, sp, cp, seg)
     if j == 1 or j == 3:
         for i in range(5):
             seg[i] = -seg[i]
@@ -253,9 +258,8 @@ def _local(
 ) -> tuple[float, float, float]:
     dx = x1 - x0
     dy = y1 - y0
-    c = math.cos(th0)
-    s = math.sin(th0)
-    return (c * dx + s * dy) / radius, (-s * dx + c * dy) / radius, th1 - th0
+    s, c = sincos(th0)
+    return (c * dx + s * dy) / radius, (-s * dx + c * dy) / radius, _m2pi(th1 - th0)
 
 
 @njit(cache=True)
@@ -305,8 +309,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
     least turning its heading equation allows) cannot beat the best so far.  ``k`` is -1 if
     nothing is feasible (never for finite input).
     """
-    s = math.sin(phi)
-    c = math.cos(phi)
+    s, c = sincos(phi)
     w0 = abs(_m2pi(phi))  # least total turning of words with t +- v = +-phi
     wm = abs(_m2pi(phi - HALF_PI))  # CCSC words of the copies that see +phi
     wp = abs(_m2pi(phi + HALF_PI))  # ... and of those that see -phi
@@ -321,7 +324,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
         aeta = Yr - 1.0 + c
         arho = math.sqrt(axi * axi + aeta * aeta)
         if arho + w0 < best:
-            ath = math.atan2(aeta, axi)
+            ath = atan2(aeta, axi)
             for tf in range(2):
                 t = _mirror(ath) if tf else ath
                 if t >= -ZERO:
@@ -335,8 +338,8 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
             u = math.sqrt(brho2 - 4.0)
             if u + w0 < best:
                 # angle of the centre vector turned by atan2(2, u), for the copy and its flip
-                rot = math.atan2(2.0, u)
-                bth = math.atan2(beta_, bxi)
+                rot = atan2(2.0, u)
+                bth = atan2(beta_, bxi)
                 for tf in range(2):
                     t = _m2pi((_mirror(bth) if tf else bth) + rot)
                     v = _m2pi(t - (-pr if tf else pr))
@@ -364,7 +367,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
             # 8.3 L R L (backwards: the same word read in reverse)
             if arho <= 4.0 and max(0.5 * arho, w0) < best:
                 u = -2.0 * math.asin(0.25 * arho)
-                ath = math.atan2(aeta, axi)
+                ath = atan2(aeta, axi)
                 for tf in range(2):
                     t = _m2pi((_mirror(ath) if tf else ath) + 0.5 * u + PI)
                     if t >= -ZERO:
@@ -400,8 +403,8 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                 u = 2.0 - r
                 if u <= ZERO and HALF_PI - u + min(wa, wb) < best:
                     if ath > PI:
-                        ath = math.atan2(aeta, axi)
-                    rot = math.atan2(r, -2.0)
+                        ath = atan2(aeta, axi)
+                    rot = atan2(r, -2.0)
                     for tf in range(2):
                         if HALF_PI - u + (wb if tf else wa) < best:
                             t = _m2pi((_mirror(ath) if tf else ath) + rot)
@@ -414,7 +417,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
             if brho2 >= 4.0:
                 u = 2.0 - brho
                 if HALF_PI - u + min(wa, wb) < best:
-                    t0 = math.atan2(bxi, -beta_)
+                    t0 = atan2(bxi, -beta_)
                     for tf in range(2):
                         if HALF_PI - u + (wb if tf else wa) < best:
                             t = -t0 if tf else t0
@@ -430,7 +433,7 @@ def min_length(x: float, y: float, phi: float) -> tuple[float, int]:
                     for tf in range(2):
                         bxj = -bxi if tf else bxi
                         t = _m2pi(
-                            math.atan2(
+                            atan2(
                                 (4.0 - u) * bxj - 2.0 * beta_, -2.0 * bxj + (u - 4.0) * beta_
                             )
                         )
@@ -455,3 +458,12 @@ def distances_parallel(q0: np.ndarray, q1: np.ndarray, radius: float, out: np.nd
     for n in prange(out.shape[0]):
         x, y, phi = _local(q0[n, 0], q0[n, 1], q0[n, 2], q1[n, 0], q1[n, 1], q1[n, 2], radius)
         out[n] = min_length(x, y, phi)[0] * radius
+
+
+@njit(cache=True)
+def pair_distance(
+    x0: float, y0: float, th0: float, x1: float, y1: float, th1: float, radius: float
+) -> float:
+    """Shortest Reeds-Shepp length (metres) of one pair of poses."""
+    x, y, phi = _local(x0, y0, th0, x1, y1, th1, radius)
+    return min_length(x, y, phi)[0] * radius

@@ -6,6 +6,7 @@ after Shkel & Lumelsky 2001) by a compiled kernel, loaded on first use.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
@@ -19,6 +20,7 @@ from nhplan.metrics.path import (
     check_pose,
     check_radius,
     pair_arrays,
+    single_pose,
     wrapped,
 )
 
@@ -30,6 +32,11 @@ DUBINS_WORDS = ("LSL", "RSR", "RSL", "LSR", "RLR", "LRL")
 PARALLEL_MIN = 20_000
 
 _kernel_mod: ModuleType | None = None
+
+
+def _main_thread() -> bool:
+    # numba's default (workqueue) threading layer must not be entered from two threads at once
+    return threading.current_thread() is threading.main_thread()
 
 
 def _kernel() -> ModuleType:
@@ -104,11 +111,17 @@ def dubins_distance(
     float or ndarray
         A float for two single poses, else an array ``(N,)``.  Not symmetric in general.
     """
+    if single_pose(Q0) and single_pose(Q1):  # scalar fast path, no array machinery
+        a0 = check_pose(Q0, "q0")
+        b0 = check_pose(Q1, "q1")
+        return float(
+            _kernel().pair_distance(a0[0], a0[1], a0[2], b0[0], b0[1], b0[2], check_radius(radius))
+        )
     a, b, single = pair_arrays(Q0, Q1)
     r = check_radius(radius)
     out = np.empty(a.shape[0])
     k = _kernel()
-    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN):
+    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN and _main_thread()):
         k.distances_parallel(a, b, r, out)
     else:
         k.distances(a, b, r, out)

@@ -232,6 +232,15 @@ def check_pose(q: Any, name: str) -> tuple[float, float, float]:
     return x, y, th
 
 
+def single_pose(q: Any) -> bool:
+    """Cheap test: is ``q`` one pose (a 3-tuple/list of numbers, a ``Pose`` or an array (3,))?"""
+    if isinstance(q, tuple | list):
+        return len(q) == 3 and isinstance(q[0], float | int | np.floating | np.integer)
+    if isinstance(q, np.ndarray):
+        return q.shape == (3,)
+    return type(q).__name__ == "Pose"
+
+
 def check_poses(q: Any, name: str) -> tuple[FloatArray, bool]:
     """Poses as a float array ``(N, 3)`` and whether a single pose ``(3,)`` was given."""
     try:

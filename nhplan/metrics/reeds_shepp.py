@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import re
+import threading
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any
@@ -22,6 +23,7 @@ from nhplan.metrics.path import (
     check_pose,
     check_radius,
     pair_arrays,
+    single_pose,
     wrapped,
 )
 
@@ -35,6 +37,11 @@ _LETTER = {1: "L", 0: "S", -1: "R"}
 _WORD_RE = re.compile(r"(?:[LSR][+-]?)+")
 
 _kernel_mod: ModuleType | None = None
+
+
+def _main_thread() -> bool:
+    # numba's default (workqueue) threading layer must not be entered from two threads at once
+    return threading.current_thread() is threading.main_thread()
 
 
 def _kernel() -> ModuleType:
@@ -153,11 +160,17 @@ def reeds_shepp_distance(
     float or ndarray
         A float for two single poses, else an array ``(N,)``.  Symmetric: d(a, b) = d(b, a).
     """
+    if single_pose(Q0) and single_pose(Q1):  # scalar fast path, no array machinery
+        a0 = check_pose(Q0, "q0")
+        b0 = check_pose(Q1, "q1")
+        return float(
+            _kernel().pair_distance(a0[0], a0[1], a0[2], b0[0], b0[1], b0[2], check_radius(radius))
+        )
     a, b, single = pair_arrays(Q0, Q1)
     r = check_radius(radius)
     out = np.empty(a.shape[0])
     k = _kernel()
-    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN):
+    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN and _main_thread()):
         k.distances_parallel(a, b, r, out)
     else:
         k.distances(a, b, r, out)
