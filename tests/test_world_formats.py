@@ -290,3 +290,28 @@ def test_tpcap_case1_values() -> None:
     first = w.obstacles[0]
     assert first.exterior.coords[0] == pytest.approx((-27.4772772205217, -20.1206970670547))  # type: ignore[attr-defined]
     assert w.name == "Case1" and w.metadata["bounds_margin"] == 8.0
+
+
+@pytest.mark.parametrize("path", MOVINGAI_SCENS, ids=lambda p: p.name)
+def test_every_scenario_start_and_goal_lie_on_free_cells(path: Path) -> None:
+    """MovingAI problems start and end on free cells: a wrong y flip would break this."""
+    scens = nhplan.load_scenarios(path)
+    grid = scens[0].world.grid
+    assert grid is not None
+    for s in scens:
+        for p in (s.world.start, s.world.goal):
+            assert p is not None
+            col, row = int(p.x // grid.resolution), int(p.y // grid.resolution)
+            assert not grid.occupied[row, col], (s.index, p)
+
+
+def test_palette_and_gray_alpha_images(tmp_path: Path) -> None:
+    gray = np.array([[0, 255], [205, 0]], dtype=np.uint8)
+    Image.fromarray(gray).convert("P").save(tmp_path / "p.png")
+    la = np.stack([gray, np.array([[255, 0], [255, 255]], dtype=np.uint8)], axis=-1)
+    Image.fromarray(la, "LA").save(tmp_path / "la.png")
+    expect = [[True, True], [True, False]]  # bottom row first: 205 unknown, 0 occupied
+    assert load_ros_image(tmp_path / "p.png", 1.0).grid.occupied.tolist() == expect  # type: ignore[union-attr]
+    assert load_ros_image(tmp_path / "la.png", 1.0).grid.occupied.tolist() == expect  # type: ignore[union-attr]
+    scaled = load_ros_image(tmp_path / "la.png", 1.0, mode="scale")
+    assert scaled.grid.occupied.tolist() == [[True, True], [True, True]]  # type: ignore[union-attr]
