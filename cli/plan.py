@@ -156,7 +156,9 @@ def run_plan(args: argparse.Namespace) -> int:
         verbose=args.verbose,
     )
     if args.verbose:
-        stats = ", ".join(f"{k} {v}" for k, v in result.stats.items())
+        stats = ", ".join(
+            f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in result.stats.items()
+        )
         say(f"stats: {stats}")
 
     feasible = "feasible" if result.feasible else "NOT feasible"

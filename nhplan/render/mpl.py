@@ -44,6 +44,7 @@ __all__ = [
     "draw_lines",
     "draw_markers",
     "draw_obstacles",
+    "draw_polyline",
     "draw_pose",
     "finish_picture",
     "image_format",
@@ -324,6 +325,16 @@ def draw_lines(
     segs = np.asarray(segments, dtype=float).reshape(-1, 2, 2)
     cols = colors if isinstance(colors, str) else list(colors)
     ax.add_collection(LineCollection(list(segs), colors=cols, linewidths=lw, zorder=zorder))
+    return ax
+
+
+def draw_polyline(
+    xy: ArrayLike, ax: Axes, *, color: str, lw: float = 1.0, zorder: float = 4
+) -> Axes:
+    """Draw one connected line through the points ``(N, 2)`` (smooth joins, round caps)."""
+    pts = np.asarray(xy, dtype=float).reshape(-1, 2)
+    ax.plot(pts[:, 0], pts[:, 1], color=color, lw=lw, zorder=zorder, solid_capstyle="round",
+            solid_joinstyle="round")
     return ax
 
 

@@ -6,6 +6,7 @@ matplotlib itself).
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import TYPE_CHECKING, Any
 
@@ -20,6 +21,7 @@ from nhplan.render.mpl import (
     draw_footprints,
     draw_lines,
     draw_markers,
+    draw_polyline,
     finish_picture,
     legend_handle,
 )
@@ -185,10 +187,12 @@ def _draw_path(
     draw_footprints(result.vehicle, states[footprint_indices(xy, step)], ax, lw=0.6)
     handles.append(legend_handle("footprint", COLORS["footprint"], lw=1.0))
 
-    if len(xy) > 1:
-        segs = np.stack([xy[:-1], xy[1:]], axis=1)
-        colors = [COLORS["reverse"] if d < 0 else COLORS["forward"] for d in dirs[:-1]]
-        draw_lines(segs, ax, colors=colors, lw=2.2, zorder=4)
+    # One polyline per run of equal gear; a run ends at the state where the gear changes.
+    change = np.flatnonzero(dirs[1:-1] != dirs[:-2]) + 1 if len(dirs) > 2 else np.zeros(0, int)
+    bounds = [0, *change.tolist(), len(xy) - 1]
+    for a, b in itertools.pairwise(bounds):
+        color = COLORS["reverse"] if dirs[a] < 0 else COLORS["forward"]
+        draw_polyline(xy[a : b + 1], ax, color=color, lw=2.2, zorder=4)
     handles.append(legend_handle("forward", COLORS["forward"], lw=2.2))
     if np.any(dirs < 0):
         handles.append(legend_handle("reverse", COLORS["reverse"], lw=2.2))
