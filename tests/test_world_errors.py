@@ -535,3 +535,14 @@ def test_vehicle_from_a_yaml_file(tmp_path: Path) -> None:
     p = yaml_with(tmp_path, "bounds: [0, 0, 10, 10]\nvehicle: bad.yaml\n")
     with pytest.raises(InputError, match=r"bad\.yaml.*wheelbase"):
         nhplan.load_world(p)
+
+
+def test_missing_bounds_key_is_named(tmp_path: Path) -> None:
+    p = yaml_with(tmp_path, "name: x\nobstacles: []\nstart: [1, 1, 0]\n")
+    err = rejected(p, match="missing required key 'bounds'")
+    assert err.source == str(p)
+
+
+def test_ros_yaml_missing_image_key(tmp_path: Path) -> None:
+    p = write(tmp_path, "map.yaml", "resolution: 0.05\norigin: [0, 0, 0]\n")
+    rejected(p, match="missing required key 'image'")

@@ -33,6 +33,8 @@ FORMATS: dict[str, str] = {
 }
 
 _IMAGE_EXT = (".pgm", ".png")
+_ROS_KEYS = {"resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"}
+_NHPLAN_KEYS = {"obstacles", "start", "goal", "vehicle", "name", "description"}
 
 
 def detect_format(path: str | Path) -> str:
@@ -66,6 +68,12 @@ def _detect(p: Path) -> tuple[str, object]:
         if "image" in doc.data:
             return "ros", doc
         if "bounds" in doc.data:
+            return "nhplan-yaml", doc
+        # no defining key: go by the other keys, so the reader names the missing one
+        keys = {str(k) for k in doc.data}
+        if keys & _ROS_KEYS:
+            return "ros", doc
+        if keys & _NHPLAN_KEYS:
             return "nhplan-yaml", doc
     if ext in (".yaml", ".yml"):
         raise MapFormatError(
