@@ -277,12 +277,13 @@ class CollisionChecker:
         if self.field is not None:
             for k, g in enumerate(self._bodies):
                 sel = np.flatnonzero(~outside & ~hit)
-                for cov in g.covers:
+                for level, cov in enumerate(g.covers):
                     if sel.size == 0:
                         break
-                    rows = self._cover_rows(cov, x[sel, k], y[sel, k], c[sel, k], s[sel, k])
-                    body_free = np.all(rows[..., 0] > cov.free_above, axis=1)
-                    body_hit = np.any(rows[..., 1] <= cov.hit_at_most, axis=1)
+                    body_free, body_hit = self._decide(
+                        cov, x[sel, k], y[sel, k], c[sel, k], s[sel, k],
+                        tight=level == len(g.covers) - 1,
+                    )
                     hit[sel[body_hit]] = True
                     doubt[sel[body_free], k] = False
                     sel = sel[~body_free & ~body_hit]
@@ -319,6 +320,73 @@ class CollisionChecker:
             out |= (X - ex < bx0) | (X + ex > bx1) | (Y - ey < by0) | (Y + ey > by1)
         return out
 
+    def _decide(
+        self,
+        cov: DiscCover,
+        X: NDArray[np.float64],
+        Y: NDArray[np.float64],
+        c: NDArray[np.float64],
+        s: NDArray[np.float64],
+        *,
+        tight: bool = False,
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """``(surely free, surely colliding)`` for bodies placed inside the bounds.
+
+        The plain test uses one cell per disc centre and the worst-case cell half-diagonal;
+        ``tight`` uses the four cell centres around each disc centre and their exact distances
+        to it (the obstacle distance is 1-Lipschitz, so ``max_i lo_i - |p - c_i|`` and
+        ``min_i hi_i + |p - c_i|`` bound it) - four gathers, so only for the last cover.
+        """
+        if not tight:
+            rows = self._cover_rows(cov, X, Y, c, s)
+            return (
+                np.all(rows[..., 0] > cov.free_above, axis=1),
+                np.any(rows[..., 1] <= cov.hit_at_most, axis=1),
+            )
+        f = self.field
+        assert f is not None
+        jf, if_ = self._cell_coords(cov, X, Y, c, s)
+        jf -= 0.5  # now in units where cell centres are the integers
+        if_ -= 0.5
+        j0 = jf.astype(np.intp)
+        i0 = if_.astype(np.intp)
+        fx = jf - j0
+        fy = if_ - i0
+        base = i0 * f.cols + j0
+        np.clip(base, 0, f.sentinel - f.cols - 2, out=base)
+        lower = np.full(base.shape, -np.inf)
+        upper = np.full(base.shape, np.inf)
+        for di, dj in ((0, 0), (0, 1), (1, 0), (1, 1)):
+            rows = self._table64.take(base + (di * f.cols + dj)).view(np.float32)
+            rows = rows.reshape((*base.shape, 2))
+            gap = f.cell * np.hypot(fx - dj, fy - di)
+            np.maximum(lower, rows[..., 0] - gap, out=lower)
+            np.minimum(upper, rows[..., 1] + gap, out=upper)
+        return (
+            np.all(lower > cov.radius, axis=1),
+            np.any(upper <= cov.inner, axis=1),
+        )
+
+    def _cell_coords(
+        self,
+        cov: DiscCover,
+        X: NDArray[np.float64],
+        Y: NDArray[np.float64],
+        c: NDArray[np.float64],
+        s: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Disc centres ``(M, cov.size)`` in raster cell units (column, row)."""
+        f = self.field
+        assert f is not None
+        inv = 1.0 / f.cell
+        ci, si = (c * inv)[:, None], (s * inv)[:, None]
+        jf = ((X - f.origin[0]) * inv)[:, None] + ci * cov.ox
+        if_ = ((Y - f.origin[1]) * inv)[:, None] + si * cov.ox
+        if cov.oy.any():
+            jf -= si * cov.oy
+            if_ += ci * cov.oy
+        return jf, if_
+
     def _cover_rows(
         self,
         cov: DiscCover,
@@ -334,13 +402,7 @@ class CollisionChecker:
         """
         f = self.field
         assert f is not None
-        inv = 1.0 / f.cell
-        ci, si = (c * inv)[:, None], (s * inv)[:, None]
-        jf = ((X - f.origin[0]) * inv)[:, None] + ci * cov.ox
-        if_ = ((Y - f.origin[1]) * inv)[:, None] + si * cov.ox
-        if cov.oy.any():
-            jf -= si * cov.oy
-            if_ += ci * cov.oy
+        jf, if_ = self._cell_coords(cov, X, Y, c, s)
         # in-bounds bodies lie inside the raster's pad, where truncation is floor
         idx = if_.astype(np.intp)
         idx *= f.cols
@@ -401,14 +463,15 @@ class CollisionChecker:
         else:
             for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
                 body_free = False
-                for cov in g.covers:
-                    rows = self._cover_rows(
-                        cov, np.array([X]), np.array([Y]), np.array([c]), np.array([s])
-                    )[0]
-                    if np.any(rows[:, 1] <= cov.hit_at_most):
+                for level, cov in enumerate(g.covers):
+                    surely_free, surely_hit = self._decide(
+                        cov, np.array([X]), np.array([Y]), np.array([c]), np.array([s]),
+                        tight=level == len(g.covers) - 1,
+                    )
+                    if surely_hit[0]:
                         st.prefilter_collision += 1
                         return False
-                    if np.all(rows[:, 0] > cov.free_above):
+                    if surely_free[0]:
                         body_free = True
                         break
                 if not body_free:

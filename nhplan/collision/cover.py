@@ -79,8 +79,11 @@ def body_shape(
     ``cell`` (see :mod:`nhplan.collision.distance_field`).
 
     The first cover is ``n_discs`` discs along the long axis (default ``ceil(1.5 * long /
-    short)``); the next ones use roughly square sub-rectangles of half, then a sixth, of the
-    short side (never much below three cells, where the raster's own error dominates).
+    short)``); the next ones use roughly square sub-rectangles of half, then a third, of the
+    short side (never much below three cells, where the raster's own error dominates).  The
+    checker tests the last cover with the tight four-cell bound; measured on the benchmark
+    worlds, a third cover finer than a third of the short side costs more than the FCL
+    queries it saves.
     """
     xmin, ymin = rect.xmin - margin, rect.ymin - margin
     xmax, ymax = rect.xmax + margin, rect.ymax + margin
@@ -96,7 +99,7 @@ def body_shape(
 
     k = n_discs if n_discs is not None else max(1, math.ceil(1.5 * long_ / short))
     covers = [cover(k, 1)]
-    for parts in (2, 6):
+    for parts in (2, 3):
         side = max(2.0 * short / parts, 3.0 * cell)
         n_short = max(1, round(2.0 * short / side))
         n_long = max(1, math.ceil(2.0 * long_ / side))
