@@ -41,8 +41,8 @@ position at one of the two check poses.  Hence with ``m = ds * v_max / 2`` the u
 inflated footprints covers the swept area between them, and if both are free of obstacles and
 inside the bounds (the checker tests the whole inflated footprint against the bounds), so is the
 motion.  For the TPCAP car (corners at x = -0.929 / 3.76, y = +-0.971, r_min = 3.0056)
-``v_max = 5.473 / 3.0056 = 1.821``: ``ds = 0.1 m`` needs ``m = 0.091 m`` and ``ds = 0.04 m``
-needs ``m = 0.036 m``.  Each motion is first checked coarsely (``ds = check_step``); motions that
+``v_max = 5.473 / 3.0056 = 1.821``: ``ds = 0.1 m`` needs ``m = 0.091 m`` and ``ds = 0.02 m``
+needs ``m = 0.018 m``.  Each motion is first checked coarsely (``ds = check_step``); motions that
 fail are re-checked finely (``ds = fine_check_step``, smaller margin); both are sound.
 """
 
@@ -105,7 +105,8 @@ class HybridAStarConfig:
         Heuristic weight (1 = A*, larger = greedier).
     analytic_near, analytic_every
         Analytic RS expansion from every node with heuristic below ``analytic_near`` (m) and from
-        every ``analytic_every``-th expanded node otherwise.
+        every ``analytic_every``-th expanded node otherwise; near nodes need a clearance of
+        ``analytic_clearance`` (m) too (a car deep in a slot cannot leave on one RS curve).
     field_resolution
         Cell size of the 2D distance field.
     max_expansions
@@ -126,6 +127,7 @@ class HybridAStarConfig:
     steer_cost: float = 0.05
     weight: float = 1.5
     analytic_near: float = 8.0
+    analytic_clearance: float = 0.0
     analytic_every: int = 5
     field_resolution: float = 0.25
     max_expansions: int = 20000
@@ -133,7 +135,16 @@ class HybridAStarConfig:
 
 #: Tight-space settings: truncated primitives and fine cells near obstacles.
 TIGHT = HybridAStarConfig(
-    fine_clearance=1.4, min_length=0.05, lengths=(0.15, 0.35, 0.8, 1.6), max_expansions=20000
+    fine_clearance=1.4,
+    fine_xy_resolution=0.02,
+    fine_yaw_bins=360,
+    min_length=0.02,
+    lengths=(0.1, 0.2, 0.4, 0.8, 1.6),
+    weight=2.0,
+    gear_cost=0.1,
+    analytic_clearance=0.25,
+    analytic_every=10,
+    max_expansions=40000,
 )
 
 #: Searches run one after the other: a quick coarse one, the tight-space one if that failed,
@@ -166,7 +177,7 @@ def hybrid_astar_plan(
     time_limit: float = 10.0,
     seed: int | None = None,
     check_step: float = 0.1,
-    fine_check_step: float = 0.04,
+    fine_check_step: float = 0.02,
     portfolio: Sequence[HybridAStarConfig] = DEFAULT_PORTFOLIO,
     improve: bool = True,
     record_tree: bool = False,
@@ -298,7 +309,9 @@ def hybrid_astar_plan(
     res0 = portfolio[0].field_resolution
     field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0)
     heur = Heuristic(field, target, r_min, reeds_shepp_distance)
-    motions = Motions(local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats)
+    motions = Motions(
+        local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, exact
+    )
 
     def clearance(q: NDArray[np.float64]) -> float:
         stats["clearance_calls"] = stats.get("clearance_calls", 0) + 1

@@ -45,6 +45,7 @@ class Motions:
     field: DistanceField
     steer: Callable[[FloatArray, FloatArray], Any]
     stats: dict[str, Any] = field(default_factory=dict)
+    checker_exact: Any = None
 
     def count(self, key: str, n: int = 1) -> None:
         self.stats[key] = self.stats.get(key, 0) + n
@@ -78,33 +79,53 @@ class Motions:
         ones when ``prefixes``, else only those not already certainly blocked), how many of its
         leading fine poses are valid (-1 for motions not fine-checked).
         """
+        nc = np.bincount(groups, minlength=n)
+        clocal = np.arange(len(groups)) - (np.cumsum(nc) - nc)[groups]
+        hard = self.blocked(coarse[:, :2])  # poses certainly in collision
         sure_bad = np.zeros(n, dtype=bool)
-        blk = self.blocked(coarse[:, :2])
-        sure_bad[groups[blk]] = True
-        rows = ~sure_bad[groups]
+        sure_bad[groups[hard]] = True
         bad = sure_bad.copy()
-        if rows.any():
+        rows = np.flatnonzero(~sure_bad[groups])
+        if len(rows):
             v = np.asarray(self.checker_coarse.is_valid(coarse[rows]), dtype=bool)
             self.count("checker_calls")
-            self.count("states_checked", int(rows.sum()))
-            bad[groups[rows][~v]] = True
+            self.count("states_checked", len(rows))
+            failed = rows[~v]
+            bad[groups[failed]] = True
+            if len(failed) and self.checker_exact is not None:
+                # Coarse failures that really collide: those motions are certainly blocked
+                # there, so the fine check can skip them (or stop just past that pose).
+                h = ~np.asarray(self.checker_exact.is_valid(coarse[failed]), dtype=bool)
+                self.count("checker_calls")
+                self.count("states_checked", len(failed))
+                hard[failed[h]] = True
+                sure_bad[groups[failed[h]]] = True
+        first_hard = nc.copy()
+        np.minimum.at(first_hard, groups[hard], clocal[hard])
         retry = bad if prefixes else bad & ~sure_bad
         ok = ~bad
         prefix = np.full(n, -1, dtype=np.intp)
         if retry.any():
             fp, fg = fine(retry)
-            v = ~self.blocked(fp[:, :2])
-            if v.any():
-                v[v] = np.asarray(self.checker_fine.is_valid(fp[v]), dtype=bool)
+            nf = np.bincount(fg, minlength=n)
+            flocal = np.arange(len(fg)) - (np.cumsum(nf) - nf)[fg]
+            if prefixes:
+                # Fine-check a motion only up to its first certain collision: a prefix is all
+                # a truncated motion needs.
+                keep = (flocal + 1) * nc[fg] <= (first_hard[fg] + 1) * nf[fg]
+            else:
+                keep = np.ones(len(fg), dtype=bool)
+            v = keep & ~self.blocked(fp[:, :2])
+            idx = np.flatnonzero(v)
+            if len(idx):
+                v[idx] = np.asarray(self.checker_fine.is_valid(fp[idx]), dtype=bool)
                 self.count("checker_calls")
-                self.count("states_checked", int(v.size))
-            counts = np.bincount(fg, minlength=n)
-            starts = np.cumsum(counts) - counts
-            local = np.arange(len(fg)) - starts[fg]
-            first_bad = counts.copy()
-            np.minimum.at(first_bad, fg[~v], local[~v])
-            prefix[retry] = first_bad[retry]
-            ok |= retry & (first_bad == counts)
+                self.count("states_checked", len(idx))
+            first_f = nf.copy()
+            stop = ~v
+            np.minimum.at(first_f, fg[stop], flocal[stop])
+            prefix[retry] = first_f[retry]
+            ok |= retry & (first_f == nf)
         return ok, prefix
 
     def valid_curve(self, path: Any) -> bool:
@@ -187,11 +208,9 @@ class Search:
         key = ((ix * self.ny_fine + iy) * bins + it) * 2 + tight
         return key.tolist()  # type: ignore[no-any-return]
 
-    def _pick_set(self, q: FloatArray) -> _PrimSet:
+    def _pick_set(self, c: float) -> _PrimSet:
+        """The primitives for a node of clearance ``c``: the longest length within budget."""
         lengths = self.cfg.lengths
-        if len(lengths) == 1:
-            return self.sets[0]
-        c = self.clearance(q)
         budget = self.cfg.length_clearance_factor * c + lengths[0]
         k = 0
         for idx, L in enumerate(lengths):
@@ -231,12 +250,14 @@ class Search:
             ):
                 return None
             # Analytic expansion.
-            if hval[nid] < cfg.analytic_near or self.expansions % cfg.analytic_every == 1:
+            c = self.clearance(q) if len(cfg.lengths) > 1 or cfg.analytic_clearance > 0 else 0.0
+            near = hval[nid] < cfg.analytic_near and c >= cfg.analytic_clearance
+            if near or self.expansions % cfg.analytic_every == 1:
                 rs = m.steer(q, self.target)
                 m.count("analytic_tries")
                 if rs is not None and m.valid_curve(rs):
                     return self._pieces(nid, poses, parent, motion, rs)
-            ps = self._pick_set(q)
+            ps = self._pick_set(c)
             ends = place(q, ps.end)[0]
             keys = self._keys(ends)
             cand = [k for k in range(ps.n) if keys[k] not in closed and keys[k] != key]
@@ -264,6 +285,8 @@ class Search:
                     if abs(Lk) >= cfg.min_length:
                         e = place(q, ps.f_off[k][prefix[c] - 1 : prefix[c]])[0][0]
                         kids.append((k, e, Lk, -1))
+            m.count("children_valid", len(kids))
+            m.count("children_tried", len(cand))
             if not kids:
                 continue
             kid_poses = np.array([kd[1] for kd in kids])
@@ -275,7 +298,11 @@ class Search:
             hs = self.h(kid_poses)
             gq, gr, st = g[nid], gear[nid], steer[nid]
             for (k, end, L, ck), hk in zip(kids, hs.tolist(), strict=True):
-                if not math.isfinite(hk) or ck == key or ck in closed:
+                if not math.isfinite(hk):
+                    m.count("pruned_heuristic")
+                    continue
+                if ck == key or ck in closed:
+                    m.count("pruned_closed")
                     continue
                 cost = abs(L) * (cfg.reverse_factor if ps.gear[k] == self.pen else 1.0)
                 if gr != 0 and ps.gear[k] != gr:
@@ -283,6 +310,7 @@ class Search:
                 cost += cfg.steer_cost * abs(ps.steer[k] - st)
                 gc = gq + cost
                 if gc >= best_g.get(ck, math.inf):
+                    m.count("pruned_cost")
                     continue
                 best_g[ck] = gc
                 cid = len(poses)
