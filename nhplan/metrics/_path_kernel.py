@@ -93,3 +93,29 @@ def sample(
     out = np.empty((total, 3))
     evaluate(starts, kinds, segs, radius, idx, ds, out)
     return out, gears
+
+
+@njit(cache=True)
+def starts(
+    kinds: np.ndarray, segs: np.ndarray, x: float, y: float, th: float, radius: float
+) -> tuple[np.ndarray, float, float, float]:
+    """Pose at the start of each segment ``(n, 3)`` and the end pose (yaw not wrapped)."""
+    n = segs.shape[0]
+    out = np.empty((n, 3))
+    for j in range(n):
+        out[j, 0] = x
+        out[j, 1] = y
+        out[j, 2] = th
+        d = segs[j]
+        k = kinds[j]
+        if k == 0.0:
+            x += d * math.cos(th)
+            y += d * math.sin(th)
+        else:
+            a = k * d / radius
+            m = th + 0.5 * a
+            chord = 2.0 * radius * math.sin(0.5 * a) * k
+            x += chord * math.cos(m)
+            y += chord * math.sin(m)
+            th += a
+    return out, x, y, th

@@ -41,20 +41,6 @@ def _wrap(a: float) -> float:
     return w - _TWO_PI if w >= math.pi else w
 
 
-def _advance(
-    x: float, y: float, th: float, kind: str, d: float, radius: float
-) -> tuple[float, float, float]:
-    """Pose after driving signed distance ``d`` (metres) on a ``kind`` segment from a pose."""
-    if kind == "S":
-        return x + d * math.cos(th), y + d * math.sin(th), th
-    k = 1.0 if kind == "L" else -1.0
-    a = k * d / radius  # heading change
-    # sin(th + a) - sin(th) = 2 cos(th + a/2) sin(a/2), accurate for small a
-    h = 2.0 * math.sin(0.5 * a)
-    m = th + 0.5 * a
-    return x + k * radius * h * math.cos(m), y + k * radius * h * math.sin(m), th + a
-
-
 @dataclass(frozen=True, eq=False)
 class SteeringPath:
     """A shortest (or fixed-word) Dubins or Reeds-Shepp path between two poses.
@@ -84,7 +70,9 @@ class SteeringPath:
     kinds: tuple[str, ...]
     segments: tuple[float, ...]
     length: float
-    _starts: tuple[tuple[float, float, float], ...] = field(repr=False, default=())
+    _starts: FloatArray = field(repr=False, default_factory=lambda: np.empty((0, 3)))
+    _codes: FloatArray = field(repr=False, default_factory=lambda: np.empty(0))
+    _segs: FloatArray = field(repr=False, default_factory=lambda: np.empty(0))
     _end: tuple[float, float, float] = field(repr=False, default=(0.0, 0.0, 0.0))
 
     @classmethod
@@ -97,14 +85,12 @@ class SteeringPath:
         kinds: tuple[str, ...],
         segments: tuple[float, ...],
     ) -> SteeringPath:
-        """Assemble a path and precompute the pose at the start of each segment."""
-        x, y, th = q0
-        starts = []
-        for kind, d in zip(kinds, segments, strict=True):
-            starts.append((x, y, th))
-            x, y, th = _advance(x, y, th, kind, d, radius)
+        """Assemble a path and precompute (closed form) the pose at the start of each segment."""
+        codes = np.array([_KIND_CODE[k] for k in kinds], dtype=float)
+        segs = np.array(segments, dtype=float)
+        starts, x, y, th = _path_kernel().starts(codes, segs, q0[0], q0[1], q0[2], radius)
         length = float(sum(abs(d) for d in segments))
-        return cls(q0, q1, radius, word, kinds, segments, length, tuple(starts), (x, y, th))
+        return cls(q0, q1, radius, word, kinds, segments, length, starts, codes, segs, (x, y, th))
 
     # ---- derived properties
     @property
@@ -134,17 +120,6 @@ class SteeringPath:
         return x, y, _wrap(th)
 
     # ---- evaluation
-    def _arrays(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        cached = self.__dict__.get("_arr")
-        if cached is None:
-            cached = (
-                np.asarray(self._starts, dtype=float).reshape(-1, 3),
-                np.array([_KIND_CODE[k] for k in self.kinds], dtype=float),
-                np.asarray(self.segments, dtype=float),
-            )
-            object.__setattr__(self, "_arr", cached)
-        return cached
-
     def interpolate(self, s: ArrayLike) -> FloatArray:
         """Poses ``(N, 3)`` at arc lengths ``s`` (metres from q0, in ``[0, length]``).
 
@@ -160,7 +135,7 @@ class SteeringPath:
         if not self.segments:
             out = np.tile(np.asarray(self.q0, dtype=float), (flat.shape[0], 1))
             return out[0] if scalar else out
-        starts, kinds, segs = self._arrays()
+        starts, kinds, segs = self._starts, self._codes, self._segs
         bounds = np.concatenate(([0.0], np.cumsum(np.abs(segs))))
         flat = np.clip(flat, 0.0, self.length)
         idx = np.searchsorted(bounds, flat, side="right") - 1
@@ -189,8 +164,9 @@ class SteeringPath:
             raise InputError(f"must be a positive finite number, got {step}", field="step")
         if self.length == 0.0:
             return np.asarray(self.q0, dtype=float).reshape(1, 3), np.ones(1, dtype=np.int8)
-        starts, kinds, segs = self._arrays()
-        poses, gears = _path_kernel().sample(starts, kinds, segs, self.radius, step)
+        poses, gears = _path_kernel().sample(
+            self._starts, self._codes, self._segs, self.radius, step
+        )
         return poses, gears
 
     def to_dict(self) -> dict[str, Any]:
@@ -224,7 +200,8 @@ def check_radius(radius: Any) -> float:
 def check_pose(q: Any, name: str) -> tuple[float, float, float]:
     """One pose ``(x, y, yaw)`` as floats (yaw not yet wrapped), or :class:`InputError`."""
     try:
-        x, y, th = (float(v) for v in q)
+        a, b, c = q
+        x, y, th = float(a), float(b), float(c)
     except (TypeError, ValueError):
         raise InputError(f"must be a pose (x, y, yaw), got {q!r}", field=name) from None
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(th)):

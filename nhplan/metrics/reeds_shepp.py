@@ -53,17 +53,23 @@ def _kernel() -> ModuleType:
     return _kernel_mod
 
 
+_letters_py: list[list[int]] = []
+
+
 def _segments(k: int, segs: Any, r: float) -> tuple[tuple[str, ...], tuple[float, ...], str]:
-    letters = _kernel().LETTERS[k]
+    if not _letters_py:
+        _letters_py.extend(_kernel().LETTERS.tolist())
     kinds: list[str] = []
     lengths: list[float] = []
-    for code, d in zip(letters.tolist(), segs, strict=False):
-        if code == 2 or abs(d) < ZERO_SEGMENT:
+    word: list[str] = []
+    for code, d in zip(_letters_py[k], segs, strict=False):
+        if code == 2 or -ZERO_SEGMENT < d < ZERO_SEGMENT:
             continue
-        kinds.append(_LETTER[code])
+        letter = _LETTER[code]
+        kinds.append(letter)
         lengths.append(float(d) * r)
-    word = "".join(kd + ("-" if d < 0.0 else "+") for kd, d in zip(kinds, lengths, strict=True))
-    return tuple(kinds), tuple(lengths), word
+        word.append(letter + ("-" if d < 0.0 else "+"))
+    return tuple(kinds), tuple(lengths), "".join(word)
 
 
 def _matches(request: str, k: int, segs: Any) -> bool:
