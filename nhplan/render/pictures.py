@@ -192,7 +192,7 @@ def _draw_path(
     bounds = [0, *change.tolist(), len(xy) - 1]
     for a, b in itertools.pairwise(bounds):
         color = COLORS["reverse"] if dirs[a] < 0 else COLORS["forward"]
-        draw_polyline(xy[a : b + 1], ax, color=color, lw=2.2, zorder=4)
+        draw_polyline(xy[a : b + 1], ax, color=color, lw=2.2, zorder=4.5)
     handles.append(legend_handle("forward", COLORS["forward"], lw=2.2))
     if np.any(dirs < 0):
         handles.append(legend_handle("reverse", COLORS["reverse"], lw=2.2))
