@@ -354,14 +354,22 @@ class CollisionChecker:
         fy = if_ - i0
         base = i0 * f.cols + j0
         np.clip(base, 0, f.sentinel - f.cols - 2, out=base)
-        lower = np.full(base.shape, -np.inf)
-        upper = np.full(base.shape, np.inf)
+        h2 = f.cell * f.cell
+        sx = (fx * fx * h2, (1.0 - fx) ** 2 * h2)  # squared offsets to the four centres
+        sy = (fy * fy * h2, (1.0 - fy) ** 2 * h2)
+        lower = upper = None
         for di, dj in ((0, 0), (0, 1), (1, 0), (1, 1)):
             rows = self._table64.take(base + (di * f.cols + dj)).view(np.float32)
             rows = rows.reshape((*base.shape, 2))
-            gap = f.cell * np.hypot(fx - dj, fy - di)
-            np.maximum(lower, rows[..., 0] - gap, out=lower)
-            np.minimum(upper, rows[..., 1] + gap, out=upper)
+            gap = np.sqrt(sx[dj] + sy[di])
+            lo = rows[..., 0] - gap
+            hi = rows[..., 1] + gap
+            if lower is None or upper is None:
+                lower, upper = lo, hi
+            else:
+                np.maximum(lower, lo, out=lower)
+                np.minimum(upper, hi, out=upper)
+        assert lower is not None and upper is not None
         return (
             np.all(lower > cov.radius, axis=1),
             np.any(upper <= cov.inner, axis=1),
