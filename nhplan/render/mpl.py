@@ -279,12 +279,9 @@ def draw_pose(
 
 
 def _problem_handles(has_obstacles: bool) -> list[Any]:
-    handles: list[Any] = []
     if has_obstacles:
-        handles.append(Patch(facecolor=COLORS["obstacle"], label="obstacle"))
-    handles.append(Patch(facecolor=COLORS["start"], alpha=0.6, label="start"))
-    handles.append(Patch(facecolor=COLORS["goal"], alpha=0.6, label="goal"))
-    return handles
+        return [Patch(facecolor=COLORS["obstacle"], label="obstacle")]
+    return []
 
 
 def _legend(ax: Axes, handles: list[Any]) -> None:
@@ -383,6 +380,13 @@ def finish_picture(
 ) -> Axes:
     """Start and goal with arrows, scale bar, title and legend."""
     _draw_problem(world, vehicle, start, goal, ax)
+    first = [
+        Patch(facecolor=COLORS[name], alpha=0.6, label=name)
+        for name, pose in (("start", start), ("goal", goal))
+        if pose is not None
+    ]
+    n = 1 if handles and handles[0].get_label() == "obstacle" else 0
+    handles = [*handles[:n], *first, *handles[n:]]
     _add_scale_bar(world.bounds, ax)
     ax.set_title(title, loc="left", fontsize="medium")
     _legend(ax, handles)
