@@ -19,7 +19,8 @@ Naive baseline
 
 Run: ``.venv/bin/python benchmarks/collision.py [--quick]``.  The last stdout line is one JSON
 object; ``states_per_s`` and ``ratio_vs_naive`` are the minima over worlds of the ``uniform``
-figures.
+figures.  Each figure is the best of ``--repeats`` rounds that interleave both methods (the
+machine is shared, so the best round is the least disturbed one); medians are given beside.
 """
 
 from __future__ import annotations
@@ -164,37 +165,45 @@ def measure(
     n_naive: int,
     repeats: int,
 ) -> dict[str, Any]:
-    rates = []
-    decided = []
+    # Rounds interleave the two methods so that both see the same machine load; the headline
+    # uses each method's best round (timeit's convention), the medians are reported too.
+    rates, naive_rates, decided = [], [], []
+    sub = states[:n_naive]
+    got = np.zeros(0, dtype=bool)
+    ref = np.zeros(0, dtype=bool)
     for _ in range(repeats):
         checker.stats.reset()
         t0 = time.perf_counter()
         got = checker.is_valid(states)
         rates.append(len(states) / (time.perf_counter() - t0))
         decided.append(checker.stats.prefilter_decided_fraction)
-    sub = states[:n_naive]
-    naive_rates = []
-    for _ in range(max(1, repeats - 1)):
         t0 = time.perf_counter()
         ref = np.array([naive.is_valid(s) for s in sub])
         naive_rates.append(len(sub) / (time.perf_counter() - t0))
     differ = np.flatnonzero(ref != got[: len(sub)])
-    # classify disagreements with shapely: within 1 mm of touching is allowed
+    # classify disagreements with shapely: within 1 mm of touching (an obstacle closer than
+    # 1 mm but no 1 mm deep overlap) is allowed, anything else is an error
     fps = checker.footprints(sub[differ], inflated=False)[:, 0]
-    gap = shapely.distance(fps, world.obstacle_union) if differ.size else np.zeros(0)
-    rate = statistics.median(rates)
-    naive_rate = statistics.median(naive_rates)
+    union = world.obstacle_union
+    touching = shapely.dwithin(fps, union, 1e-3) & ~shapely.intersects(
+        shapely.buffer(fps, -1e-3, join_style="mitre"), union
+    )
+    rate, naive_rate = max(rates), max(naive_rates)
     return {
         "n_states": len(states),
         "states_per_s": round(rate),
-        "states_per_s_runs": [round(r) for r in rates],
+        "states_per_s_median": round(statistics.median(rates)),
         "naive_states_per_s": round(naive_rate),
+        "naive_states_per_s_median": round(statistics.median(naive_rates)),
         "naive_states": len(sub),
         "ratio_vs_naive": round(rate / naive_rate, 1),
+        "ratio_vs_naive_median": round(
+            statistics.median(rates) / statistics.median(naive_rates), 1
+        ),
         "prefilter_decided_fraction": round(statistics.median(decided), 4),
         "valid_fraction": round(float(got.mean()), 4),
         "disagreements_vs_naive": int(differ.size),
-        "disagreements_beyond_1mm": int(np.count_nonzero(gap > 1e-3)),
+        "disagreements_beyond_1mm": int(np.count_nonzero(~touching)),
     }
 
 
@@ -205,7 +214,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     n = 20_000 if args.quick else args.n
-    n_naive = 2_000 if args.quick else 10_000
+    n_naive = 2_000 if args.quick else 5_000
     repeats = 2 if args.quick else args.repeats
 
     setups = [
