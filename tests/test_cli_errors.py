@@ -128,6 +128,18 @@ def test_missing_file(tmp_path: Path) -> None:
     bad(nhplan("plan", p), names=str(p), match="file not found")
 
 
+def test_directory_is_not_a_map(tmp_path: Path) -> None:
+    bad(nhplan("validate", tmp_path), names=str(tmp_path), match="directory")
+
+
+def test_plan_needs_a_vehicle_and_a_start(tmp_path: Path) -> None:
+    ros = EXTERNAL / "maps" / "ros" / "nav2" / "TenByTen.yaml"
+    bad(nhplan("plan", ros, "--start", "1,1,0", "--goal", "8,8,0"), names=str(ros),
+        match="no vehicle; pass --vehicle", field="vehicle")
+    bad(nhplan("plan", ros, "--vehicle", "robot"), names=str(ros),
+        match="no start; pass --start", field="start")
+
+
 def test_truncated_image(tmp_path: Path) -> None:
     write(tmp_path, "m.pgm", b"P5\n40 30\n255\n" + bytes(100))  # 1200 bytes announced
     p = write(
