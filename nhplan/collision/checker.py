@@ -234,10 +234,9 @@ class CollisionChecker:
             raise InputError("contains NaN or infinite values", field="states")
         return arr
 
-    def _placed(
-        self, states: NDArray[np.float64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Local rectangle centres ``X, Y`` and headings, each ``(N, n_bodies)``."""
+    def _placed(self, states: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """Local rectangle centres ``X, Y``, headings and their cosines and sines, each
+        ``(N, n_bodies)``."""
         poses = np.asarray(self.vehicle.body_poses(states), dtype=float)
         poses = poses.reshape(len(states), len(self._bodies), 3)
         yaw = poses[..., 2]
@@ -246,7 +245,7 @@ class CollisionChecker:
         cy = np.array([g.cy for g in self._bodies])
         x = poses[..., 0] - self._ref[0] + c * cx - s * cy
         y = poses[..., 1] - self._ref[1] + s * cx + c * cy
-        return x, y, yaw
+        return x, y, yaw, c, s
 
     # --- queries -------------------------------------------------------------------------
     def is_valid(self, states: ArrayLike) -> NDArray[np.bool_]:
@@ -269,8 +268,7 @@ class CollisionChecker:
         """
         arr = self._states(states)
         n = len(arr)
-        x, y, yaw = self._placed(arr)
-        c, s = np.cos(yaw), np.sin(yaw)
+        x, y, yaw, c, s = self._placed(arr)
         outside = self._outside(x, y, c, s)
         hit = np.zeros(n, dtype=bool)
         doubt = np.ones((n, len(self._bodies)), dtype=bool)
@@ -511,8 +509,7 @@ class CollisionChecker:
         """
         arr = self._states(states)
         n = len(arr)
-        x, y, yaw = self._placed(arr)
-        c, s = np.cos(yaw), np.sin(yaw)
+        x, y, yaw, c, s = self._placed(arr)
         bx0, by0, bx1, by1 = self._lbounds
         result = np.full(n, np.inf)
         hit = np.zeros((n, len(self._bodies)), dtype=bool)
