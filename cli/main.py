@@ -45,10 +45,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_POSE_OPTIONS = ("--start", "--goal")
+
+
+def _attach_negative_values(argv: Sequence[str]) -> list[str]:
+    """Turn ``--start -1,2,0`` into ``--start=-1,2,0``: argparse would take ``-1,2,0`` for an
+    option and complain that ``--start`` has no value."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        arg = argv[i]
+        nxt = argv[i + 1] if i + 1 < len(argv) else ""
+        if arg in _POSE_OPTIONS and len(nxt) > 1 and nxt[0] == "-" and nxt[1] in "0123456789.":
+            out.append(f"{arg}={nxt}")
+            i += 2
+        else:
+            out.append(arg)
+            i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``nhplan`` with ``argv`` (default: ``sys.argv[1:]``) and return its exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_attach_negative_values(sys.argv[1:] if argv is None else argv))
     run = getattr(args, "run", None)
     if run is None:
         parser.print_help(sys.stderr)

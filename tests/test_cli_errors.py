@@ -200,6 +200,7 @@ def test_vehicle_file_with_bad_field(good_map: Path, tmp_path: Path) -> None:
         ("--goal", "a,b,c", "X is not a number"),
         ("--goal", "1,2,nan", "YAW must be finite"),
         ("--start", "50,5,0", "outside the map's bounds"),
+        ("--start", "-1,2,0", r"\(-1, 2\) lies outside the map's bounds"),  # parsed, not an option
     ],
 )
 def test_bad_pose_text(good_map: Path, option: str, text: str, match: str) -> None:
