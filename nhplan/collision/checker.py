@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from nhplan.collision.cover import BodyShape, DiscCover, body_shape
 from nhplan.collision.distance_field import ClearanceField, build_clearance_field
 from nhplan.errors import InputError
-from nhplan.vehicles import VehicleModel
+from nhplan.vehicles import Car, VehicleModel
 from nhplan.world import World
 
 if TYPE_CHECKING:
@@ -147,6 +147,8 @@ class CollisionChecker:
             raise InputError(f"must be a positive integer, got {n_discs!r}", field="n_discs")
         self.world = world
         self.vehicle: VehicleModel = vehicle
+        # a Car's only body sits at the state itself (the scalar path skips body_poses)
+        self._plain_car = type(vehicle) is Car
         self.margin = margin
         self.stats = CheckerStats()
         self._n_state = len(vehicle.state_names)
@@ -174,6 +176,19 @@ class CollisionChecker:
             self.field = build_clearance_field(union, *self._raster_frame(), reach=reach)
             # (lo, hi) float32 pairs seen as one uint64 each: one gather per lookup
             self._table64 = self.field.table.view(np.uint64).ravel()
+            # for the scalar path: Python floats without numpy scalars
+            self._flat_table = self.field.table.reshape(-1).data
+            self._first_discs = [
+                list(
+                    zip(
+                        g.covers[0].ox.tolist(),
+                        g.covers[0].oy.tolist(),
+                        g.covers[0].hit_at_most.tolist(),
+                        strict=True,
+                    )
+                )
+                for g in self._bodies
+            ]
 
     # --- construction helpers ------------------------------------------------------------
     def _choose_cell(self, cell_size: float | None) -> float:
@@ -442,10 +457,10 @@ class CollisionChecker:
     def is_state_valid(self, state: ArrayLike) -> bool:
         """Validity of one state, as a plain ``bool`` (a fast path for per-state callbacks).
 
-        Same answer as ``is_valid(state)[0]``.
+        Same answer as ``is_valid(state)[0]``.  The first cover of the prefilter runs in plain
+        Python (a few microseconds); the rest, for the few bodies it leaves open, in numpy.
         """
-        poses = np.asarray(self.vehicle.body_poses(self._states(state)), dtype=float)
-        poses_l = poses.reshape(len(self._bodies), 3).tolist()
+        poses_l = self._scalar_poses(state)
         bx0, by0, bx1, by1 = self._lbounds
         rx, ry = self._ref
         st = self.stats
@@ -467,9 +482,27 @@ class CollisionChecker:
         if field is None:
             doubtful = list(range(len(self._bodies)))
         else:
+            flat = self._flat_table
+            inv = 1.0 / field.cell
+            fox, foy = field.origin
+            cols, top = field.cols, field.sentinel - 1
             for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
+                first = g.covers[0]
+                free0 = True
+                for ox, oy, hit_at in self._first_discs[k]:
+                    idx = int((Y + s * ox + c * oy - foy) * inv) * cols + int(
+                        (X + c * ox - s * oy - fox) * inv
+                    )
+                    idx = min(max(idx, 0), top)
+                    if flat[2 * idx + 1] <= hit_at:
+                        st.prefilter_collision += 1
+                        return False
+                    if not flat[2 * idx] > first.free_above:
+                        free0 = False
+                if free0:
+                    continue
                 body_free = False
-                for level, cov in enumerate(g.covers):
+                for level, cov in enumerate(g.covers[1:], start=1):
                     surely_free, surely_hit = self._decide(
                         cov, np.array([X]), np.array([Y]), np.array([c]), np.array([s]),
                         tight=level == len(g.covers) - 1,
@@ -492,6 +525,20 @@ class CollisionChecker:
             if self.model.collides(k, X, Y, yaw):
                 return False
         return True
+
+    def _scalar_poses(self, state: ArrayLike) -> list[list[float]]:
+        """Body poses of one state as Python lists (a plain car skips numpy)."""
+        if self._plain_car:
+            try:
+                x, y, yaw = (float(v) for v in state)  # type: ignore[union-attr, arg-type]
+            except (TypeError, ValueError):
+                pass
+            else:
+                if math.isfinite(x) and math.isfinite(y) and math.isfinite(yaw):
+                    return [[x, y, yaw]]
+        poses = np.asarray(self.vehicle.body_poses(self._states(state)), dtype=float)
+        out: list[list[float]] = poses.reshape(len(self._bodies), 3).tolist()
+        return out
 
     def clearance(self, states: ArrayLike) -> NDArray[np.float64]:
         """Distance (m) from the inflated footprint(s) to the nearest obstacle or bounds edge.
