@@ -35,6 +35,9 @@ __all__ = ["ClearanceField", "build_clearance_field"]
 
 _SQRT2 = math.sqrt(2.0)
 _PAIRS_PER_CHUNK = 2_000_000  # (cell, segment) pairs evaluated per numpy batch
+#: Widening (m) of the exact centre distances for their float32 evaluation (offsets of at
+#: most a few metres: float32 error well below 1e-6 m).
+_FLOAT_SLACK = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,47 +131,48 @@ def _centre_distances(
     reach: float,
 ) -> NDArray[np.float64]:
     """Least distance from each cell centre to the segments that come within ``reach`` of it
-    (``inf`` where none does); exact for every centre closer than ``reach`` to a segment."""
-    best = np.full(rows * cols, np.inf)
+    (``inf`` where none does, or only farther than ``reach``); exact (to ~1e-7 m, see
+    ``_FLOAT_SLACK``) for every centre closer than ``reach`` to a segment.
+
+    Every segment gets the same square window of cell centres around it (segments are short,
+    see :func:`_ring_segments`), so the (segment, cell) pairs are plain broadcasts.  Offsets
+    are taken relative to the segment start in float64, then computed in float32.
+    """
+    best = np.full(rows * cols, np.inf, dtype=np.float32)
     if len(segments) == 0:
-        return best
+        return best.astype(np.float64)
     a, b = segments[:, 0, :], segments[:, 1, :]
     lo = np.minimum(a, b) - reach
-    hi = np.maximum(a, b) + reach
-    # centre j is ox + (j + 0.5) h; take every centre within the segment's reach box
-    j0 = np.clip(np.ceil((lo[:, 0] - ox) / h - 0.5), 0, cols).astype(np.int64)
-    j1 = np.clip(np.floor((hi[:, 0] - ox) / h - 0.5) + 1, 0, cols).astype(np.int64)
-    i0 = np.clip(np.ceil((lo[:, 1] - oy) / h - 0.5), 0, rows).astype(np.int64)
-    i1 = np.clip(np.floor((hi[:, 1] - oy) / h - 0.5) + 1, 0, rows).astype(np.int64)
-    nx = np.maximum(j1 - j0, 0)
-    ny = np.maximum(i1 - i0, 0)
-    count = nx * ny
-    ends = np.cumsum(count)
-    first = 0
-    while first < len(segments):
-        last = int(np.searchsorted(ends, ends[first] - count[first] + _PAIRS_PER_CHUNK, "right"))
-        last = max(last, first + 1)
-        sl = slice(first, last)
-        cnt = count[sl]
-        total = int(cnt.sum())
-        first = last
-        if total == 0:
-            continue
-        seg = np.repeat(np.arange(sl.start, sl.stop), cnt)
-        local = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-        jj = j0[seg] + local % nx[seg]
-        ii = i0[seg] + local // nx[seg]
-        px = ox + (jj + 0.5) * h
-        py = oy + (ii + 0.5) * h
-        ax, ay = a[seg, 0], a[seg, 1]
-        dx, dy = b[seg, 0] - ax, b[seg, 1] - ay
+    span = float(np.max(np.maximum(a, b) - lo)) + reach
+    width = math.ceil(span / h) + 2
+    # first centre column/row of each window (centre j sits at ox + (j + 0.5) h)
+    j0 = np.floor((lo[:, 0] - ox) / h - 0.5).astype(np.int64)
+    i0 = np.floor((lo[:, 1] - oy) / h - 0.5).astype(np.int64)
+    steps = np.arange(width)
+    step_h = (steps * h).astype(np.float32)
+    per_chunk = max(1, _PAIRS_PER_CHUNK // (width * width))
+    for first in range(0, len(segments), per_chunk):
+        sl = slice(first, first + per_chunk)
+        # centre offsets from the segment start, (P, width) each
+        qx = ((ox + (j0[sl] + 0.5) * h - a[sl, 0]).astype(np.float32))[:, None] + step_h
+        qy = ((oy + (i0[sl] + 0.5) * h - a[sl, 1]).astype(np.float32))[:, None] + step_h
+        d = (b[sl] - a[sl]).astype(np.float32)
+        dx, dy = d[:, 0, None, None], d[:, 1, None, None]
         dd = dx * dx + dy * dy
+        X, Y = qx[:, None, :], qy[:, :, None]  # (P, 1, W) and (P, W, 1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(dd > 0, ((px - ax) * dx + (py - ay) * dy) / dd, 0.0)
-        t = np.clip(t, 0.0, 1.0)
-        dist = np.hypot(px - (ax + t * dx), py - (ay + t * dy))
-        np.minimum.at(best, ii * cols + jj, dist)
-    return best
+            t = np.where(dd > 0, (X * dx + Y * dy) / dd, np.float32(0.0))
+        np.clip(t, 0.0, 1.0, out=t)
+        ex = X - t * dx
+        ey = Y - t * dy
+        dist = np.sqrt(ex * ex + ey * ey)
+        jj = j0[sl, None] + steps  # (P, W)
+        ii = i0[sl, None] + steps
+        ok = ((jj >= 0) & (jj < cols))[:, None, :] & ((ii >= 0) & (ii < rows))[:, :, None]
+        ok &= dist < reach
+        flat = ii[:, :, None] * cols + jj[:, None, :]
+        np.minimum.at(best, flat[ok], dist[ok])
+    return best.astype(np.float64)
 
 
 def _inside_centres(
@@ -227,10 +231,10 @@ def build_clearance_field(
     ox, oy = float(origin[0]), float(origin[1])
     h, reach = float(cell), float(reach)
     inside = _inside_centres(polygons, ox, oy, h, rows, cols).ravel()
-    segments = _ring_segments(polygons, max(reach, 4.0 * h))
+    segments = _ring_segments(polygons, max(2.0 * reach, 4.0 * h))
     near = _centre_distances(segments, ox, oy, h, rows, cols, reach)
-    lo = np.where(near < reach, near, reach)
-    hi = near
+    lo = np.where(near < reach, np.maximum(near - _FLOAT_SLACK, 0.0), reach)
+    hi = near + _FLOAT_SLACK
     lo[inside] = 0.0
     hi[inside] = 0.0
     table = np.empty((rows * cols + 1, 2), dtype=np.float32)
