@@ -10,7 +10,8 @@ a free cell, and a continuous path of such positions crosses 8-adjacent free cel
 never blocks a reachable state (this is what a circular-car heuristic gets wrong in parking slots:
 a disc of the car's half *length* blocks the goal itself).  Moves are 16-connected (including
 knight moves), which overestimates Euclidean geodesics by at most 2.7 %; the lookup subtracts the
-distance to the cell centre, so the field is admissible up to that 2.7 %.
+distances of the query point and of the target to their cell centres, so the field is admissible
+up to that 2.7 %.
 
 The combined heuristic is ``max(reeds_shepp_distance, field)``: the first knows the car's turning
 limits and ignores obstacles, the second knows obstacles and ignores turning limits.
@@ -62,6 +63,8 @@ class DistanceField:
     resolution: float
     #: Distance (m) from each cell centre to the nearest obstacle or bound (``inf`` if none).
     clearance: FloatArray | None = None
+    #: Distance (m) from the target to the centre of its cell (taken off every lookup).
+    target_offset: float = 0.0
 
     def cell_clearance(self, xy: FloatArray) -> FloatArray:
         """:attr:`clearance` of the cells holding points ``(N, 2)`` (0 outside the grid)."""
@@ -88,7 +91,7 @@ class DistanceField:
         out = np.full(len(p), np.inf)
         ii, jj = i[inside], j[inside]
         off = np.hypot(fj[inside] - jj - 0.5, fi[inside] - ii - 0.5) * res
-        out[inside] = np.maximum(self.dist[ii, jj] - off, 0.0)
+        out[inside] = np.maximum(self.dist[ii, jj] - off - self.target_offset, 0.0)
         return out
 
 
@@ -150,8 +153,9 @@ def distance_field(
     w = np.concatenate(wts) if wts else np.zeros(0)
     graph = coo_matrix((w, (s, t)), shape=(rows * cols, rows * cols)).tocsr()
     dist = dijkstra(graph, directed=False, indices=int(idx[ti, tj]))
+    toff = math.hypot(target[0] - cx[tj], target[1] - cy[ti])
     return DistanceField(
-        np.asarray(dist, dtype=float).reshape(rows, cols), free, (b.xmin, b.ymin), res, clear
+        np.asarray(dist, dtype=float).reshape(rows, cols), free, (b.xmin, b.ymin), res, clear, toff
     )
 
 

@@ -133,14 +133,16 @@ class HybridAStarConfig:
     max_expansions: int = 20000
 
 
-#: Tight-space settings: truncated primitives and fine cells near obstacles.
+#: Tight-space settings: every move is "drive until nearly touching" (primitives of 0.6 m cut
+#: back to their longest valid start), full lock or straight, on 2 cm / 1 degree cells near
+#: obstacles, with cheap cusps: the wiggle that gets a car out of a slot barely longer than it.
 TIGHT = HybridAStarConfig(
     fine_clearance=1.4,
     fine_xy_resolution=0.02,
     fine_yaw_bins=360,
     min_length=0.02,
-    lengths=(0.1, 0.2, 0.4, 0.8, 1.6),
-    weight=2.0,
+    lengths=(0.6,),
+    n_steer=3,
     gear_cost=0.1,
     analytic_clearance=0.25,
     analytic_every=10,

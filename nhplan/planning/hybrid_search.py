@@ -9,8 +9,9 @@ import heapq
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from dataclasses import field as dc_field
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,7 +45,7 @@ class Motions:
     r_min: float
     field: DistanceField
     steer: Callable[[FloatArray, FloatArray], Any]
-    stats: dict[str, Any] = field(default_factory=dict)
+    stats: dict[str, Any] = dc_field(default_factory=dict)
     checker_exact: Any = None
 
     def count(self, key: str, n: int = 1) -> None:
@@ -206,7 +207,7 @@ class Search:
         iy = np.floor((q[:, 1] - self.y0) / res).astype(np.int64)
         it = np.floor((q[:, 2] + math.pi) / (2 * math.pi) * bins).astype(np.int64) % bins
         key = ((ix * self.ny_fine + iy) * bins + it) * 2 + tight
-        return key.tolist()  # type: ignore[no-any-return]
+        return cast(list[int], key.tolist())
 
     def _pick_set(self, c: float) -> _PrimSet:
         """The primitives for a node of clearance ``c``: the longest length within budget."""
