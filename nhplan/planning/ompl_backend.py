@@ -12,6 +12,7 @@ import gc
 import itertools
 import math
 import time
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -19,8 +20,9 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from nhplan.planning.job import Job, Outcome
 from nhplan.planning.steering import Piece, Steering, join
+from nhplan.vehicles import Car
+from nhplan.world import World
 
 __all__ = ["Job", "Outcome", "run", "seed_rng"]
 
@@ -35,6 +37,42 @@ _PLANNERS: dict[str, Any] = {
     "fmt": og.FMT,
     "kpiece": og.KPIECE1,
 }
+
+
+@dataclass(frozen=True)
+class Job:
+    """A planning problem in the local frame plus the settings (picklable)."""
+
+    world: World
+    vehicle: Car
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    planner: str
+    metric: str
+    time_limit: float
+    seed: int | None
+    resolution: float
+    margin: float
+    simplify: bool
+    max_checks: int | None
+    improve_checks: int | None
+    record_tree: bool
+    verbose: bool
+    planner_options: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class Outcome:
+    """What :func:`run` returns (plain data, local frame)."""
+
+    status: str
+    states: np.ndarray
+    directions: np.ndarray
+    length: float
+    cusps: int
+    planning_time: float
+    stats: dict[str, Any]
+    tree: np.ndarray | None = None
 
 
 class _Counters:
@@ -95,16 +133,12 @@ class _BatchMotionValidator(ob.MotionValidator):
         self._c = c
 
     def checkMotion(self, s1: Any, s2: Any) -> bool:  # noqa: N802 - OMPL's name
-        self._c.motions += 1
-        return self.valid(_xyz(s1), _xyz(s2))
-
-    def valid(self, q0: np.ndarray, q1: np.ndarray) -> bool:
-        """Whether the exact curve ``q0 -> q1`` is free at every sampled pose (q0 excluded)."""
         c = self._c
-        piece = self._steering.sample(q0, q1, self._step)
+        c.motions += 1
+        piece = self._steering.sample(_xyz(s1), _xyz(s2), self._step)
         if piece is None:
             return False
-        poses = piece.poses[1:]  # q0 is a tree state, already valid
+        poses = piece.poses[1:]  # s1 is a tree state, already valid
         t0 = time.perf_counter()
         if len(poses) > 24:
             # coarse pass first: most rejected motions are rejected cheaply
@@ -238,31 +272,24 @@ def run(job: Job, checker: Any) -> Outcome:
     simplify_time = 0.0
     first_length = float("nan")
     waypoints = 0
-    simplified = False
     if exact or approx:
         path = ss.getSolutionPath()
         first_length = float(path.length())
-        pts = [_xyz(path.getState(i)) for i in range(path.getStateCount())]
         if job.simplify and exact:
             t0 = time.perf_counter()
             simplifier = og.PathSimplifier(si)
             simplifier.simplifyMax(path)
             del simplifier
-            short = [_xyz(path.getState(i)) for i in range(path.getStateCount())]
-            # OMPL's simplifier can keep a motion the validator rejected (it only warns that the
-            # path "may touch an invalid region"): re-check every motion, else keep the raw path.
-            if all(validator.valid(a, b) for a, b in itertools.pairwise(short)):
-                pts, simplified = short, True
             simplify_time = time.perf_counter() - t0
+        pts = [_xyz(path.getState(i)) for i in range(path.getStateCount())]
         del path
         waypoints = len(pts)
         pieces: list[Piece] = []
         step = min(0.05, job.resolution)
         for a, b in itertools.pairwise(pts):
             piece = steering.sample(a, b, step)
-            if piece is None:  # cannot happen for a validated motion; leave a visible gap
-                piece = Piece(np.vstack([a, b]), np.ones(2, dtype=np.int8), 0.0)
-            pieces.append(piece)
+            if piece is not None:
+                pieces.append(piece)
         if pieces:
             states, directions, length, cusps = join(pieces)
         else:
@@ -285,7 +312,6 @@ def run(job: Job, checker: Any) -> Outcome:
         "stopped_by": stopped[0],
         "ptc_polls": polls[0],
         "simplify_time": simplify_time,
-        "simplified": simplified,
         "ompl_seed": int(ou.RNG.getSeed()),
         "margin": job.margin,
         "resolution": job.resolution,
