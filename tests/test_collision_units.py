@@ -20,6 +20,7 @@ from test_collision import (
 )
 
 from nhplan import Body, Bounds, CollisionChecker, InputError, Rectangle, World, vehicle
+from nhplan.collision import motion_margin
 from nhplan.collision.distance_field import build_clearance_field
 from nhplan.vehicles import VehicleModel
 
@@ -239,3 +240,40 @@ def test_field_centres_inside_obstacles_are_at_distance_zero() -> None:
     np.testing.assert_array_equal(lo == 0.0, inside)
     want = shapely.distance(shapely.points(*np.meshgrid(centres, centres)), cells)
     np.testing.assert_allclose(lo, np.minimum(want, 1.0), atol=1e-6)
+
+
+def _arc(start: NDArray[np.float64], kappa: float, s: NDArray[np.float64]) -> NDArray[np.float64]:
+    x0, y0, t0 = start
+    if abs(kappa) < 1e-9:
+        return np.column_stack([x0 + s * np.cos(t0), y0 + s * np.sin(t0), np.full_like(s, t0)])
+    t = t0 + kappa * s
+    return np.column_stack(
+        [x0 + (np.sin(t) - np.sin(t0)) / kappa, y0 - (np.cos(t) - np.cos(t0)) / kappa, t]
+    )
+
+
+def test_motion_margin_makes_discrete_checks_exact() -> None:
+    world = hand_world()
+    car = vehicle("car")
+    step = 0.3
+    margin = motion_margin(car, step)
+    assert margin > step / 2
+    coarse = CollisionChecker(world, car, margin=margin)
+    exact = CollisionChecker(world, car)
+    rng = np.random.default_rng(21)
+    starts = np.vstack([uniform_states(world, 500, 23), near_obstacle_states(world, 300, 22, 3.0)])
+    proven = 0
+    for start in starts:
+        kappa = rng.uniform(-1.0, 1.0) / car.min_turning_radius
+        length = rng.choice([-1.0, 1.0]) * rng.uniform(1.0, 4.0)
+        n = math.ceil(abs(length) / step) + 1
+        checks = _arc(start, kappa, np.linspace(0.0, length, n))  # spacing <= step
+        if coarse.is_valid(checks).all():
+            proven += 1
+            dense = _arc(start, kappa, np.linspace(0.0, length, int(abs(length) / 0.002) + 2))
+            assert exact.is_valid(dense).all(), (start.tolist(), kappa, length)
+    assert proven > 30
+    with pytest.raises(InputError):
+        motion_margin(TractorTrailer(), 0.1)
+    with pytest.raises(InputError):
+        motion_margin(car, 0.0)

@@ -2,9 +2,10 @@
 
 :class:`CollisionChecker` is the entry point.  python-fcl is imported only by
 :mod:`nhplan.collision.fcl_model`, and only when a checker is built, so importing nhplan stays
-fast.
+fast.  :func:`motion_margin` gives the margin that makes discrete checks of a
+curvature-bounded motion exact.
 """
 
-from nhplan.collision.checker import CheckerStats, CollisionChecker
+from nhplan.collision.checker import CheckerStats, CollisionChecker, motion_margin
 
-__all__ = ["CheckerStats", "CollisionChecker"]
+__all__ = ["CheckerStats", "CollisionChecker", "motion_margin"]
