@@ -236,7 +236,6 @@ def hybrid_astar_plan(
     local = world.translated(-ox, -oy)
     q_start = np.array([p_start.x - ox, p_start.y - oy, p_start.yaw])
     q_goal = np.array([p_goal.x - ox, p_goal.y - oy, p_goal.yaw])
-    exact = CollisionChecker(local, veh, margin=0.0)
     stats: dict[str, Any] = {"expansions": 0, "checker_calls": 0, "states_checked": 0}
 
     def finish(status: Status, path: Piece | None) -> Result:
@@ -269,28 +268,29 @@ def hybrid_astar_plan(
         )
 
     tree_edges: list[tuple[float, float, float, float]] = []
-    valid_ends = exact.is_valid(np.stack([q_start, q_goal]))
-    stats["checker_calls"] += 1
-    if not valid_ends[0]:
-        return finish(Status.INVALID_START, None)
-    if not valid_ends[1]:
-        return finish(Status.INVALID_GOAL, None)
-
     m_c = swept_margin(rect, r_min, check_step)
     m_f = swept_margin(rect, r_min, fine_check_step)
-    fine = CollisionChecker(local, veh, margin=m_f)
-    coarse = CollisionChecker(local, veh, margin=m_c)
     stats["margin_coarse"] = m_c
     stats["margin_fine"] = m_f
-    ends_fine = fine.is_valid(np.stack([q_start, q_goal]))
+    fine = CollisionChecker(local, veh, margin=m_f)
+    ends = np.stack([q_start, q_goal])
+    ends_fine = fine.is_valid(ends)
     stats["checker_calls"] += 1
     if not ends_fine.all():
+        exact = CollisionChecker(local, veh, margin=0.0)
+        valid_ends = exact.is_valid(ends)
+        stats["checker_calls"] += 1
+        if not valid_ends[0]:
+            return finish(Status.INVALID_START, None)
+        if not valid_ends[1]:
+            return finish(Status.INVALID_GOAL, None)
         # The margin argument needs the end poses clear by the fine margin.
         stats["note"] = "start or goal closer to an obstacle than the fine check margin"
         return finish(Status.TIMEOUT, None)
+    coarse = CollisionChecker(local, veh, margin=m_c)
 
     # Search from the more constrained end towards the open one.
-    clear = np.asarray(exact.clearance(np.stack([q_start, q_goal])), dtype=float)
+    clear = np.asarray(fine.clearance(ends), dtype=float)
     from_goal = bool(clear[1] < clear[0])
     source, target = (q_goal, q_start) if from_goal else (q_start, q_goal)
     stats["search_from"] = "goal" if from_goal else "start"
@@ -312,12 +312,12 @@ def hybrid_astar_plan(
     field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0)
     heur = Heuristic(field, target, r_min, reeds_shepp_distance)
     motions = Motions(
-        local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, exact
+        local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, fine
     )
 
     def clearance(q: NDArray[np.float64]) -> float:
         stats["clearance_calls"] = stats.get("clearance_calls", 0) + 1
-        return float(np.asarray(exact.clearance(q[None]), dtype=float)[0])
+        return float(np.asarray(fine.clearance(q[None]), dtype=float)[0])
 
     best: Piece | None = None
     stats["improvements"] = []

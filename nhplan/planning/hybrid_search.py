@@ -46,7 +46,7 @@ class Motions:
     field: DistanceField
     steer: Callable[[FloatArray, FloatArray], Any]
     stats: dict[str, Any] = dc_field(default_factory=dict)
-    checker_exact: Any = None
+    checker_exact: Any = None  # a checker that proves poses invalid (the fine one)
 
     def count(self, key: str, n: int = 1) -> None:
         self.stats[key] = self.stats.get(key, 0) + n
@@ -94,8 +94,8 @@ class Motions:
             failed = rows[~v]
             bad[groups[failed]] = True
             if len(failed) and self.checker_exact is not None:
-                # Coarse failures that really collide: those motions are certainly blocked
-                # there, so the fine check can skip them (or stop just past that pose).
+                # Coarse failures that fail the fine margin too: the fine check would fail at
+                # or near them, so it can skip those motions (or stop just past that pose).
                 h = ~np.asarray(self.checker_exact.is_valid(coarse[failed]), dtype=bool)
                 self.count("checker_calls")
                 self.count("states_checked", len(failed))
