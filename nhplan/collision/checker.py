@@ -39,6 +39,8 @@ __all__ = ["CheckerStats", "CollisionChecker", "motion_margin"]
 
 #: Upper limit on raster cells of the prefilter (memory ~ 9 bytes per cell).
 MAX_CELLS = 2_500_000
+#: Batches up to this size go through the scalar path (measured break-even on 2 cores).
+_SCALAR_BATCH = 8
 
 
 def motion_margin(vehicle: VehicleModel, step: float) -> float:
@@ -306,6 +308,8 @@ class CollisionChecker:
         """
         arr = self._states(states)
         n = len(arr)
+        if n <= _SCALAR_BATCH:  # numpy's per-call overhead exceeds the scalar path's cost
+            return np.array([self.is_state_valid(row) for row in arr], dtype=bool)
         x, y, yaw, c, s = self._placed(arr)
         outside = self._outside(x, y, c, s)
         hit = np.zeros(n, dtype=bool)
