@@ -6,6 +6,8 @@ fast.  :func:`motion_margin` gives the margin that makes discrete checks of a
 curvature-bounded motion exact.
 """
 
-from nhplan.collision.checker import CheckerStats, CollisionChecker, motion_margin
+from nhplan.collision.checker import CollisionChecker
+from nhplan.collision.margin import motion_margin
+from nhplan.collision.stats import CheckerStats
 
 __all__ = ["CheckerStats", "CollisionChecker", "motion_margin"]

@@ -19,15 +19,16 @@ world far from the origin (UTM-like coordinates) gets the same answers as the sa
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
-from nhplan.collision.cover import BodyShape, DiscCover, body_shape
+from nhplan.collision.cover import BodyShape, body_shape
 from nhplan.collision.distance_field import ClearanceField, build_clearance_field
+from nhplan.collision.prefilter import Prefilter
+from nhplan.collision.stats import CheckerStats
 from nhplan.errors import InputError
 from nhplan.vehicles import Car, VehicleModel
 from nhplan.world import World
@@ -35,80 +36,12 @@ from nhplan.world import World
 if TYPE_CHECKING:
     from nhplan.collision.fcl_model import FclObstacleModel
 
-__all__ = ["CheckerStats", "CollisionChecker", "motion_margin"]
+__all__ = ["CollisionChecker"]
 
 #: Upper limit on raster cells of the prefilter (memory ~ 9 bytes per cell).
 MAX_CELLS = 2_500_000
 #: Batches up to this size go through the scalar path (measured break-even on 2 cores).
 _SCALAR_BATCH = 8
-
-
-def motion_margin(vehicle: VehicleModel, step: float) -> float:
-    """The margin that makes checking a motion at points ``step`` metres apart exact.
-
-    Along a path of curvature at most ``1 / vehicle.min_turning_radius`` (Dubins, Reeds-Shepp
-    and any curvature-bounded car path), a body point at distance ``rho`` from the reference
-    point moves at most ``(1 + rho / r_min)`` metres per metre of path.  Every pose between two
-    check points is within half a step of one of them, so each point of the body there lies
-    within ``step / 2 * (1 + rho_max / r_min)`` of the body at that check point.  A checker
-    with at least this ``margin`` that finds every check point valid therefore proves the whole
-    motion valid (the sharp-cornered inflation contains the rounded one).
-
-    Only for single-body vehicles (a trailer's motion is not bounded by the car's curvature);
-    raises :class:`~nhplan.errors.InputError` otherwise or for a ``step`` that is not > 0.
-    """
-    if len(vehicle.bodies) != 1:
-        raise InputError("defined for single-body vehicles only", field="vehicle")
-    step = float(step)
-    if not (math.isfinite(step) and step > 0):
-        raise InputError(f"must be > 0, got {step}", field="step")
-    rho = vehicle.bodies[0].rectangle.circumradius()
-    return 0.5 * step * (1.0 + rho / float(vehicle.min_turning_radius))
-
-
-@dataclass
-class CheckerStats:
-    """Counters of a :class:`CollisionChecker` since construction or :meth:`reset`.
-
-    Attributes
-    ----------
-    states_checked
-        States passed to ``is_valid`` / ``is_state_valid``.
-    bounds_rejected
-        States rejected because a body leaves the bounds.
-    prefilter_free, prefilter_collision
-        States decided valid / invalid by the clearance field alone.
-    fcl_states
-        States that needed FCL (the doubtful band).
-    fcl_queries
-        FCL collide calls (one per doubtful body).
-    clearance_queries
-        States passed to ``clearance``.
-    """
-
-    states_checked: int = 0
-    bounds_rejected: int = 0
-    prefilter_free: int = 0
-    prefilter_collision: int = 0
-    fcl_states: int = 0
-    fcl_queries: int = 0
-    clearance_queries: int = 0
-
-    @property
-    def prefilter_decided_fraction(self) -> float:
-        """Fraction of checked states decided without FCL (bounds or clearance field)."""
-        if self.states_checked == 0:
-            return 0.0
-        return 1.0 - self.fcl_states / self.states_checked
-
-    def as_dict(self) -> dict[str, float]:
-        out: dict[str, float] = dict(asdict(self))
-        out["prefilter_decided_fraction"] = self.prefilter_decided_fraction
-        return out
-
-    def reset(self) -> None:
-        for name in self.__dataclass_fields__:
-            setattr(self, name, 0)
 
 
 class CollisionChecker:
@@ -194,26 +127,17 @@ class CollisionChecker:
         self.model: FclObstacleModel = FclObstacleModel(
             triangulate(local), [(g.hx, g.hy) for g in self._bodies]
         )
-        self.field: ClearanceField | None = None
+        self.prefilter: Prefilter | None = None
         if self._use_prefilter:
             union = polygon_parts([shapely.union_all(local)]) if local else []
             reach = max(g.covers[0].radius for g in self._bodies) + self.cell_size
-            self.field = build_clearance_field(union, *self._raster_frame(), reach=reach)
-            # (lo, hi) float32 pairs seen as one uint64 each: one gather per lookup
-            self._table64 = self.field.table.view(np.uint64).ravel()
-            # for the scalar path: Python floats without numpy scalars
-            self._flat_table = self.field.table.reshape(-1).data
-            self._first_discs = [
-                list(
-                    zip(
-                        g.covers[0].ox.tolist(),
-                        g.covers[0].oy.tolist(),
-                        g.covers[0].hit_at_most.tolist(),
-                        strict=True,
-                    )
-                )
-                for g in self._bodies
-            ]
+            field = build_clearance_field(union, *self._raster_frame(), reach=reach)
+            self.prefilter = Prefilter(field, self._bodies)
+
+    @property
+    def field(self) -> ClearanceField | None:
+        """The prefilter's clearance field (``None`` with ``prefilter=False``)."""
+        return None if self.prefilter is None else self.prefilter.field
 
     # --- construction helpers ------------------------------------------------------------
     def _choose_cell(self, cell_size: float | None) -> float:
@@ -314,13 +238,14 @@ class CollisionChecker:
         outside = self._outside(x, y, c, s)
         hit = np.zeros(n, dtype=bool)
         doubt = np.ones((n, len(self._bodies)), dtype=bool)
-        if self.field is not None:
+        pre = self.prefilter
+        if pre is not None:
             for k, g in enumerate(self._bodies):
                 sel = np.flatnonzero(~outside & ~hit)
                 for level, cov in enumerate(g.covers):
                     if sel.size == 0:
                         break
-                    body_free, body_hit = self._decide(
+                    body_free, body_hit = pre.decide(
                         cov, x[sel, k], y[sel, k], c[sel, k], s[sel, k],
                         tight=level == len(g.covers) - 1,
                     )
@@ -359,104 +284,6 @@ class CollisionChecker:
             X, Y = x[:, k], y[:, k]
             out |= (X - ex < bx0) | (X + ex > bx1) | (Y - ey < by0) | (Y + ey > by1)
         return out
-
-    def _decide(
-        self,
-        cov: DiscCover,
-        X: NDArray[np.float64],
-        Y: NDArray[np.float64],
-        c: NDArray[np.float64],
-        s: NDArray[np.float64],
-        *,
-        tight: bool = False,
-    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-        """``(surely free, surely colliding)`` for bodies placed inside the bounds.
-
-        The plain test uses one cell per disc centre and the worst-case cell half-diagonal;
-        ``tight`` uses the four cell centres around each disc centre and their exact distances
-        to it (the obstacle distance is 1-Lipschitz, so ``max_i lo_i - |p - c_i|`` and
-        ``min_i hi_i + |p - c_i|`` bound it) - four gathers, so only for the last cover.
-        """
-        if not tight:
-            rows = self._cover_rows(cov, X, Y, c, s)
-            return (
-                np.all(rows[..., 0] > cov.free_above, axis=1),
-                np.any(rows[..., 1] <= cov.hit_at_most, axis=1),
-            )
-        f = self.field
-        assert f is not None
-        jf, if_ = self._cell_coords(cov, X, Y, c, s)
-        jf -= 0.5  # now in units where cell centres are the integers
-        if_ -= 0.5
-        j0 = jf.astype(np.intp)
-        i0 = if_.astype(np.intp)
-        fx = jf - j0
-        fy = if_ - i0
-        base = i0 * f.cols + j0
-        np.clip(base, 0, f.sentinel - f.cols - 2, out=base)
-        h2 = f.cell * f.cell
-        sx = (fx * fx * h2, (1.0 - fx) ** 2 * h2)  # squared offsets to the four centres
-        sy = (fy * fy * h2, (1.0 - fy) ** 2 * h2)
-        lower = upper = None
-        for di, dj in ((0, 0), (0, 1), (1, 0), (1, 1)):
-            rows = self._table64.take(base + (di * f.cols + dj)).view(np.float32)
-            rows = rows.reshape((*base.shape, 2))
-            gap = np.sqrt(sx[dj] + sy[di])
-            lo = rows[..., 0] - gap
-            hi = rows[..., 1] + gap
-            if lower is None or upper is None:
-                lower, upper = lo, hi
-            else:
-                np.maximum(lower, lo, out=lower)
-                np.minimum(upper, hi, out=upper)
-        assert lower is not None and upper is not None
-        return (
-            np.all(lower > cov.radius, axis=1),
-            np.any(upper <= cov.inner, axis=1),
-        )
-
-    def _cell_coords(
-        self,
-        cov: DiscCover,
-        X: NDArray[np.float64],
-        Y: NDArray[np.float64],
-        c: NDArray[np.float64],
-        s: NDArray[np.float64],
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Disc centres ``(M, cov.size)`` in raster cell units (column, row)."""
-        f = self.field
-        assert f is not None
-        inv = 1.0 / f.cell
-        ci, si = (c * inv)[:, None], (s * inv)[:, None]
-        jf = ((X - f.origin[0]) * inv)[:, None] + ci * cov.ox
-        if_ = ((Y - f.origin[1]) * inv)[:, None] + si * cov.ox
-        if cov.oy.any():
-            jf -= si * cov.oy
-            if_ += ci * cov.oy
-        return jf, if_
-
-    def _cover_rows(
-        self,
-        cov: DiscCover,
-        X: NDArray[np.float64],
-        Y: NDArray[np.float64],
-        c: NDArray[np.float64],
-        s: NDArray[np.float64],
-    ) -> NDArray[np.float32]:
-        """Clearance-field rows ``(M, cov.size, 2)`` at the cover's disc centres.
-
-        Only meaningful for bodies inside the bounds (the raster covers the bounds with a pad);
-        indices of other bodies are clipped, not flagged.
-        """
-        f = self.field
-        assert f is not None
-        jf, if_ = self._cell_coords(cov, X, Y, c, s)
-        # in-bounds bodies lie inside the raster's pad, where truncation is floor
-        idx = if_.astype(np.intp)
-        idx *= f.cols
-        idx += jf.astype(np.intp)
-        np.clip(idx, 0, f.sentinel, out=idx)
-        return self._table64.take(idx).view(np.float32).reshape((*idx.shape, 2))
 
     def _fcl_valid(
         self,
@@ -505,32 +332,20 @@ class CollisionChecker:
                 st.bounds_rejected += 1
                 return False
             placed.append((X, Y, yaw, c, s))
-        field = self.field
-        if field is None:
+        pre = self.prefilter
+        if pre is None:
             doubtful = list(range(len(self._bodies)))
         else:
-            flat = self._flat_table
-            inv = 1.0 / field.cell
-            fox, foy = field.origin
-            cols, top = field.cols, field.sentinel - 1
             for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
-                first = g.covers[0]
-                free0 = True
-                for ox, oy, hit_at in self._first_discs[k]:
-                    idx = int((Y + s * ox + c * oy - foy) * inv) * cols + int(
-                        (X + c * ox - s * oy - fox) * inv
-                    )
-                    idx = min(max(idx, 0), top)
-                    if flat[2 * idx + 1] <= hit_at:
-                        st.prefilter_collision += 1
-                        return False
-                    if not flat[2 * idx] > first.free_above:
-                        free0 = False
-                if free0:
+                verdict = pre.first_cover_one(k, X, Y, c, s)
+                if verdict < 0:
+                    st.prefilter_collision += 1
+                    return False
+                if verdict > 0:
                     continue
                 body_free = False
                 for level, cov in enumerate(g.covers[1:], start=1):
-                    surely_free, surely_hit = self._decide(
+                    surely_free, surely_hit = pre.decide(
                         cov, np.array([X]), np.array([Y]), np.array([c]), np.array([s]),
                         tight=level == len(g.covers) - 1,
                     )
@@ -594,10 +409,8 @@ class CollisionChecker:
             X, Y = x[:, k], y[:, k]
             edge = np.minimum.reduce([X - ex - bx0, bx1 - X - ex, Y - ey - by0, by1 - Y - ey])
             result = np.minimum(result, edge)
-            if self.field is not None:
-                cov = g.covers[-1]
-                rows = self._cover_rows(cov, X, Y, c[:, k], s[:, k])
-                hit[:, k] = np.any(rows[..., 1] <= cov.hit_at_most, axis=1)
+            if self.prefilter is not None:
+                hit[:, k] = self.prefilter.decide(g.covers[-1], X, Y, c[:, k], s[:, k])[1]
         self.stats.clearance_queries += n
         xs, ys, yaws = x.tolist(), y.tolist(), yaw.tolist()
         res = result.tolist()
