@@ -19,7 +19,7 @@ from test_collision import (
     uniform_states,
 )
 
-from nhplan import Body, Bounds, CollisionChecker, InputError, Rectangle, World, vehicle
+from nhplan import Body, Bounds, CollisionChecker, InputError, Pose, Rectangle, World, vehicle
 from nhplan.collision import motion_margin
 from nhplan.collision.distance_field import build_clearance_field
 from nhplan.vehicles import VehicleModel
@@ -277,3 +277,12 @@ def test_motion_margin_makes_discrete_checks_exact() -> None:
         motion_margin(TractorTrailer(), 0.1)
     with pytest.raises(InputError):
         motion_margin(car, 0.0)
+
+
+def test_poses_are_accepted_as_states() -> None:
+    cc = CollisionChecker(wall_world(), vehicle("car"))
+    free, hit = Pose(2.0, 5.0, 0.0), Pose(8.0, 5.0, 0.0)
+    assert cc.is_valid(free).tolist() == [True]
+    assert cc.is_state_valid(free) and not cc.is_state_valid(hit)
+    assert cc.is_valid([free, hit]).tolist() == [True, False]
+    assert cc.clearance([free, hit])[1] == 0.0

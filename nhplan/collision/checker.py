@@ -19,6 +19,7 @@ world far from the origin (UTM-like coordinates) gets the same answers as the sa
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -30,6 +31,7 @@ from nhplan.collision.distance_field import ClearanceField, build_clearance_fiel
 from nhplan.collision.prefilter import Prefilter
 from nhplan.collision.stats import CheckerStats
 from nhplan.errors import InputError
+from nhplan.geometry import Pose
 from nhplan.vehicles import Car, VehicleModel
 from nhplan.world import World
 
@@ -37,6 +39,9 @@ if TYPE_CHECKING:
     from nhplan.collision.fcl_model import FclObstacleModel
 
 __all__ = ["CollisionChecker"]
+
+#: What the query methods accept: arrays ``(N, n_state)`` or one state, or nhplan Poses.
+StatesLike = ArrayLike | Pose | Sequence[Pose]
 
 #: Upper limit on raster cells of the prefilter (memory ~ 9 bytes per cell).
 MAX_CELLS = 2_500_000
@@ -181,7 +186,11 @@ class CollisionChecker:
         )
 
     # --- inputs --------------------------------------------------------------------------
-    def _states(self, states: ArrayLike) -> NDArray[np.float64]:
+    def _states(self, states: StatesLike) -> NDArray[np.float64]:
+        if isinstance(states, Pose):
+            states = states.as_array()
+        elif isinstance(states, (list, tuple)) and any(isinstance(p, Pose) for p in states):
+            states = [p.as_array() if isinstance(p, Pose) else p for p in states]
         try:
             arr = np.asarray(states, dtype=float)
         except (TypeError, ValueError):
@@ -212,7 +221,7 @@ class CollisionChecker:
         return x, y, yaw, c, s
 
     # --- queries -------------------------------------------------------------------------
-    def is_valid(self, states: ArrayLike) -> NDArray[np.bool_]:
+    def is_valid(self, states: StatesLike) -> NDArray[np.bool_]:
         """Validity of each state.
 
         Parameters
@@ -308,7 +317,7 @@ class CollisionChecker:
         self.stats.fcl_queries += queries
         return res
 
-    def is_state_valid(self, state: ArrayLike) -> bool:
+    def is_state_valid(self, state: StatesLike) -> bool:
         """Validity of one state, as a plain ``bool`` (a fast path for per-state callbacks).
 
         Same answer as ``is_valid(state)[0]``.  The first cover of the prefilter runs in plain
@@ -368,7 +377,7 @@ class CollisionChecker:
                 return False
         return True
 
-    def _scalar_poses(self, state: ArrayLike) -> list[list[float]]:
+    def _scalar_poses(self, state: StatesLike) -> list[list[float]]:
         """Body poses of one state as Python lists (a plain car skips numpy)."""
         if self._plain_car:
             try:
@@ -382,7 +391,7 @@ class CollisionChecker:
         out: list[list[float]] = poses.reshape(len(self._bodies), 3).tolist()
         return out
 
-    def clearance(self, states: ArrayLike) -> NDArray[np.float64]:
+    def clearance(self, states: StatesLike) -> NDArray[np.float64]:
         """Distance (m) from the inflated footprint(s) to the nearest obstacle or bounds edge.
 
         Positive for valid states.  A state whose body leaves the bounds gets minus the largest
@@ -427,7 +436,7 @@ class CollisionChecker:
             res[i] = best
         return np.asarray(res, dtype=float)
 
-    def footprints(self, states: ArrayLike, *, inflated: bool = True) -> NDArray[np.object_]:
+    def footprints(self, states: StatesLike, *, inflated: bool = True) -> NDArray[np.object_]:
         """Shapely polygons ``(N, n_bodies)`` of the body rectangles in world coordinates.
 
         ``inflated=True`` (default) gives the rectangles grown by ``margin``, as checked.
