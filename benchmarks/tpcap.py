@@ -170,11 +170,13 @@ def find_best(files: list[Path], best_time: float) -> dict[str, Any]:
             if o.solved and o.feasible:
                 cands.append((o.length, f"{planner} + simplify, {best_time:g} s, seed 1"))
         old = data.get(f.stem)
+        tried = dict(old.get("candidates", {})) if old else {}
+        tried.update({how: round(length, 4) for length, how in cands})
         if old:
             cands.append((old["length"], old["how"]))
         if cands:
             length, how = min(cands)
-            data[f.stem] = {"length": round(length, 4), "how": how}
+            data[f.stem] = {"length": round(length, 4), "how": how, "candidates": tried}
         print(f"{f.stem}: {data.get(f.stem)}", flush=True)
     BEST.parent.mkdir(parents=True, exist_ok=True)
     tmp = BEST.with_suffix(".tmp")

@@ -111,6 +111,8 @@ class HybridAStarConfig:
         Cell size of the 2D distance field.
     max_expansions
         Work bound of one search.
+    batch
+        Open nodes expanded together (their checks share one checker call per level).
     """
 
     xy_resolution: float = 0.5
@@ -131,6 +133,7 @@ class HybridAStarConfig:
     analytic_every: int = 5
     field_resolution: float = 0.25
     max_expansions: int = 20000
+    batch: int = 4
 
 
 #: Tight-space settings: every move is "drive until nearly touching" (primitives of 0.6 m cut
@@ -147,6 +150,7 @@ TIGHT = HybridAStarConfig(
     analytic_clearance=0.25,
     analytic_every=10,
     max_expansions=40000,
+    batch=8,
 )
 
 #: Searches run one after the other: a quick coarse one, the tight-space one if that failed,
@@ -315,9 +319,9 @@ def hybrid_astar_plan(
         local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, fine
     )
 
-    def clearance(q: NDArray[np.float64]) -> float:
+    def clearance(q: NDArray[np.float64]) -> NDArray[np.float64]:
         stats["clearance_calls"] = stats.get("clearance_calls", 0) + 1
-        return float(np.asarray(fine.clearance(q[None]), dtype=float)[0])
+        return np.asarray(fine.clearance(q), dtype=float)
 
     best: Piece | None = None
     stats["improvements"] = []

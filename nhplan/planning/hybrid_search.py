@@ -11,6 +11,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from dataclasses import field as dc_field
+from functools import partial
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -69,7 +70,7 @@ class Motions:
         n: int,
         fine: Callable[[NDArray[np.bool_]], tuple[FloatArray, NDArray[np.intp]]],
         *,
-        prefixes: bool = False,
+        prefixes: bool | NDArray[np.bool_] = False,
     ) -> tuple[NDArray[np.bool_], NDArray[np.intp]]:
         """Validity of ``n`` motions from their check poses, one checker call per level.
 
@@ -103,19 +104,17 @@ class Motions:
                 sure_bad[groups[failed[h]]] = True
         first_hard = nc.copy()
         np.minimum.at(first_hard, groups[hard], clocal[hard])
-        retry = bad if prefixes else bad & ~sure_bad
+        pmask = np.broadcast_to(np.asarray(prefixes, dtype=bool), (n,))
+        retry = bad & (pmask | ~sure_bad)
         ok = ~bad
         prefix = np.full(n, -1, dtype=np.intp)
         if retry.any():
             fp, fg = fine(retry)
             nf = np.bincount(fg, minlength=n)
             flocal = np.arange(len(fg)) - (np.cumsum(nf) - nf)[fg]
-            if prefixes:
-                # Fine-check a motion only up to its first certain collision: a prefix is all
-                # a truncated motion needs.
-                keep = (flocal + 1) * nc[fg] <= (first_hard[fg] + 1) * nf[fg]
-            else:
-                keep = np.ones(len(fg), dtype=bool)
+            # Fine-check a truncatable motion only up to its first certain collision: a prefix
+            # is all it needs.  Others are checked whole.
+            keep = ~pmask[fg] | ((flocal + 1) * nc[fg] <= (first_hard[fg] + 1) * nf[fg])
             v = keep & ~self.blocked(fp[:, :2])
             idx = np.flatnonzero(v)
             if len(idx):
@@ -140,6 +139,14 @@ class Motions:
 
         self.count("curves_checked")
         return bool(self.valid_groups(coarse, np.zeros(len(coarse), np.intp), 1, fine)[0][0])
+
+
+def _curve_poses(curve: Any, step: float) -> FloatArray:
+    return np.asarray(curve.sample(step)[0], dtype=float)
+
+
+def _placed(q: FloatArray, offsets: FloatArray) -> FloatArray:
+    return place(q, offsets)[0]
 
 
 class _PrimSet:
@@ -176,14 +183,14 @@ class Search:
         target: FloatArray,
         heuristic: Heuristic,
         penalized_gear: int,
-        clearance: Callable[[FloatArray], float],
+        clearances: Callable[[FloatArray], FloatArray],
     ) -> None:
         self.m, self.cfg = m, cfg
         self.source = np.asarray(source, dtype=float)
         self.target = np.asarray(target, dtype=float)
         self.h = heuristic
         self.pen = penalized_gear
-        self.clearance = clearance
+        self.clearances = clearances
         # Straight moves must leave a coarse cell (diagonal 1.42 res); with fine cells and
         # truncation they may be short.
         straight = 0.0 if cfg.fine_clearance > 0 else 1.5 * cfg.xy_resolution
@@ -221,7 +228,12 @@ class Search:
 
     def run(self, deadline: float) -> list[Piece] | None:
         """Search until the analytic expansion succeeds (pieces in search order), the open list
-        empties, ``max_expansions`` or ``deadline`` (``time.perf_counter``) is reached."""
+        empties, ``max_expansions`` or ``deadline`` (``time.perf_counter``) is reached.
+
+        The ``batch`` best open nodes are expanded together: their primitives and analytic
+        curves are checked in one checker call per check level, which is what a Python search
+        pays most for (each call has a fixed cost).
+        """
         cfg, m = self.cfg, self.m
         poses: list[FloatArray] = [self.source]
         g: list[float] = [0.0]
@@ -238,67 +250,94 @@ class Search:
         hval: list[float] = [h0]
         counter = 1
         w = cfg.weight
+        need_clear = len(cfg.lengths) > 1 or cfg.analytic_clearance > 0
         while heap:
-            _, _, nid = heapq.heappop(heap)
-            q = poses[nid]
-            key = self._keys(q[None])[0]
-            if key in closed:
-                continue
-            closed.add(key)
-            self.expansions += 1
-            if self.expansions > cfg.max_expansions or (
-                self.expansions % 16 == 0 and time.perf_counter() > deadline
-            ):
+            batch: list[tuple[int, int]] = []
+            while heap and len(batch) < cfg.batch:
+                _, _, nid = heapq.heappop(heap)
+                key = self._keys(poses[nid][None])[0]
+                if key in closed:
+                    continue
+                closed.add(key)
+                batch.append((nid, key))
+            if not batch:
+                break
+            self.expansions += len(batch)
+            if self.expansions > cfg.max_expansions or time.perf_counter() > deadline:
                 return None
-            # Analytic expansion.
-            c = self.clearance(q) if len(cfg.lengths) > 1 or cfg.analytic_clearance > 0 else 0.0
-            near = hval[nid] < cfg.analytic_near and c >= cfg.analytic_clearance
-            if near or self.expansions % cfg.analytic_every == 1:
-                rs = m.steer(q, self.target)
-                m.count("analytic_tries")
-                if rs is not None and m.valid_curve(rs):
-                    return self._pieces(nid, poses, parent, motion, rs)
-            ps = self._pick_set(c)
-            ends = place(q, ps.end)[0]
-            keys = self._keys(ends)
-            cand = [k for k in range(ps.n) if keys[k] not in closed and keys[k] != key]
-            if not cand:
+            qs = np.array([poses[nid] for nid, _ in batch])
+            clear = self.clearances(qs) if need_clear else np.zeros(len(batch))
+            # Groups of check poses: primitives (truncatable) and analytic curves (all or none).
+            coarse: list[FloatArray] = []
+            fine_of: list[Callable[[], FloatArray]] = []
+            truncatable: list[bool] = []
+            meta: list[tuple[int, int, Any]] = []  # (batch index, primitive or -1, set or curve)
+            for bi, (nid, key) in enumerate(batch):
+                q = qs[bi]
+                c = float(clear[bi])
+                near = hval[nid] < cfg.analytic_near and c >= cfg.analytic_clearance
+                if near or (self.expansions - len(batch) + bi) % cfg.analytic_every == 0:
+                    rs = m.steer(q, self.target)
+                    m.count("analytic_tries")
+                    if rs is not None:
+                        coarse.append(np.asarray(rs.sample(m.ds)[0], dtype=float))
+                        fine_of.append(partial(_curve_poses, rs, m.ds_fine))
+                        truncatable.append(False)
+                        meta.append((bi, -1, rs))
+                ps = self._pick_set(c)
+                ends = place(q, ps.end)[0]
+                keys = self._keys(ends)
+                for k in range(ps.n):
+                    if keys[k] in closed or keys[k] == key:
+                        continue
+                    coarse.append(place(q, ps.c_off[k])[0])
+                    fine_of.append(partial(_placed, q, ps.f_off[k]))
+                    truncatable.append(True)
+                    meta.append((bi, k, ps))
+            if not meta:
                 continue
-            coarse = place(q, np.concatenate([ps.c_off[k] for k in cand]))[0]
-            grp = np.repeat(np.arange(len(cand)), [len(ps.c_off[k]) for k in cand])
+            n = len(meta)
+            counts = [len(cp) for cp in coarse]
+            grp = np.repeat(np.arange(n), counts)
 
-            def fine(mask: NDArray[np.bool_], q: FloatArray = q, ps: _PrimSet = ps,
-                     cand: list[int] = cand) -> tuple[FloatArray, NDArray[np.intp]]:
-                sel = [c for c, flag in zip(cand, mask, strict=True) if flag]
-                idx = [i for i, flag in enumerate(mask) if flag]
-                fp = place(q, np.concatenate([ps.f_off[k] for k in sel]))[0]
-                fg = np.repeat(np.array(idx), [len(ps.f_off[k]) for k in sel])
-                return fp, fg
+            def fine(
+                mask: NDArray[np.bool_], fine_of: list[Callable[[], FloatArray]] = fine_of
+            ) -> tuple[FloatArray, NDArray[np.intp]]:
+                sel = np.flatnonzero(mask)
+                parts = [fine_of[i]() for i in sel]
+                return np.concatenate(parts), np.repeat(sel, [len(p_) for p_ in parts])
 
-            ok, prefix = m.valid_groups(coarse, grp, len(cand), fine, prefixes=True)
-            kids: list[tuple[int, FloatArray, float, int]] = []
-            for c, k in enumerate(cand):
-                if ok[c]:
-                    kids.append((k, ends[k], ps.length[k], keys[k]))
-                elif prefix[c] > 0:
+            ok, prefix = m.valid_groups(
+                np.concatenate(coarse), grp, n, fine, prefixes=np.array(truncatable)
+            )
+            # A free analytic curve ends the search (the best-ranked node of the batch wins).
+            for i, (bi, k, obj) in enumerate(meta):
+                if k < 0 and ok[i]:
+                    m.count("curves_valid")
+                    return self._pieces(batch[bi][0], poses, parent, motion, obj)
+            kids: list[tuple[int, int, _PrimSet, FloatArray, float]] = []
+            for i, (bi, k, obj) in enumerate(meta):
+                if k < 0:
+                    continue
+                ps = obj
+                if ok[i]:
+                    end = place(qs[bi], ps.end[k : k + 1])[0][0]
+                    kids.append((bi, k, ps, end, ps.length[k]))
+                elif prefix[i] > 0:
                     nf = len(ps.f_off[k])
-                    Lk = ps.length[k] * prefix[c] / nf
+                    Lk = ps.length[k] * prefix[i] / nf
                     if abs(Lk) >= cfg.min_length:
-                        e = place(q, ps.f_off[k][prefix[c] - 1 : prefix[c]])[0][0]
-                        kids.append((k, e, Lk, -1))
+                        end = place(qs[bi], ps.f_off[k][prefix[i] - 1 : prefix[i]])[0][0]
+                        kids.append((bi, k, ps, end, Lk))
+            m.count("children_tried", sum(1 for x in meta if x[1] >= 0))
             m.count("children_valid", len(kids))
-            m.count("children_tried", len(cand))
             if not kids:
                 continue
-            kid_poses = np.array([kd[1] for kd in kids])
-            trunc = [i for i, kd in enumerate(kids) if kd[3] < 0]
-            if trunc:
-                tk = self._keys(kid_poses[trunc])
-                for i, kk in zip(trunc, tk, strict=True):
-                    kids[i] = (kids[i][0], kids[i][1], kids[i][2], kk)
-            hs = self.h(kid_poses)
-            gq, gr, st = g[nid], gear[nid], steer[nid]
-            for (k, end, L, ck), hk in zip(kids, hs.tolist(), strict=True):
+            kid_poses = np.array([kd[3] for kd in kids])
+            kid_keys = self._keys(kid_poses)
+            hs = self.h(kid_poses).tolist()
+            for (bi, k, ps, end, L), ck, hk in zip(kids, kid_keys, hs, strict=True):
+                nid, key = batch[bi]
                 if not math.isfinite(hk):
                     m.count("pruned_heuristic")
                     continue
@@ -306,10 +345,10 @@ class Search:
                     m.count("pruned_closed")
                     continue
                 cost = abs(L) * (cfg.reverse_factor if ps.gear[k] == self.pen else 1.0)
-                if gr != 0 and ps.gear[k] != gr:
+                if gear[nid] != 0 and ps.gear[k] != gear[nid]:
                     cost += cfg.gear_cost
-                cost += cfg.steer_cost * abs(ps.steer[k] - st)
-                gc = gq + cost
+                cost += cfg.steer_cost * abs(ps.steer[k] - steer[nid])
+                gc = g[nid] + cost
                 if gc >= best_g.get(ck, math.inf):
                     m.count("pruned_cost")
                     continue
@@ -324,6 +363,7 @@ class Search:
                 hval.append(hk)
                 heapq.heappush(heap, (gc + w * hk, counter, cid))
                 counter += 1
+                q = qs[bi]
                 self.tree.append((q[0], q[1], end[0], end[1]))
         return None
 
