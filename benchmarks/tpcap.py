@@ -148,18 +148,22 @@ def find_best(files: list[Path], best_time: float) -> dict[str, Any]:
     extra = (
         HybridAStarConfig(weight=1.0, xy_resolution=0.25, yaw_bins=120, analytic_every=1,
                           fine_clearance=0.0, min_length=float("inf"),
-                          lengths=(0.35, 0.8, 1.6), max_expansions=60000),
+                          lengths=(0.35, 0.8, 1.6), max_expansions=15000),
         HybridAStarConfig(weight=1.0, xy_resolution=0.35, yaw_bins=96, analytic_every=1,
                           n_steer=7, fine_clearance=0.0, min_length=float("inf"),
-                          lengths=(0.3, 0.6, 1.2), max_expansions=60000),
+                          lengths=(0.3, 0.6, 1.2), max_expansions=15000),
     )
     data = json.loads(BEST.read_text()) if BEST.exists() else {}
     for f in files:
         world = load_world(f)
         cands: list[tuple[float, str]] = []
-        r = hybrid_astar_plan(world, time_limit=best_time, portfolio=DEFAULT_PORTFOLIO + extra)
+        r = hybrid_astar_plan(
+            world, time_limit=best_time, portfolio=DEFAULT_PORTFOLIO + extra, polish_tries=4000
+        )
         if r.solved and r.feasible:
-            cands.append((r.length, f"hybrid-astar, extended portfolio, {best_time:g} s"))
+            cands.append(
+                (r.length, f"hybrid-astar, extended portfolio, 4000 polish tries, {best_time:g} s")
+            )
         for planner in ("bitstar",):
             try:
                 o = nhplan.plan(world, planner=planner, time_limit=best_time, seed=1,

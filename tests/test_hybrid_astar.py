@@ -117,9 +117,9 @@ def test_improvement_never_lengthens() -> None:
 
 def test_deterministic() -> None:
     world = tpcap(4)
-    a = hybrid_astar_plan(world, time_limit=30.0, seed=1)
-    b = hybrid_astar_plan(world, time_limit=30.0, seed=2)
-    assert a.solved and b.solved
+    a = hybrid_astar_plan(world, time_limit=30.0, seed=7)
+    b = hybrid_astar_plan(world, time_limit=30.0, seed=7)
+    assert a.solved and b.solved and a.seed == 7
     assert np.array_equal(a.states, b.states)
     assert np.array_equal(a.directions, b.directions)
     assert a.stats["expansions"] == b.stats["expansions"]

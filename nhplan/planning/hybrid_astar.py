@@ -24,9 +24,9 @@ How it works
   sampled and checked in one batch; the first one that is free ends the search.
 * **Improvement** (while time remains): RS shortcuts between states of the path (checked the
   same way), kept only when shorter, then further searches with other settings; the shortest
-  path found is returned.  Every phase is bounded by work, not time, so a run that finishes
-  inside its time limit is deterministic (there is no randomness at all; ``seed`` is recorded
-  only).
+  path found is returned, and each search's path is polished by RS shortcuts between random
+  pairs of its states (seeded).  Every phase is bounded by work, not time, so a run that
+  finishes inside its time limit is deterministic for a given seed.
 
 Correctness between check poses
 -------------------------------
@@ -60,7 +60,7 @@ from numpy.typing import NDArray
 from nhplan.errors import InputError
 from nhplan.geometry import Pose, Rectangle
 from nhplan.planning.heuristics import Heuristic, distance_field
-from nhplan.planning.hybrid_path import Piece, cusp_count, shortcut
+from nhplan.planning.hybrid_path import Piece, cusp_count, random_shortcut, shortcut
 from nhplan.planning.hybrid_search import OUTPUT_STEP, Motions, Search, search_path
 from nhplan.planning.result import Result, Status
 from nhplan.vehicles import Car
@@ -158,8 +158,8 @@ TIGHT = HybridAStarConfig(
 #: Fine cells are off (``fine_clearance=0``) and truncation is off (``min_length=inf``) in the
 #: coarse searches.
 DEFAULT_PORTFOLIO: tuple[HybridAStarConfig, ...] = (
-    HybridAStarConfig(fine_clearance=0.0, min_length=math.inf, lengths=(0.35, 0.8, 1.6),
-                      max_expansions=1500),
+    HybridAStarConfig(weight=2.0, fine_clearance=0.0, min_length=math.inf,
+                      lengths=(0.35, 0.8, 1.6), max_expansions=1500),
     TIGHT,
     HybridAStarConfig(weight=1.1, xy_resolution=0.4, analytic_every=3, fine_clearance=0.0,
                       min_length=math.inf, lengths=(0.35, 0.8, 1.6), max_expansions=6000),
@@ -186,6 +186,7 @@ def hybrid_astar_plan(
     fine_check_step: float = 0.02,
     portfolio: Sequence[HybridAStarConfig] = DEFAULT_PORTFOLIO,
     improve: bool = True,
+    polish_tries: int = 300,
     record_tree: bool = False,
 ) -> Result:
     """Plan a parking manoeuvre with Hybrid A* and Reeds-Shepp analytic expansion.
@@ -200,7 +201,7 @@ def hybrid_astar_plan(
         Wall-clock budget (s) for the whole call; the first search stops at it, the improvement
         phases only run while time remains.
     seed
-        Recorded only: the planner uses no randomness.
+        Seeds the polishing shortcuts (``polish_tries``); the search itself uses no randomness.
     check_step, fine_check_step
         Arc-length spacing (m) of the coarse and fine collision checks; the footprint is inflated
         by :func:`swept_margin` of each, which makes the checks cover the swept area.
@@ -208,6 +209,9 @@ def hybrid_astar_plan(
         The searches to run (the first finds the first solution).
     improve
         Shortcut the path with RS curves and run the remaining searches while time remains.
+    polish_tries
+        After the greedy shortcuts of each search's path, RS shortcuts between this many random
+        pairs of its states (drawn from a generator seeded with ``seed``, or 0).
     record_tree
         Keep the search tree's edges in ``Result.tree``.
 
@@ -324,6 +328,7 @@ def hybrid_astar_plan(
         return np.asarray(fine.clearance(q), dtype=float)
 
     best: Piece | None = None
+    rng = np.random.default_rng(0 if seed is None else int(seed))
     stats["improvements"] = []
     stats["searches"] = []
 
@@ -364,6 +369,12 @@ def hybrid_astar_plan(
                     break
                 path = shorter
                 offer(path, f"shortcut{n}")
+            if polish_tries > 0:
+                polished = random_shortcut(
+                    path, steer, valid_curve, OUTPUT_STEP, tries=polish_tries, rng=rng,
+                    deadline=lambda: time.perf_counter() > deadline,
+                )
+                offer(polished, f"polish{n}")
     if best is None:
         return finish(Status.TIMEOUT, None)
     return finish(Status.EXACT, best)

@@ -25,6 +25,7 @@ __all__ = [
     "join",
     "motion_gears",
     "motion_lengths",
+    "random_shortcut",
     "shortcut",
     "steering_piece",
 ]
@@ -166,3 +167,35 @@ def shortcut(
 
 def _slice(path: Piece, i: int, j: int, s: FloatArray) -> Piece:
     return Piece(path.poses[i : j + 1].copy(), path.gears[i:j].copy(), float(s[j] - s[i]))
+
+
+def random_shortcut(
+    path: Piece,
+    steer: Callable[[FloatArray, FloatArray], object | None],
+    valid: Callable[[object], bool],
+    step: float,
+    *,
+    tries: int,
+    rng: np.random.Generator,
+    deadline: Callable[[], bool] = lambda: False,
+) -> Piece:
+    """RS shortcuts between random pairs of states (``tries`` pairs drawn from ``rng``), each kept
+    only when shorter and valid: a seeded, work-bounded polish after :func:`shortcut`."""
+    for _ in range(tries):
+        n = len(path.poses)
+        if n < 3 or deadline():
+            break
+        i, j = sorted(rng.choice(n, size=2, replace=False).tolist())
+        if j - i < 2:
+            continue
+        s = np.concatenate([[0.0], np.cumsum(motion_lengths(path.poses))])
+        rs = steer(path.poses[i], path.poses[j])
+        if rs is None or rs.length >= (s[j] - s[i]) - 1e-6:  # type: ignore[attr-defined]
+            continue
+        if not valid(rs):
+            continue
+        out = join([_slice(path, 0, i, s), steering_piece(rs, step), _slice(path, j, n - 1, s)])
+        out.poses[0] = path.poses[0]
+        out.poses[-1] = path.poses[-1]
+        path = out
+    return path

@@ -165,6 +165,12 @@ class _PrimSet:
         self.end = np.array([p.check_offsets[-1] for p in coarse])
         self.c_off = [p.check_offsets for p in coarse]
         self.f_off = [p.check_offsets for p in fine]
+        # All coarse offsets stacked, so one transform places every primitive of a node.
+        self.c_all = np.concatenate(self.c_off)
+        stops = np.cumsum([len(c) for c in self.c_off])
+        self.c_slices = list(zip((stops - np.diff(stops, prepend=0)).tolist(), stops.tolist(),
+                                 strict=True))
+        self.end_rows = (stops - 1).tolist()
 
 
 class Search:
@@ -285,12 +291,13 @@ class Search:
                         truncatable.append(False)
                         meta.append((bi, -1, rs))
                 ps = self._pick_set(c)
-                ends = place(q, ps.end)[0]
-                keys = self._keys(ends)
+                allc = place(q, ps.c_all)[0]
+                keys = self._keys(allc[ps.end_rows])
                 for k in range(ps.n):
                     if keys[k] in closed or keys[k] == key:
                         continue
-                    coarse.append(place(q, ps.c_off[k])[0])
+                    a, b = ps.c_slices[k]
+                    coarse.append(allc[a:b])
                     fine_of.append(partial(_placed, q, ps.f_off[k]))
                     truncatable.append(True)
                     meta.append((bi, k, ps))
