@@ -98,12 +98,15 @@ def main() -> None:
     q0, q1 = _pairs(args.pairs, 1)
     # compile (or load the cached kernels) outside the timing
     for f in (dubins_distance, reeds_shepp_distance):
-        f(q0[:10], q1[:10], RADIUS, parallel=False)
+        f(q0[:10], q1[:10], RADIUS)
         f(q0[:10], q1[:10], RADIUS, parallel=True)
         f(q0[0], q1[0], RADIUS)
     reeds_shepp_path(q0[0], q1[0], RADIUS).sample(0.05)  # type: ignore[union-attr]
     dubins_path(q0[0], q1[0], RADIUS).sample(0.05)  # type: ignore[union-attr]
 
+    from nhplan.metrics import _dubins_kernel, _rs_kernel
+
+    kernels = {"dubins": _dubins_kernel, "reeds_shepp": _rs_kernel}
     res: dict[str, object] = {"radius": RADIUS, "pairs": args.pairs, "repeats": args.repeats}
     singles = [
         (tuple(map(float, a)), tuple(map(float, b)))
@@ -114,9 +117,11 @@ def main() -> None:
         ("reeds_shepp", reeds_shepp_distance, reeds_shepp_path, "ReedsSheppStateSpace"),
     ):
         n, rep = args.pairs, args.repeats
-        serial = _median_ns(lambda d=dist: d(q0, q1, RADIUS, parallel=False), n, rep)
+        batch = _median_ns(lambda d=dist: d(q0, q1, RADIUS), n, rep)
         par = _median_ns(lambda d=dist: d(q0, q1, RADIUS, parallel=True), n, rep)
-        default = _median_ns(lambda d=dist: d(q0, q1, RADIUS), n, rep)
+        kern = kernels[name]
+        out = np.empty(n)
+        scalar = _median_ns(lambda k=kern, o=out: k.distances(q0, q1, RADIUS, o), n, rep)
 
         def single_dist(d: Callable = dist) -> None:
             for a, b in singles:
@@ -132,19 +137,19 @@ def main() -> None:
 
         n1 = len(singles)
         om = _ompl(space, q0[: args.ompl_pairs], q1[: args.ompl_pairs], max(3, args.repeats // 2))
+        sd = _median_ns(single_dist, n1, args.repeats)
         entry = {
-            "batch_serial_ns_per_pair": serial,
+            "batch_ns_per_pair": batch,
             "batch_parallel_ns_per_pair": par,
-            "batch_default_ns_per_pair": default,
-            "single_distance_us": _median_ns(single_dist, n1, args.repeats) / 1e3,
+            "batch_scalar_kernel_ns_per_pair": scalar,
+            "single_distance_us": sd / 1e3,
             "single_path_us": _median_ns(single_path, n1, args.repeats) / 1e3,
             "single_path_sample_0.05_us": _median_ns(single_sample, n1, args.repeats) / 1e3,
             "ompl_preset_ns_per_pair": om["preset_ns"],
             "ompl_with_set_ns_per_pair": om["with_set_ns"],
-            "ratio_ompl_preset_over_batch_default": om["preset_ns"] / default,
-            "ratio_ompl_preset_over_batch_serial": om["preset_ns"] / serial,
-            "ratio_ompl_with_set_over_single_distance": om["with_set_ns"]
-            / (_median_ns(single_dist, n1, args.repeats)),
+            "ratio_ompl_preset_over_batch": om["preset_ns"] / batch,
+            "ratio_ompl_with_set_over_batch": om["with_set_ns"] / batch,
+            "ratio_ompl_with_set_over_single_distance": om["with_set_ns"] / sd,
         }
         res[name] = entry
         print(name, json.dumps(entry, indent=1))

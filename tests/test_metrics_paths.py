@@ -205,7 +205,7 @@ def test_distances_vectorize_and_broadcast() -> None:
         many_one = dist(a, b[0], 1.3)
         assert np.allclose(many_one, [dist(p, b[0], 1.3) for p in a], atol=0)
         par = dist(np.repeat(a, 500, axis=0), np.repeat(b, 500, axis=0), 1.3, parallel=True)
-        assert np.array_equal(par, np.repeat(many, 500))
+        assert np.allclose(par, np.repeat(many, 500), rtol=0.0, atol=1e-12)
         assert isinstance(dist(a[0], b[0], 1.3), float)
 
 

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from nhplan.metrics._fastmath import atan2, sincos
+from nhplan.metrics._fastmath import atan2, atan2v, sincos, sincosv
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
@@ -293,3 +293,112 @@ def pair_distance(
         c1,
         np.inf,
     )
+
+
+@njit(cache=True, inline="always")
+def _mod2pi_v(a: float) -> float:
+    v = a - TWO_PI * math.floor(a * INV_TWO_PI)
+    v = v + TWO_PI if v < 0.0 else v
+    return v - TWO_PI if v >= TWO_PI else v
+
+
+@njit(cache=True, inline="always")
+def _arc_v(a: float) -> float:
+    v = _mod2pi_v(a)
+    return 0.0 if v > TWO_PI - SNAP else v
+
+
+@njit(cache=True, inline="always")
+def _acos_v(c: float) -> float:
+    return atan2v(math.sqrt(max(1.0 - c * c, 0.0)), c)
+
+
+@njit(cache=True, inline="always")
+def _pair_v(x0: float, y0: float, th0: float, x1: float, y1: float, th1: float, r: float) -> float:
+    """All six words, branch-free (every word is evaluated; selects pick the feasible ones)."""
+    X = (x1 - x0) / r
+    Y = (y1 - y0) / r
+    s0, c0 = sincosv(th0)
+    s1, c1 = sincosv(th1)
+    ml = _mod2pi_v(th1 - th0)
+    mr = _mod2pi_v(th0 - th1)
+    lx = X - s1 + s0
+    ly = Y + c1 - c0
+    rx = X + s1 - s0
+    ry = Y - c1 + c0
+    pl = math.sqrt(lx * lx + ly * ly)
+    pr = math.sqrt(rx * rx + ry * ry)
+    hl = atan2v(ly, lx)
+    hr = atan2v(ry, rx)
+    lsl = _arc_v(hl - th0) + pl + _arc_v(th1 - hl)
+    lsl = ml if pl < 1e-14 else lsl
+    rsr = _arc_v(th0 - hr) + pr + _arc_v(hr - th1)
+    rsr = mr if pr < 1e-14 else rsr
+    best = min(lsl, rsr)
+    # LSR
+    ex = X + s1 + s0
+    ey = Y - c1 - c0
+    c2 = ex * ex + ey * ey
+    p = math.sqrt(max(c2 - 4.0, 0.0))
+    h = atan2v(ey * p + 2.0 * ex, ex * p - 2.0 * ey)
+    length = _arc_v(h - th0) + p + _arc_v(h - th1)
+    best = min(best, length) if c2 >= 4.0 else best
+    # RSL
+    ex = X - s1 - s0
+    ey = Y + c1 + c0
+    c2 = ex * ex + ey * ey
+    p = math.sqrt(max(c2 - 4.0, 0.0))
+    h = atan2v(ey * p - 2.0 * ex, ex * p + 2.0 * ey)
+    length = _arc_v(th0 - h) + p + _arc_v(th1 - h)
+    best = min(best, length) if c2 >= 4.0 else best
+    # RLR (right circles, angle hr) and LRL (left circles, angle hl)
+    p = _arc_v(TWO_PI - _acos_v(1.0 - pr * pr / 8.0))
+    t = _arc_v(th0 - hr + 0.5 * p)
+    length = t + p + _arc_v(th0 - th1 - t + p)
+    best = min(best, length) if pr <= 4.0 else best
+    p = _arc_v(TWO_PI - _acos_v(1.0 - pl * pl / 8.0))
+    t = _arc_v(hl - th0 + 0.5 * p)
+    length = t + p + _arc_v(th1 - th0 - t + p)
+    best = min(best, length) if pl <= 4.0 else best
+    return best * r
+
+
+@njit(cache=True, inline="always")
+def _wrap_v(a: float) -> float:
+    """Heading reduced to [-pi, pi) (exact inside that range)."""
+    return a - TWO_PI * math.floor((a + PI) * INV_TWO_PI)
+
+
+@njit(cache=True)
+def distances_v(
+    x0: np.ndarray,
+    y0: np.ndarray,
+    t0: np.ndarray,
+    x1: np.ndarray,
+    y1: np.ndarray,
+    t1: np.ndarray,
+    radius: float,
+    out: np.ndarray,
+) -> None:
+    """Shortest Dubins lengths (metres) over contiguous coordinate columns, branch-free so
+    that the loop compiles to SIMD code (about 4x the scalar kernel)."""
+    for i in range(out.shape[0]):
+        out[i] = _pair_v(x0[i], y0[i], _wrap_v(t0[i]), x1[i], y1[i], _wrap_v(t1[i]), radius)
+
+
+
+
+@njit(cache=True, parallel=True)
+def distances_v_parallel(
+    x0: np.ndarray,
+    y0: np.ndarray,
+    t0: np.ndarray,
+    x1: np.ndarray,
+    y1: np.ndarray,
+    t1: np.ndarray,
+    radius: float,
+    out: np.ndarray,
+) -> None:
+    """:func:`distances_v` spread over the CPU cores."""
+    for i in prange(out.shape[0]):
+        out[i] = _pair_v(x0[i], y0[i], _wrap_v(t0[i]), x1[i], y1[i], _wrap_v(t1[i]), radius)

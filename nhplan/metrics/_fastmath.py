@@ -134,3 +134,58 @@ def sincos(x: float) -> tuple[float, float]:
     ss = -ss if (q & 2) == 2 else ss
     cc = -cc if ((q + 1) & 2) == 2 else cc
     return ss, cc
+
+
+@njit(cache=True, inline="always")
+def atan2v(y: float, x: float) -> float:
+    """:func:`atan2` without branches, so that loops over arrays vectorize (SIMD).
+
+    ``atan2v(0, 0)`` is 0 (pi for ``x = -0``), like libm for ``y = +0``.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    swap = ay > ax
+    n = ax if swap else ay
+    d = ay if swap else ax
+    big = n > TAN_PI_8 * d
+    num = (n - d) if big else n
+    den = (n + d) if big else d
+    den = den if den > 0.0 else 1.0
+    u = num / den
+    r = _atan_small(u) + (PIO4_LO if big else 0.0)
+    r = r + (PIO4_HI if big else 0.0)
+    r = ((PIO2_HI - r) + PIO2_LO) if swap else r
+    neg_x = math.copysign(1.0, x) < 0.0
+    r = ((PI_HI - r) + PI_LO) if neg_x else r
+    return math.copysign(r, y)
+
+
+@njit(cache=True, inline="always")
+def sincosv(x: float) -> tuple[float, float]:
+    """:func:`sincos` without the libm fallback (accurate for ``|x| <= 1e5``), branch-free."""
+    k = math.floor(x * TWO_OVER_PI + 0.5)
+    r = (x - k * PIO2_1) - k * PIO2_1T
+    z = r * r
+    sp = S0
+    sp = sp * z + S1
+    sp = sp * z + S2
+    sp = sp * z + S3
+    sp = sp * z + S4
+    sp = sp * z + S5
+    sp = sp * z + S6
+    s = r + r * z * sp
+    cp = C0
+    cp = cp * z + C1
+    cp = cp * z + C2
+    cp = cp * z + C3
+    cp = cp * z + C4
+    cp = cp * z + C5
+    cp = cp * z + C6
+    c = 1.0 - 0.5 * z + z * z * cp
+    kf = k - 4.0 * math.floor(k * 0.25)  # quadrant 0..3 as a float (no integer conversion)
+    odd = kf == 1.0 or kf == 3.0
+    ss = c if odd else s
+    cc = s if odd else c
+    ss = -ss if kf >= 2.0 else ss
+    cc = -cc if (kf == 1.0 or kf == 2.0) else cc
+    return ss, cc

@@ -28,8 +28,6 @@ __all__ = ["DUBINS_WORDS", "DubinsMetric", "dubins_distance", "dubins_path"]
 
 #: The six Dubins words, in the kernel's order.
 DUBINS_WORDS = ("LSL", "RSR", "RSL", "LSR", "RLR", "LRL")
-#: Batches at least this large are spread over the CPU cores (``parallel=None``).
-PARALLEL_MIN = 20_000
 
 _kernel_mod: ModuleType | None = None
 
@@ -92,7 +90,7 @@ def dubins_path(
 
 
 def dubins_distance(
-    Q0: ArrayLike, Q1: ArrayLike, radius: float, *, parallel: bool | None = None
+    Q0: ArrayLike, Q1: ArrayLike, radius: float, *, parallel: bool = False
 ) -> Any:
     """Shortest Dubins path lengths (metres) from poses ``Q0`` to poses ``Q1``.
 
@@ -104,7 +102,9 @@ def dubins_distance(
     radius
         Minimum turning radius, metres.
     parallel
-        Use all cores; ``None`` does so for batches of at least :data:`PARALLEL_MIN` pairs.
+        Spread a batch over all CPU cores (numba threads; only from the main thread).  Off by
+        default: the serial batch kernel is branch-free SIMD code and on a shared machine
+        usually as fast.
 
     Returns
     -------
@@ -121,10 +121,12 @@ def dubins_distance(
     r = check_radius(radius)
     out = np.empty(a.shape[0])
     k = _kernel()
-    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN and _main_thread()):
-        k.distances_parallel(a, b, r, out)
-    else:
-        k.distances(a, b, r, out)
+    # coordinate columns, contiguous: the branch-free kernel then compiles to SIMD code
+    ca = np.ascontiguousarray(a.T)
+    cb = np.ascontiguousarray(b.T)
+    use_all_cores = parallel and _main_thread()
+    run = k.distances_v_parallel if use_all_cores else k.distances_v
+    run(ca[0], ca[1], ca[2], cb[0], cb[1], cb[2], r, out)
     return float(out[0]) if single else out
 
 

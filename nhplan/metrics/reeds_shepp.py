@@ -29,14 +29,24 @@ from nhplan.metrics.path import (
 
 __all__ = ["ReedsSheppMetric", "reeds_shepp_distance", "reeds_shepp_path"]
 
-#: Batches at least this large are spread over the CPU cores (``parallel=None``).
-PARALLEL_MIN = 20_000
 #: Segments shorter than this (in radius units) are rounding noise and are dropped.
 ZERO_SEGMENT = 1e-11
 _LETTER = {1: "L", 0: "S", -1: "R"}
 _WORD_RE = re.compile(r"(?:[LSR][+-]?)+")
 
 _kernel_mod: ModuleType | None = None
+
+
+_simd_mod: ModuleType | None = None
+
+
+def _simd() -> ModuleType:
+    global _simd_mod
+    if _simd_mod is None:
+        from nhplan.metrics import _rs_simd
+
+        _simd_mod = _rs_simd
+    return _simd_mod
 
 
 def _main_thread() -> bool:
@@ -147,7 +157,7 @@ def reeds_shepp_path(
 
 
 def reeds_shepp_distance(
-    Q0: ArrayLike, Q1: ArrayLike, radius: float, *, parallel: bool | None = None
+    Q0: ArrayLike, Q1: ArrayLike, radius: float, *, parallel: bool = False
 ) -> Any:
     """Shortest Reeds-Shepp path lengths (metres) from poses ``Q0`` to poses ``Q1``.
 
@@ -159,7 +169,9 @@ def reeds_shepp_distance(
     radius
         Minimum turning radius, metres.
     parallel
-        Use all cores; ``None`` does so for batches of at least :data:`PARALLEL_MIN` pairs.
+        Spread a batch over all CPU cores (numba threads; only from the main thread).  Off by
+        default: the serial batch kernel is branch-free SIMD code and on a shared machine
+        usually as fast.
 
     Returns
     -------
@@ -176,10 +188,12 @@ def reeds_shepp_distance(
     r = check_radius(radius)
     out = np.empty(a.shape[0])
     k = _kernel()
-    if parallel or (parallel is None and a.shape[0] >= PARALLEL_MIN and _main_thread()):
-        k.distances_parallel(a, b, r, out)
+    if parallel and _main_thread():
+        k.distances_parallel(a, b, r, out)  # the scalar kernel with pruning, on all cores
     else:
-        k.distances(a, b, r, out)
+        ca = np.ascontiguousarray(a.T)
+        cb = np.ascontiguousarray(b.T)
+        _simd().distances_v(ca[0], ca[1], ca[2], cb[0], cb[1], cb[2], r, out)
     return float(out[0]) if single else out
 
 
