@@ -141,7 +141,7 @@ def shifted(path: Path, shift: float, time_limit: float) -> dict[str, Any]:
     return rec
 
 
-def find_best(files: list[Path], best_time: float) -> dict[str, Any]:
+def find_best(files: list[Path], best_time: float, ompl: tuple[str, ...]) -> dict[str, Any]:
     """Long runs of hybrid-astar (exhaustive portfolio) and BIT*; keep the shortest per case."""
     from nhplan.planning.hybrid_astar import DEFAULT_PORTFOLIO, HybridAStarConfig
 
@@ -164,7 +164,7 @@ def find_best(files: list[Path], best_time: float) -> dict[str, Any]:
             cands.append(
                 (r.length, f"hybrid-astar, extended portfolio, 4000 polish tries, {best_time:g} s")
             )
-        for planner in ("bitstar",):
+        for planner in ompl:
             try:
                 o = nhplan.plan(world, planner=planner, time_limit=best_time, seed=1,
                                 simplify=True)
@@ -198,10 +198,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--shift-cases", default="1,4,7")
     ap.add_argument("--find-best", action="store_true")
     ap.add_argument("--best-time", type=float, default=60.0)
+    ap.add_argument("--best-ompl", default="bitstar", help="OMPL planners for --find-best")
     args = ap.parse_args(argv)
     files = case_files([c for c in args.cases.split(",") if c] or None)
     if args.find_best:
-        find_best(files, args.best_time)
+        find_best(files, args.best_time, tuple(p for p in args.best_ompl.split(",") if p))
         return 0
     best = json.loads(BEST.read_text()) if BEST.exists() else {}
     t0 = time.perf_counter()

@@ -158,8 +158,8 @@ TIGHT = HybridAStarConfig(
 #: Fine cells are off (``fine_clearance=0``) and truncation is off (``min_length=inf``) in the
 #: coarse searches.
 DEFAULT_PORTFOLIO: tuple[HybridAStarConfig, ...] = (
-    HybridAStarConfig(weight=2.0, fine_clearance=0.0, min_length=math.inf,
-                      lengths=(0.35, 0.8, 1.6), max_expansions=1500),
+    HybridAStarConfig(weight=2.0, n_steer=3, fine_clearance=0.0, min_length=math.inf,
+                      lengths=(0.5, 1.0, 2.0), max_expansions=1500),
     TIGHT,
     HybridAStarConfig(weight=1.1, xy_resolution=0.4, analytic_every=3, fine_clearance=0.0,
                       min_length=math.inf, lengths=(0.35, 0.8, 1.6), max_expansions=6000),
@@ -341,6 +341,7 @@ def hybrid_astar_plan(
     def valid_curve(rs: Any) -> bool:
         return motions.valid_curve(rs)
 
+    stats["setup_time"] = time.perf_counter() - t0
     for n, cfg in enumerate(portfolio):
         if best is not None and (not improve or time.perf_counter() > deadline):
             break
