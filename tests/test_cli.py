@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -46,13 +48,20 @@ vehicle: car
 """
 
 
-def nhplan(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "nhplan_cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=60,
+def nhplan(*args: str | Path, timeout: float = 60) -> subprocess.CompletedProcess[str]:
+    """Run the real command in its own process group; on a timeout kill the whole group (the
+    planner runs in a forked child that would otherwise outlive its parent)."""
+    cmd = [sys.executable, "-m", "nhplan_cli", *map(str, args)]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
     )
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        raise
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
 def _rgb(hex_color: str) -> np.ndarray:
