@@ -273,3 +273,16 @@ def test_infeasible_fixed_words_are_none() -> None:
     assert p is not None and p.length == pytest.approx(10.0)
     p = reeds_shepp_path((0, 0, 0), (10, 0, 0), 1.0, "LSL")  # letters only, any gears
     assert p is not None and p.length == pytest.approx(10.0)
+
+
+def test_batch_degenerate_rows_are_exact() -> None:
+    q0 = np.array([[1.0, 2.0, 0.3], [1.0, 2.0, math.pi], [-4.0, 7.0, -math.pi], [0.0, 0.0, 0.0]])
+    q1 = np.array([[1.0, 2.0, 0.3], [1.0, 2.0, -math.pi], [-4.0, 7.0, math.pi], [3.0, 0.0, 0.0]])
+    for dist in (reeds_shepp_distance, dubins_distance):
+        d = dist(q0, q1, 1.7)
+        assert d[:3].tolist() == [0.0, 0.0, 0.0]
+        assert d[3] == pytest.approx(3.0, abs=1e-12)
+        # yaw given off by whole turns: zero up to the rounding of the yaw itself
+        shifted = q1.copy()
+        shifted[:, 2] += 6.0 * math.pi
+        assert np.all(np.abs(dist(q0[:3], shifted[:3], 1.7)) <= 1e-12)
