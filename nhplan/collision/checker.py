@@ -6,10 +6,12 @@ every side (sharp corners, so it contains the rounded Minkowski inflation), meet
 is inside).  Batches are decided in three stages, none of which changes an answer:
 
 1. bounds: the rectangle's axis-aligned extent against the bounds, vectorized;
-2. the prefilter (:mod:`nhplan.collision.distance_field`): the rectangle is covered by ``k``
-   equal discs along its long axis; when every disc is farther than its radius from every
-   obstacle the body is free, and when a disc inscribed in the body reaches a point surely inside
-   an obstacle it collides - both from conservative distance bounds on a raster;
+2. the prefilter (:mod:`nhplan.collision.prefilter`): the rectangle is covered by lattices of
+   discs (:mod:`nhplan.collision.cover`: a few along the long axis, then finer ones only for
+   the bodies still undecided); when every disc is farther than its radius from every obstacle
+   the body is free, and when a disc inside the body reaches an obstacle it collides - both
+   proven from bounds on exact cell-centre obstacle distances
+   (:mod:`nhplan.collision.distance_field`);
 3. FCL (:mod:`nhplan.collision.fcl_model`) for the bodies left in the doubtful band only.
 
 All geometry is shifted by the centre of the bounds before it reaches the raster or FCL, so a
@@ -62,17 +64,21 @@ class CollisionChecker:
         Metres added on every side of every body rectangle (>= 0).  Planners that check
         motions at discrete points use it to make the continuous motion safe.
     cell_size
-        Prefilter raster cell (m); by default a sixteenth of the narrowest body, never so small
-        that the raster exceeds :data:`MAX_CELLS`.  Occupancy worlds use the grid resolution
+        Prefilter raster cell (m); by default 1/24 of the narrowest inflated body, never so
+        small that the raster exceeds :data:`MAX_CELLS`.  Occupancy worlds use the grid resolution
         divided by an integer, aligned with the grid.
     n_discs
-        Discs covering each body in the prefilter (default ``ceil(1.5 * length / width)``).
+        Discs of the first (coarsest) cover of each body (default
+        ``ceil(1.5 * length / width)``).
     prefilter
         ``False`` sends every in-bounds state to FCL (for measurements and tests).
 
     Notes
     -----
     Not thread-safe (FCL objects are moved per query); pickling rebuilds the checker.
+    Throughput: about 2.5 M states/s in batches of 10^5 on the 100-obstacle benchmark world,
+    ~0.3 M/s in batches of 100 (numpy call overhead), ~60-75 k/s through
+    :meth:`is_state_valid` (see ``benchmarks/collision.py``).
 
     Examples
     --------
