@@ -258,7 +258,11 @@ def draw_pose(
     ax = _axes(ax, None)
     p = Pose.of(pose)
     if vehicle is not None:
-        st = np.asarray(state if state is not None else [p.x, p.y, p.yaw], dtype=float)
+        if state is None:  # extra state variables (hitch angles) default to 0: bodies in line
+            st = np.zeros(len(vehicle.state_names))
+            st[:3] = (p.x, p.y, p.yaw)
+        else:
+            st = np.asarray(state, dtype=float)
         draw_footprints(vehicle, st, ax, color=color, fill=True, alpha=0.3, lw=0, zorder=4)
         draw_footprints(vehicle, st, ax, color=color, lw=1.5, zorder=4)
         if arrow_length is None:
@@ -301,12 +305,15 @@ def _draw_problem(
     start: Pose | None,
     goal: Pose | None,
     ax: Axes,
+    states: tuple[ArrayLike | None, ArrayLike | None] = (None, None),
 ) -> None:
     arrow = None if vehicle is not None else 0.06 * max(world.bounds.width, world.bounds.height)
     if start is not None:
-        draw_pose(start, ax, vehicle=vehicle, color=COLORS["start"], arrow_length=arrow)
+        draw_pose(start, ax, vehicle=vehicle, color=COLORS["start"], arrow_length=arrow,
+                  state=states[0])
     if goal is not None:
-        draw_pose(goal, ax, vehicle=vehicle, color=COLORS["goal"], arrow_length=arrow)
+        draw_pose(goal, ax, vehicle=vehicle, color=COLORS["goal"], arrow_length=arrow,
+                  state=states[1])
 
 
 # --- primitives used by the result picture (nhplan.render.pictures) ------------------------------
@@ -377,9 +384,14 @@ def finish_picture(
     goal: Pose | None,
     title: str,
     handles: list[Any],
+    states: tuple[ArrayLike | None, ArrayLike | None] = (None, None),
 ) -> Axes:
-    """Start and goal with arrows, scale bar, title and legend."""
-    _draw_problem(world, vehicle, start, goal, ax)
+    """Start and goal with arrows, scale bar, title and legend.
+
+    ``states`` are the full vehicle states at start and goal when they hold more than
+    ``(x, y, yaw)`` (e.g. hitch angles), so that every body is drawn where it is.
+    """
+    _draw_problem(world, vehicle, start, goal, ax, states)
     first = [
         Patch(facecolor=COLORS[name], alpha=0.6, label=name)
         for name, pose in (("start", start), ("goal", goal))

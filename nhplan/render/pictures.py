@@ -167,7 +167,12 @@ def draw_result(
         )
         if len(states) and not result.feasible:
             title += ", NOT feasible"
-    return finish_picture(ax, world, vehicle, result.start, result.goal, title, handles)
+    full: tuple[NDArray[np.float64] | None, NDArray[np.float64] | None] = (None, None)
+    if len(states) and states.shape[1] > 3:  # trailers: draw every body at start and goal
+        full = (states[0], states[-1] if result.solved else None)
+    return finish_picture(
+        ax, world, vehicle, result.start, result.goal, title, handles, states=full
+    )
 
 
 def _draw_path(
