@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import gc
 import json
 import time
 
@@ -184,8 +183,4 @@ def run_plan(args: argparse.Namespace) -> int:
         write_output(args.image, "--image", lambda path: save_figure(ax, path))
         print(f"wrote {args.image}")
 
-    code = 0 if result.solved else 1
-    # Drop every reference into the planning backend before exit (no "leaked" lines).
-    del result
-    gc.collect()
-    return code
+    return 0 if result.solved else 1
