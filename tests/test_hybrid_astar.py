@@ -242,3 +242,19 @@ def test_cli_plan_with_hybrid_astar(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert out.exists() and '"hybrid-astar"' in out.read_text()
+
+
+def test_start_equal_to_goal() -> None:
+    world = tpcap(1)
+    r = hybrid_astar_plan(world, goal=world.start, time_limit=5.0)
+    assert r.solved and r.length == 0.0 and r.cusps == 0
+    assert r.states.shape == (1, 3) and r.directions.shape == (1,)
+
+
+def test_tree_is_recorded_in_world_coordinates() -> None:
+    world = tpcap(12).translated(5.0e5, 0.0)
+    r = nhplan.plan(world, planner="hybrid-astar", time_limit=10.0, record_tree=True)
+    assert r.solved and r.tree is not None
+    assert r.tree.ndim == 3 and r.tree.shape[1:] == (2, 2) and len(r.tree) > 0
+    b = world.bounds
+    assert np.all((r.tree[..., 0] >= b.xmin) & (r.tree[..., 0] <= b.xmax))

@@ -22,6 +22,13 @@ How it works
 * **Analytic expansion.**  From every expanded node whose heuristic is below ``analytic_near``
   and from every ``analytic_every``-th node otherwise, the exact RS curve to the target is
   sampled and checked in one batch; the first one that is free ends the search.
+* **Batches.**  The ``batch`` best open nodes are expanded together, so that all their
+  primitives and analytic curves go to the checker in one call per check level (a checker call
+  has a large fixed cost in Python).
+* **Tight spaces.**  If the quick coarse search fails (its open list empties, as in a slot only
+  0.5 m longer than the car, TPCAP Case 7), :data:`TIGHT` searches again with every move cut
+  back to its longest valid start ("drive until nearly touching"), 2 cm / 1 degree cells where
+  the rear axle is near obstacles, and cheap cusps: the many-move wiggle out of the slot.
 * **Improvement** (while time remains): RS shortcuts between states of the path (checked the
   same way), kept only when shorter, then further searches with other settings; the shortest
   path found is returned, and each search's path is polished by RS shortcuts between random
@@ -258,7 +265,8 @@ def hybrid_astar_plan(
             states[:, 1] += oy
             states[0] = p_start.as_array()
             states[-1] = p_goal.as_array()
-            dirs = np.append(path.gears, path.gears[-1:]).astype(np.int8)
+            last = path.gears[-1:] if len(path.gears) else np.ones(1, dtype=np.int8)
+            dirs = np.append(path.gears, last).astype(np.int8)
             length, cusps = path.length, cusp_count(path.gears)
         verification = None
         if len(states):
