@@ -221,6 +221,16 @@ def test_plan_exact_writes_json_and_picture(open_map: Path, tmp_path: Path) -> N
     assert _count(img, COLORS["tree"], tol=20) > 100
 
 
+def test_plan_with_a_seed_is_repeatable(open_map: Path, tmp_path: Path) -> None:
+    runs = []
+    for i in range(2):
+        out = tmp_path / f"run{i}.json"
+        proc = nhplan("plan", open_map, "--seed", "5", "--time", "20", "--out", out)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        runs.append(json.loads(out.read_text()))
+    assert runs[0]["states"] == runs[1]["states"] and runs[0]["length"] == runs[1]["length"]
+
+
 def test_plan_with_options_on_the_command_line(open_map: Path, tmp_path: Path) -> None:
     out = tmp_path / "p.json"
     proc = nhplan("plan", open_map, "--start", "2,2,0", "--goal", "14,8,1.57", "--planner",
