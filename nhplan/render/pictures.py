@@ -28,9 +28,8 @@ from nhplan.render.mpl import (
 from nhplan.world import World
 
 if TYPE_CHECKING:  # pragma: no cover
-    from matplotlib.axes import Axes
-
     from nhplan.planning.result import Result
+    from nhplan.render.mpl import Axes
 
 __all__ = ["draw_result", "draw_world", "footprint_indices"]
 
