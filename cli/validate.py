@@ -60,8 +60,7 @@ def summary(world: World, vehicle: Car | None) -> tuple[str, bool]:
     if poses and vehicle is not None:
         from nhplan.collision import CollisionChecker
 
-        # (Car is frozen, so mypy rejects it for the protocol's settable `name`.)
-        checker = CollisionChecker(world, vehicle)  # type: ignore[arg-type]
+        checker = CollisionChecker(world, vehicle)
         free = np.asarray(checker.is_valid(np.array([p.as_array() for _, p in poses])))
         for (name, pose), is_free in zip(poses, free, strict=True):
             state = f"({_fmt(pose.x)}, {_fmt(pose.y)}, {pose.yaw:.3f})"
