@@ -45,106 +45,147 @@ def _tau_omega(
 
 
 @njit(cache=True, inline="always")
+def _mirror(th: float) -> float:
+    """``atan2(eta, -xi)`` from ``th = atan2(eta, xi)``."""
+    return PI - th if th >= 0.0 else -PI - th
+
+
+@njit(cache=True, inline="always")
+def _c81(t: float, rho: float, P: float) -> float:
+    v = _m2pi(P - t)
+    return abs(t) + rho + abs(v) if (t >= -ZERO and v >= -ZERO) else INF
+
+
+@njit(cache=True, inline="always")
+def _c82(th: float, rot: float, u: float, P: float) -> float:
+    t = _m2pi(th + rot)
+    v = _m2pi(t - P)
+    return abs(t) + u + abs(v) if (t >= -ZERO and v >= -ZERO) else INF
+
+
+@njit(cache=True, inline="always")
+def _c83(th: float, u: float, P: float) -> float:
+    t = _m2pi(th + 0.5 * u + PI)
+    v = _m2pi(P - t + u)
+    return abs(t) - u + abs(v) if t >= -ZERO else INF
+
+
+@njit(cache=True, inline="always")
+def _c87(u: float, xi: float, eta: float, P: float) -> float:
+    t, v = _tau_omega(u, -u, xi, eta, P)
+    return abs(t) + 2.0 * u + abs(v) if (t >= -ZERO and v <= ZERO) else INF
+
+
+@njit(cache=True, inline="always")
+def _c88(u: float, xi: float, eta: float, P: float) -> float:
+    t, v = _tau_omega(u, u, xi, eta, P)
+    return abs(t) - 2.0 * u + abs(v) if (t >= -ZERO and v >= -ZERO) else INF
+
+
+@njit(cache=True, inline="always")
+def _c89(th: float, rot: float, u: float, P: float) -> float:
+    t = _m2pi(th + rot)
+    v = _m2pi(P - HALF_PI - t)
+    length = abs(t) + HALF_PI + abs(u) + abs(v)
+    return length if (t >= -ZERO and v <= ZERO) else INF
+
+
+@njit(cache=True, inline="always")
+def _c810(t: float, u: float, P: float) -> float:
+    v = _m2pi(t + HALF_PI - P)
+    length = abs(t) + HALF_PI + abs(u) + abs(v)
+    return length if (t >= -ZERO and v <= ZERO) else INF
+
+
+@njit(cache=True, inline="always")
+def _c811(u: float, xi: float, eta: float, P: float) -> float:
+    t = _m2pi(atan2v((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
+    v = _m2pi(t - P)
+    length = abs(t) + PI + abs(u) + abs(v)
+    return length if (t >= -ZERO and v >= -ZERO) else INF
+
+
+@njit(cache=True, inline="always")
 def _fwd(X: float, Y: float, S: float, C: float, P: float) -> float:
-    """Shortest of formulas 8.1, 8.2, 8.3, 8.7, 8.8, 8.9, 8.10, 8.11 on one copy."""
-    # A-type circle centre (8.1, 8.3, 8.9)
-    axi = X - S
+    """Shortest of formulas 8.1-8.11 on one copy of the forward problem and on its time-flip
+    ``(-X, Y, -P)``, which shares the circle-centre distances and (mirrored) angles."""
+    axi = X - S  # A-type circle centre (8.1, 8.3, 8.9); the time-flip has (-axi, aeta)
     aeta = Y - 1.0 + C
     arho2 = axi * axi + aeta * aeta
     arho = math.sqrt(arho2)
     ath = atan2v(aeta, axi)
-    # B-type circle centre (8.2, 8.7, 8.8, 8.10, 8.11)
-    bxi = X + S
+    athm = _mirror(ath)
+    bxi = X + S  # B-type circle centre (8.2, 8.7, 8.8, 8.10, 8.11); time-flip (-bxi, beta)
     beta = Y - 1.0 - C
     brho2 = bxi * bxi + beta * beta
     brho = math.sqrt(brho2)
     bth = atan2v(beta, bxi)
-    best = INF
+    bthm = _mirror(bth)
     # 8.1 L+ S+ L+
-    v = _m2pi(P - ath)
-    length = abs(ath) + arho + abs(v)
-    best = min(best, length) if (ath >= -ZERO and v >= -ZERO) else best
+    best = min(_c81(ath, arho, P), _c81(athm, arho, -P))
     # 8.2 L+ S+ R+
     u = math.sqrt(max(brho2 - 4.0, 0.0))
-    t = _m2pi(bth + atan2v(2.0, u))
-    v = _m2pi(t - P)
-    length = abs(t) + u + abs(v)
-    best = min(best, length) if (brho2 >= 4.0 and t >= -ZERO and v >= -ZERO) else best
+    rot = atan2v(2.0, u)
+    length = min(_c82(bth, rot, u, P), _c82(bthm, rot, u, -P))
+    best = min(best, length) if brho2 >= 4.0 else best
     # 8.3 L+ R- L
     q = 0.25 * arho
     u = -2.0 * atan2v(q, math.sqrt(max(1.0 - q * q, 0.0)))
-    t = _m2pi(ath + 0.5 * u + PI)
-    v = _m2pi(P - t + u)
-    length = abs(t) - u + abs(v)
-    best = min(best, length) if (arho <= 4.0 and t >= -ZERO) else best
+    length = min(_c83(ath, u, P), _c83(athm, u, -P))
+    best = min(best, length) if arho <= 4.0 else best
     # 8.7 L+ R+ L- R-
     rho = 0.25 * (2.0 + brho)
     rc = min(rho, 1.0)
     u = atan2v(math.sqrt(max(1.0 - rc * rc, 0.0)), rc)
-    t, v = _tau_omega(u, -u, bxi, beta, P)
-    length = abs(t) + 2.0 * u + abs(v)
-    best = min(best, length) if (rho <= 1.0 and t >= -ZERO and v <= ZERO) else best
+    length = min(_c87(u, bxi, beta, P), _c87(u, -bxi, beta, -P))
+    best = min(best, length) if rho <= 1.0 else best
     # 8.8 L+ R- L- R+
     rho = (20.0 - brho2) / 16.0
     rc = min(max(rho, 0.0), 1.0)
     u = -atan2v(math.sqrt(max(1.0 - rc * rc, 0.0)), rc)
-    t, v = _tau_omega(u, u, bxi, beta, P)
-    length = abs(t) - 2.0 * u + abs(v)
-    ok = rho >= 0.0 and rho <= 1.0 and t >= -ZERO and v >= -ZERO
-    best = min(best, length) if ok else best
-    # 8.9 L+ R-(pi/2) S- L-
-    best = min(best, _f89(axi, aeta, arho2, ath, P))
-    # 8.10 L+ R-(pi/2) S- R-
-    best = min(best, _f810(bxi, beta, brho, P))
+    length = min(_c88(u, bxi, beta, P), _c88(u, -bxi, beta, -P))
+    best = min(best, length) if (rho >= 0.0 and rho <= 1.0) else best
+    # 8.9, 8.10
+    best = min(best, _ccsc(arho2, ath, athm, bxi, beta, brho, P))
     # 8.11 L+ R-(pi/2) S- L-(pi/2) R+
     u = 4.0 - math.sqrt(max(brho2 - 4.0, 0.0))
-    t = _m2pi(atan2v((4.0 - u) * bxi - 2.0 * beta, -2.0 * bxi + (u - 4.0) * beta))
-    v = _m2pi(t - P)
-    length = abs(t) + PI + abs(u) + abs(v)
-    ok = brho2 >= 4.0 and u <= ZERO and t >= -ZERO and v >= -ZERO
-    return min(best, length) if ok else best
+    length = min(_c811(u, bxi, beta, P), _c811(u, -bxi, beta, -P))
+    return min(best, length) if (brho2 >= 4.0 and u <= ZERO) else best
 
 
 @njit(cache=True, inline="always")
-def _f89(axi: float, aeta: float, arho2: float, ath: float, P: float) -> float:
+def _ccsc(
+    arho2: float, ath: float, athm: float, bxi: float, beta: float, brho: float, P: float
+) -> float:
+    """8.9 and 8.10 on a copy and its time-flip."""
     r = math.sqrt(max(arho2 - 4.0, 0.0))
     u = 2.0 - r
-    t = _m2pi(ath + atan2v(r, -2.0))
-    v = _m2pi(P - HALF_PI - t)
-    length = abs(t) + HALF_PI + abs(u) + abs(v)
-    ok = arho2 >= 4.0 and t >= -ZERO and u <= ZERO and v <= ZERO
-    return length if ok else INF
-
-
-@njit(cache=True, inline="always")
-def _f810(bxi: float, beta: float, brho: float, P: float) -> float:
-    t = atan2v(bxi, -beta)
+    rot = atan2v(r, -2.0)
+    length = min(_c89(ath, rot, u, P), _c89(athm, rot, u, -P))
+    best = length if (arho2 >= 4.0 and u <= ZERO) else INF
+    t0 = atan2v(bxi, -beta)
     u = 2.0 - brho
-    v = _m2pi(t + HALF_PI - P)
-    length = abs(t) + HALF_PI + abs(u) + abs(v)
-    ok = brho >= 2.0 and t >= -ZERO and u <= ZERO and v <= ZERO
-    return length if ok else INF
+    length = min(_c810(t0, u, P), _c810(-t0, u, -P))
+    return min(best, length) if brho >= 2.0 else best
 
 
 @njit(cache=True, inline="always")
 def _back(X: float, Y: float, S: float, C: float, P: float) -> float:
-    """Shortest of formulas 8.3, 8.9, 8.10 on one copy of the backward problem."""
+    """Formulas 8.3, 8.9, 8.10 on a copy of the backward problem and its time-flip."""
     axi = X - S
     aeta = Y - 1.0 + C
     arho2 = axi * axi + aeta * aeta
     arho = math.sqrt(arho2)
     ath = atan2v(aeta, axi)
+    athm = _mirror(ath)
     bxi = X + S
     beta = Y - 1.0 - C
     brho = math.sqrt(bxi * bxi + beta * beta)
     q = 0.25 * arho
     u = -2.0 * atan2v(q, math.sqrt(max(1.0 - q * q, 0.0)))
-    t = _m2pi(ath + 0.5 * u + PI)
-    v = _m2pi(P - t + u)
-    length = abs(t) - u + abs(v)
-    best = length if (arho <= 4.0 and t >= -ZERO) else INF
-    best = min(best, _f89(axi, aeta, arho2, ath, P))
-    return min(best, _f810(bxi, beta, brho, P))
+    length = min(_c83(ath, u, P), _c83(athm, u, -P))
+    best = length if arho <= 4.0 else INF
+    return min(best, _ccsc(arho2, ath, athm, bxi, beta, brho, P))
 
 
 @njit(cache=True)
@@ -191,8 +232,9 @@ def _pass_back(w: np.ndarray, fx: float, fy: float, fs: float, best: np.ndarray)
         best[i] = min(best[i], length)
 
 
-#: The four symmetric copies (x, y, phi signs): as is, time-flip, reflect, both.
-COPIES = ((1.0, 1.0, 1.0), (-1.0, 1.0, -1.0), (1.0, -1.0, -1.0), (-1.0, -1.0, 1.0))
+#: Copies (x, y, phi signs) handed to the passes: as is and reflected; each pass also
+#: evaluates the time-flip of its copy.
+COPIES = ((1.0, 1.0, 1.0), (1.0, -1.0, -1.0))
 
 
 def distances_v(
@@ -207,9 +249,9 @@ def distances_v(
 ) -> None:
     """Shortest Reeds-Shepp lengths (metres) over contiguous coordinate columns.
 
-    One pass over the arrays per symmetric copy and problem direction; each pass is a
-    branch-free loop that compiles to SIMD code.  (One loop doing all eight copies would be a
-    little faster but takes numba minutes to compile.)
+    One pass over the arrays per copy (as is / reflected, each with its time-flip) and problem
+    direction; each pass is a branch-free loop that compiles to SIMD code.  (One loop doing
+    all copies would be a little faster but takes numba minutes to compile.)
     """
     w = np.empty((7, out.shape[0]))
     _prepare(x0, y0, t0, x1, y1, t1, radius, w)
