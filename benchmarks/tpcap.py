@@ -95,7 +95,8 @@ def run_case(path: Path, seeds: int, time_limit: float, best: dict[str, Any]) ->
         "runs": len(runs),
         "first_time_median": statistics.median(x["first_time"] for x in solved) if solved else None,
         "first_time_max": max(x["first_time"] for x in solved) if solved else None,
-        "length": min(x["length"] for x in solved) if solved else None,
+        "length": max(x["length"] for x in solved) if solved else None,  # worst seed
+        "length_min": min(x["length"] for x in solved) if solved else None,
         "length_2s_worst": (
             max(x["length_2s"] for x in solved) if solved and all(x["length_2s"] for x in solved)
             else None
@@ -141,7 +142,9 @@ def shifted(path: Path, shift: float, time_limit: float) -> dict[str, Any]:
     return rec
 
 
-def find_best(files: list[Path], best_time: float, ompl: tuple[str, ...]) -> dict[str, Any]:
+def find_best(
+    files: list[Path], best_time: float, ompl: tuple[str, ...], hybrid: bool = True
+) -> dict[str, Any]:
     """Long runs of hybrid-astar (exhaustive portfolio) and BIT*; keep the shortest per case."""
     from nhplan.planning.hybrid_astar import DEFAULT_PORTFOLIO, HybridAStarConfig
 
@@ -157,13 +160,13 @@ def find_best(files: list[Path], best_time: float, ompl: tuple[str, ...]) -> dic
     for f in files:
         world = load_world(f)
         cands: list[tuple[float, str]] = []
-        r = hybrid_astar_plan(
-            world, time_limit=best_time, portfolio=DEFAULT_PORTFOLIO + extra, polish_tries=4000
-        )
-        if r.solved and r.feasible:
-            cands.append(
-                (r.length, f"hybrid-astar, extended portfolio, 4000 polish tries, {best_time:g} s")
+        if hybrid:
+            r = hybrid_astar_plan(
+                world, time_limit=best_time, portfolio=DEFAULT_PORTFOLIO + extra, polish_tries=4000
             )
+            if r.solved and r.feasible:
+                how = f"hybrid-astar, extended portfolio, 4000 polish tries, {best_time:g} s"
+                cands.append((r.length, how))
         for planner in ompl:
             try:
                 o = nhplan.plan(world, planner=planner, time_limit=best_time, seed=1,
@@ -199,10 +202,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--find-best", action="store_true")
     ap.add_argument("--best-time", type=float, default=60.0)
     ap.add_argument("--best-ompl", default="bitstar", help="OMPL planners for --find-best")
+    ap.add_argument("--best-skip-hybrid", action="store_true")
     args = ap.parse_args(argv)
     files = case_files([c for c in args.cases.split(",") if c] or None)
     if args.find_best:
-        find_best(files, args.best_time, tuple(p for p in args.best_ompl.split(",") if p))
+        ompl = tuple(p for p in args.best_ompl.split(",") if p)
+        find_best(files, args.best_time, ompl, hybrid=not args.best_skip_hybrid)
         return 0
     best = json.loads(BEST.read_text()) if BEST.exists() else {}
     t0 = time.perf_counter()

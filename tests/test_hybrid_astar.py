@@ -120,6 +120,7 @@ def test_deterministic() -> None:
     a = hybrid_astar_plan(world, time_limit=30.0, seed=7)
     b = hybrid_astar_plan(world, time_limit=30.0, seed=7)
     assert a.solved and b.solved and a.seed == 7
+    assert a.stats["complete"] and b.stats["complete"]
     assert np.array_equal(a.states, b.states)
     assert np.array_equal(a.directions, b.directions)
     assert a.stats["expansions"] == b.stats["expansions"]

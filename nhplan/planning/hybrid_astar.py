@@ -168,6 +168,9 @@ DEFAULT_PORTFOLIO: tuple[HybridAStarConfig, ...] = (
     HybridAStarConfig(weight=2.0, n_steer=3, fine_clearance=0.0, min_length=math.inf,
                       lengths=(0.5, 1.0, 2.0), max_expansions=1500),
     TIGHT,
+    HybridAStarConfig(weight=1.1, xy_resolution=0.4, analytic_every=3, n_steer=3,
+                      fine_clearance=0.0, min_length=math.inf, lengths=(0.5, 1.0, 2.0),
+                      max_expansions=4000),
     HybridAStarConfig(weight=1.1, xy_resolution=0.4, analytic_every=3, fine_clearance=0.0,
                       min_length=math.inf, lengths=(0.35, 0.8, 1.6), max_expansions=6000),
     HybridAStarConfig(weight=1.0, analytic_every=2, fine_clearance=0.0, min_length=math.inf,
@@ -229,7 +232,8 @@ def hybrid_astar_plan(
         path was found, ``INVALID_START``/``INVALID_GOAL`` when an end pose collides or leaves
         the bounds.  ``stats`` holds ``expansions``, ``checker_calls``, ``states_checked``,
         ``first_solution_time``, ``first_solution_length`` and ``improvements`` (``[time,
-        length]`` pairs).
+        length, phase]`` triples) and ``complete`` (every phase ran to its work bound before the
+        time limit, so the result is reproducible).
     """
     from nhplan.collision import CollisionChecker
     from nhplan.metrics import reeds_shepp_distance, reeds_shepp_path
@@ -384,6 +388,8 @@ def hybrid_astar_plan(
                     deadline=lambda: time.perf_counter() > deadline,
                 )
                 offer(polished, f"polish{n}")
+    # Every phase ran to its work bound (so the result does not depend on the clock).
+    stats["complete"] = time.perf_counter() <= deadline
     if best is None:
         return finish(Status.TIMEOUT, None)
     return finish(Status.EXACT, best)
