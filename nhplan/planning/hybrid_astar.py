@@ -255,7 +255,14 @@ def hybrid_astar_plan(
     local = world.translated(-ox, -oy)
     q_start = np.array([p_start.x - ox, p_start.y - oy, p_start.yaw])
     q_goal = np.array([p_goal.x - ox, p_goal.y - oy, p_goal.yaw])
-    stats: dict[str, Any] = {"expansions": 0, "checker_calls": 0, "states_checked": 0}
+    stats: dict[str, Any] = {
+        "expansions": 0,
+        "tree_vertices": 0,
+        "checker_calls": 0,
+        "states_checked": 0,
+        "resolution": check_step,
+        "fine_resolution": fine_check_step,
+    }
 
     def finish(status: Status, path: Piece | None) -> Result:
         elapsed = time.perf_counter() - t0
@@ -362,6 +369,7 @@ def hybrid_astar_plan(
         search = Search(motions, cfg, source, target, heur, 1 if from_goal else -1, clearance)
         pieces = search.run(deadline)
         stats["expansions"] += search.expansions
+        stats["tree_vertices"] += max(1, search.vertices)
         stats["searches"].append({"expansions": search.expansions, "found": pieces is not None})
         if record_tree:
             tree_edges.extend(search.tree)

@@ -208,6 +208,7 @@ class Search:
         self.x0, self.y0 = b.xmin, b.ymin
         self.ny_fine = math.ceil(b.height / cfg.fine_xy_resolution) + 2
         self.expansions = 0
+        self.vertices = 0
         self.tree: list[tuple[float, float, float, float]] = []
 
     def _keys(self, q: FloatArray) -> list[int]:
@@ -361,6 +362,7 @@ class Search:
                     continue
                 best_g[ck] = gc
                 cid = len(poses)
+                self.vertices = cid + 1
                 poses.append(end)
                 g.append(gc)
                 parent.append(nid)
