@@ -23,12 +23,14 @@ import math
 import multiprocessing as mp
 import pickle
 import traceback
-from typing import Any
+from dataclasses import replace
+from typing import Any, cast
 
 import numpy as np
 
 from nhplan.errors import InputError, PlannerError
 from nhplan.geometry import Pose
+from nhplan.planning.job import Job, Outcome
 from nhplan.planning.registry import ANYTIME_PLANNERS, METRICS, PLANNERS
 from nhplan.planning.result import Result, Status
 from nhplan.vehicles import Car
@@ -56,6 +58,22 @@ def default_margin(vehicle: Car, resolution: float) -> float:
     return 0.5 * resolution * (1.0 + k * rho) + 1e-3
 
 
+_WARM: set[str] = set()
+
+
+def _warm_up(metric: str) -> None:
+    """Compile/load the steering kernels once in this process, so forked children inherit them."""
+    if metric in _WARM or metric == "se2":
+        return
+    from nhplan import metrics
+
+    curve = metrics.reeds_shepp_path if metric == "reeds_shepp" else metrics.dubins_path
+    path = curve((0.0, 0.0, 0.0), (1.0, 1.0, 1.0), 1.0)
+    if path is not None:
+        path.sample(0.1)
+    _WARM.add(metric)
+
+
 def _pose(value: Any, name: str) -> Pose:
     try:
         return Pose.of(value)
@@ -63,22 +81,40 @@ def _pose(value: Any, name: str) -> Pose:
         raise InputError(err.message, field=name) from None
 
 
-def _checker_for(job: Any, auto_margin: bool) -> tuple[Any, Any, str | None]:
+_CHECKERS: dict[tuple[Any, ...], tuple[World, Any]] = {}
+
+
+def _checker(world: World, key: World, vehicle: Car, margin: float) -> Any:
+    """A collision checker for the local ``world``, cached per caller world, vehicle and margin.
+
+    Built in the calling process, so forked planning processes inherit it for free and repeated
+    plans on one world (seeds, planners, benchmarks) build the FCL model once.
+    """
+    from nhplan.collision import CollisionChecker
+
+    k = (id(key), vehicle, round(margin, 12))
+    hit = _CHECKERS.get(k)
+    if hit is not None and hit[0] is key:
+        return hit[1]
+    if len(_CHECKERS) >= 8:
+        _CHECKERS.pop(next(iter(_CHECKERS)))
+    checker = CollisionChecker(world, cast(Any, vehicle), margin=margin)
+    _CHECKERS[k] = (key, checker)  # holding ``key`` keeps its id unique while cached
+    return checker
+
+
+def _checker_for(job: Job, key: World, auto_margin: bool) -> tuple[Job, Any, str | None]:
     """The collision checker for ``job``, or the invalid start/goal status.
 
     With the automatic margin, a start or goal closer to an obstacle than the margin (but not
     touching it) shrinks margin and resolution together, keeping the guarantee.
     """
-    from dataclasses import replace
-
-    from nhplan.collision import CollisionChecker
-
     ends = np.array([job.start, job.goal], dtype=float)
-    checker = CollisionChecker(job.world, job.vehicle, margin=job.margin)
+    checker = _checker(job.world, key, job.vehicle, job.margin)
     ok = np.asarray(checker.is_valid(ends), dtype=bool)
     if ok.all():
         return job, checker, None
-    exact = CollisionChecker(job.world, job.vehicle, margin=0.0)
+    exact = _checker(job.world, key, job.vehicle, 0.0)
     ok0 = np.asarray(exact.is_valid(ends), dtype=bool)
     if not ok0[0]:
         return job, None, Status.INVALID_START.value
@@ -88,32 +124,20 @@ def _checker_for(job: Any, auto_margin: bool) -> tuple[Any, Any, str | None]:
         return job, None, (Status.INVALID_START if not ok[0] else Status.INVALID_GOAL).value
     while job.margin > 2e-3:
         job = replace(job, margin=job.margin / 2, resolution=job.resolution / 2)
-        checker = CollisionChecker(job.world, job.vehicle, margin=job.margin)
+        checker = _checker(job.world, key, job.vehicle, job.margin)
         if np.asarray(checker.is_valid(ends), dtype=bool).all():
             return job, checker, None
     return replace(job, margin=0.0, resolution=min(job.resolution, 0.005)), exact, None
 
 
-def _child(conn: Any, job: Any, auto_margin: bool) -> None:
+def _child(conn: Any, job: Job, checker: Any) -> None:
     try:
         from nhplan.planning import ompl_backend
 
         seeded = True
         if job.seed is not None:
             seeded = ompl_backend.seed_rng(job.seed)
-        job, checker, invalid = _checker_for(job, auto_margin)
-        if invalid is not None:
-            outcome = ompl_backend.Outcome(
-                status=invalid,
-                states=np.zeros((0, 3)),
-                directions=np.zeros(0, dtype=np.int8),
-                length=0.0,
-                cusps=0,
-                planning_time=0.0,
-                stats={"margin": job.margin, "resolution": job.resolution},
-            )
-        else:
-            outcome = ompl_backend.run(job, checker)
+        outcome = ompl_backend.run(job, checker)
         outcome.stats["seed_applied"] = bool(seeded and job.seed is not None)
         conn.send_bytes(pickle.dumps(("ok", outcome)))
     except BaseException as err:  # report every failure to the parent
@@ -123,14 +147,20 @@ def _child(conn: Any, job: Any, auto_margin: bool) -> None:
         conn.close()
 
 
-def _run_isolated(job: Any, auto_margin: bool) -> Any:
+def _run_isolated(job: Job, checker: Any) -> Outcome:
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
     ctx: Any = mp.get_context(method)
     recv, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(send, job, auto_margin), daemon=True)
+    proc = ctx.Process(target=_child, args=(send, job, checker), daemon=True)
     proc.start()
     send.close()
+    # A watchdog: the child stops itself at the time limit; never wait forever for it.
+    deadline = job.time_limit * 2.0 + 60.0
     try:
+        if not recv.poll(deadline):
+            proc.kill()
+            proc.join()
+            raise PlannerError(f"the planning process did not finish within {deadline:.0f} s")
         data = recv.recv_bytes()
     except EOFError:
         proc.join()
@@ -262,8 +292,6 @@ def plan(
     local = world.translated(-cx, -cy)
     ls = (s.x - cx, s.y - cy, s.yaw)
     lg = (g.x - cx, g.y - cy, g.yaw)
-    from nhplan.planning.ompl_backend import Job  # lazy: ompl only when planning
-
     job = Job(
         world=local,
         vehicle=veh,
@@ -282,7 +310,20 @@ def plan(
         verbose=bool(verbose),
         planner_options=dict(planner_options or {}),
     )
-    outcome = _run_isolated(job, margin is None)
+    _warm_up(metric)
+    job, checker, invalid = _checker_for(job, world, margin is None)
+    if invalid is not None:
+        outcome = Outcome(
+            status=invalid,
+            states=np.zeros((0, 3)),
+            directions=np.zeros(0, dtype=np.int8),
+            length=0.0,
+            cusps=0,
+            planning_time=0.0,
+            stats={"margin": job.margin, "resolution": job.resolution},
+        )
+    else:
+        outcome = _run_isolated(job, checker)
     return _result(outcome, world, veh, s, g, planner, metric, seed, (cx, cy))
 
 

@@ -12,7 +12,6 @@ import gc
 import itertools
 import math
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,9 +19,8 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
+from nhplan.planning.job import Job, Outcome
 from nhplan.planning.steering import Piece, Steering, join
-from nhplan.vehicles import Car
-from nhplan.world import World
 
 __all__ = ["Job", "Outcome", "run", "seed_rng"]
 
@@ -39,40 +37,8 @@ _PLANNERS: dict[str, Any] = {
 }
 
 
-@dataclass(frozen=True)
-class Job:
-    """A planning problem in the local frame plus the settings (picklable)."""
-
-    world: World
-    vehicle: Car
-    start: tuple[float, float, float]
-    goal: tuple[float, float, float]
-    planner: str
-    metric: str
-    time_limit: float
-    seed: int | None
-    resolution: float
-    margin: float
-    simplify: bool
-    max_checks: int | None
-    improve_checks: int | None
-    record_tree: bool
-    verbose: bool
-    planner_options: dict[str, Any] = field(default_factory=dict)
-
-
-@dataclass
-class Outcome:
-    """What :func:`run` returns (plain data, local frame)."""
-
-    status: str
-    states: np.ndarray
-    directions: np.ndarray
-    length: float
-    cusps: int
-    planning_time: float
-    stats: dict[str, Any]
-    tree: np.ndarray | None = None
+#: Planners that run several threads inside solve (see the termination condition in run()).
+_THREADED = frozenset({"prm", "prmstar"})
 
 
 class _Counters:
@@ -133,12 +99,16 @@ class _BatchMotionValidator(ob.MotionValidator):
         self._c = c
 
     def checkMotion(self, s1: Any, s2: Any) -> bool:  # noqa: N802 - OMPL's name
+        self._c.motions += 1
+        return self.valid(_xyz(s1), _xyz(s2))
+
+    def valid(self, q0: np.ndarray, q1: np.ndarray) -> bool:
+        """Whether the exact curve ``q0 -> q1`` is free at every sampled pose (q0 excluded)."""
         c = self._c
-        c.motions += 1
-        piece = self._steering.sample(_xyz(s1), _xyz(s2), self._step)
+        piece = self._steering.sample(q0, q1, self._step)
         if piece is None:
             return False
-        poses = piece.poses[1:]  # s1 is a tree state, already valid
+        poses = piece.poses[1:]  # q0 is a tree state, already valid
         t0 = time.perf_counter()
         if len(poses) > 24:
             # coarse pass first: most rejected motions are rejected cheaply
@@ -255,9 +225,18 @@ def run(job: Job, checker: Any) -> Outcome:
             return True
         return False
 
-    ptc = ob.PlannerTerminationCondition(terminate)
+    if job.planner in _THREADED:
+        # PRM/PRM* grow the roadmap in one thread while another looks for a solution; a Python
+        # condition evaluated from those threads (or from OMPL's periodic checker thread) can
+        # deadlock against the GIL.  They stop by the wall clock only (PRM also at its first
+        # solution), with a condition that never calls back into Python.
+        ptc = ob.timedPlannerTerminationCondition(job.time_limit)
+    else:
+        ptc = ob.PlannerTerminationCondition(terminate)
     status = ss.solve(ptc)
     planning_time = time.perf_counter() - t_start
+    if job.planner in _THREADED:
+        stopped[0] = "time" if planning_time >= job.time_limit else "planner"
     exact = status == ob.PlannerStatus.EXACT_SOLUTION
     approx = status == ob.PlannerStatus.APPROXIMATE_SOLUTION
     if exact and "time" not in first:
@@ -272,24 +251,31 @@ def run(job: Job, checker: Any) -> Outcome:
     simplify_time = 0.0
     first_length = float("nan")
     waypoints = 0
+    simplified = False
     if exact or approx:
         path = ss.getSolutionPath()
         first_length = float(path.length())
+        pts = [_xyz(path.getState(i)) for i in range(path.getStateCount())]
         if job.simplify and exact:
             t0 = time.perf_counter()
             simplifier = og.PathSimplifier(si)
             simplifier.simplifyMax(path)
             del simplifier
+            short = [_xyz(path.getState(i)) for i in range(path.getStateCount())]
+            # OMPL's simplifier can keep a motion the validator rejected (it only warns that the
+            # path "may touch an invalid region"): re-check every motion, else keep the raw path.
+            if all(validator.valid(a, b) for a, b in itertools.pairwise(short)):
+                pts, simplified = short, True
             simplify_time = time.perf_counter() - t0
-        pts = [_xyz(path.getState(i)) for i in range(path.getStateCount())]
         del path
         waypoints = len(pts)
         pieces: list[Piece] = []
         step = min(0.05, job.resolution)
         for a, b in itertools.pairwise(pts):
             piece = steering.sample(a, b, step)
-            if piece is not None:
-                pieces.append(piece)
+            if piece is None:  # cannot happen for a validated motion; leave a visible gap
+                piece = Piece(np.vstack([a, b]), np.ones(2, dtype=np.int8), 0.0)
+            pieces.append(piece)
         if pieces:
             states, directions, length, cusps = join(pieces)
         else:
@@ -312,6 +298,7 @@ def run(job: Job, checker: Any) -> Outcome:
         "stopped_by": stopped[0],
         "ptc_polls": polls[0],
         "simplify_time": simplify_time,
+        "simplified": simplified,
         "ompl_seed": int(ou.RNG.getSeed()),
         "margin": job.margin,
         "resolution": job.resolution,

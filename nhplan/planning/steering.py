@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,15 +49,14 @@ class Steering:
         self.metric = metric
         self.radius = float(radius)
         self.reach = float(reach)
-        if metric == "reeds_shepp":
-            from nhplan.metrics import reeds_shepp_path as curve
-        elif metric == "dubins":
-            from nhplan.metrics import dubins_path as curve
-        elif metric == "se2":
-            curve = None
-        else:  # pragma: no cover - api validates names first
-            raise ValueError(metric)
-        self._curve = curve
+        from nhplan import metrics
+
+        curves: dict[str, Any] = {
+            "reeds_shepp": metrics.reeds_shepp_path,
+            "dubins": metrics.dubins_path,
+            "se2": None,
+        }
+        self._curve = curves[metric]
 
     def sample(self, q0: FloatArray, q1: FloatArray, step: float) -> Piece | None:
         """The motion ``q0 -> q1`` sampled with spacing <= ``step``, or None if no curve exists."""
@@ -66,10 +66,17 @@ class Steering:
         if path is None:
             return None
         if path.length <= 0.0:
-            poses = np.vstack([q0, q1]).astype(float)
-            return Piece(poses, np.ones(2, dtype=np.int8), 0.0)
+            if np.allclose(q0, q1, rtol=0.0, atol=1e-12):
+                poses = np.vstack([q0, q1]).astype(float)
+                return Piece(poses, np.ones(2, dtype=np.int8), 0.0)
+            return None  # no curve found between distinct poses: treat the motion as invalid
         poses, gears = path.sample(step)
-        poses = np.asarray(poses, dtype=float)
+        poses = np.array(poses, dtype=float)
+        end_error = np.abs(poses[-1] - q1)
+        end_error[2] = abs(wrap_angle(end_error[2]))
+        if len(poses) < 2 or end_error.max() > 1e-6:
+            return None  # the curve does not end at q1: never check or export it
+        poses[-1] = q1  # the closed-form end equals q1 up to rounding; make pieces join exactly
         poses[:, 2] = wrap_angle(poses[:, 2])
         return Piece(poses, np.asarray(gears, dtype=np.int8), float(path.length))
 
@@ -105,6 +112,11 @@ def join(pieces: list[Piece]) -> tuple[FloatArray, NDArray[np.int8], float, int]
         labels.append(p.gears[1:])
     out = np.vstack(states)
     label = np.concatenate(labels) if labels else np.zeros(0, dtype=np.int8)
+    # A cusp pose appears twice in a sampled curve (old gear, then new); keep it once.
+    keep = np.ones(len(out), dtype=bool)
+    keep[1:] = np.any(np.abs(np.diff(out, axis=0)) > 1e-12, axis=1)
+    label = np.concatenate([[1], label])[keep][1:] if len(label) else label
+    out = out[keep]
     directions = np.ones(len(out), dtype=np.int8)
     if len(out) > 1:
         # The gear of each motion from its geometry (displacement along the mean heading), which
