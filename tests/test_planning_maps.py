@@ -1,0 +1,111 @@
+"""Plan on every shipped map and on real external maps; verify every path independently."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import nhplan
+from nhplan import Car, Pose, Status
+from nhplan.collision import CollisionChecker
+
+REPO = Path(__file__).resolve().parents[1]
+EXTERNAL = REPO.parent / "shared" / "external"
+TPCAP = EXTERNAL / "scenarios" / "tpcap"
+SHIPPED = sorted((REPO / "maps").glob("*.yaml"))
+
+
+def verified(result: nhplan.Result) -> None:
+    """Exact, and the acceptance checks of issue 4, independently of the planner."""
+    assert result.status is Status.EXACT, result
+    s = result.states
+    assert np.hypot(*np.diff(s[:, :2], axis=0).T).max() <= 0.05 + 1e-9
+    assert np.allclose(s[0], result.start.as_array(), atol=1e-9)
+    assert np.allclose(s[-1], result.goal.as_array(), atol=1e-9)
+    v = nhplan.verify(s, result.directions, result.world, result.vehicle, result.start,
+                      result.goal, check_step=result.stats["resolution"] / 4)
+    assert v.feasible, v.summary()
+    assert v.max_curvature <= 1.01 / result.vehicle.min_turning_radius
+    assert result.feasible
+
+
+def test_shipped_maps_exist() -> None:
+    assert len(SHIPPED) >= 4
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_map(path: Path) -> None:
+    world = nhplan.load_world(path)
+    r = nhplan.plan(world, planner="rrtconnect", time_limit=8.0, seed=1, simplify=True)
+    verified(r)
+    assert r.vehicle == world.vehicle
+
+
+@pytest.mark.parametrize("case", [1, 2, 6, 9, 12])
+def test_tpcap_cases(case: int) -> None:
+    world = nhplan.load_world(TPCAP / f"Case{case}.csv")
+    r = nhplan.plan(world, nhplan.PRESETS["tpcap"], planner="rrtconnect", time_limit=8.0, seed=2)
+    verified(r)
+
+
+def free_poses(world: nhplan.World, vehicle: Car, n: int, spacing: float) -> list[Pose]:
+    """Deterministic free poses on a lattice, scanning yaws, keeping far-apart ones."""
+    checker = CollisionChecker(world, vehicle, margin=0.1)
+    b = world.bounds
+    xs = np.arange(b.xmin + spacing / 2, b.xmax, spacing)
+    ys = np.arange(b.ymin + spacing / 2, b.ymax, spacing)
+    gx, gy = np.meshgrid(xs, ys)
+    out: list[Pose] = []
+    for yaw in (0.0, math.pi / 2, -math.pi / 2, -math.pi):
+        q = np.c_[gx.ravel(), gy.ravel(), np.full(gx.size, yaw)]
+        ok = checker.is_valid(q)
+        out.extend(Pose(*row) for row in q[ok])
+    return out[:n] if n else out
+
+
+def test_ros_occupancy_map_with_the_robot() -> None:
+    world = nhplan.load_world(EXTERNAL / "maps" / "ros" / "nav2" / "tb3_sandbox.yaml")
+    robot = nhplan.PRESETS["robot"]
+    poses = free_poses(world, robot, 0, 0.5)
+    assert len(poses) > 20
+    # the two free poses farthest apart along x
+    start = min(poses, key=lambda p: (p.x, p.y))
+    goal = max(poses, key=lambda p: (p.x, -p.y))
+    r = nhplan.plan(world, robot, start, goal, planner="rrtconnect", time_limit=10.0, seed=3)
+    verified(r)
+    assert math.hypot(goal.x - start.x, goal.y - start.y) > 3.0
+
+
+def test_movingai_street_map_with_a_car_scaled_to_its_cells() -> None:
+    scen = EXTERNAL / "maps" / "movingai" / "bench-mr" / "Berlin_0_256.map.scen"
+    cell = 2.0  # metres per cell: streets a few cells wide fit a 3 m x 1.4 m car
+    car = Car(wheelbase=1.9, length=3.0, width=1.4, rear_overhang=0.5, max_steer=0.6, name="city")
+    scenarios = nhplan.load_scenarios(scen, cell_size=cell)
+    checker = CollisionChecker(scenarios[0].world, car, margin=0.1)
+    chosen = None
+    for sc in scenarios:
+        if not 25.0 <= sc.optimal_length <= 60.0:
+            continue
+        s, g = sc.world.start, sc.world.goal
+        yaws = [0.0, math.pi / 2, -math.pi, -math.pi / 2]
+        sy = [y for y in yaws if checker.is_valid(np.array([s.x, s.y, y]))[0]]
+        gy = [y for y in yaws if checker.is_valid(np.array([g.x, g.y, y]))[0]]
+        if sy and gy:
+            chosen = (sc, Pose(s.x, s.y, sy[0]), Pose(g.x, g.y, gy[0]))
+            break
+    assert chosen is not None
+    sc, start, goal = chosen
+    r = nhplan.plan(sc.world, car, start, goal, planner="rrtconnect", time_limit=10.0, seed=4)
+    verified(r)
+    assert r.length >= sc.optimal_length * 0.99 - 1.0  # a car cannot beat the grid optimum
+
+
+def test_default_planner_on_a_parking_map() -> None:
+    world = nhplan.load_world(REPO / "maps" / "parallel_parking.yaml")
+    r = nhplan.plan(world, time_limit=5.0, seed=5, simplify=True)
+    verified(r)
+    assert r.planner == "rrtstar" and r.metric == "reeds_shepp"
+    assert r.cusps >= 1  # parking into the gap needs reversing
