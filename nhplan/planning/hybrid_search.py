@@ -71,7 +71,7 @@ class Motions:
         fine: Callable[[NDArray[np.bool_]], tuple[FloatArray, NDArray[np.intp]]],
         *,
         prefixes: bool | NDArray[np.bool_] = False,
-    ) -> tuple[NDArray[np.bool_], NDArray[np.intp]]:
+    ) -> tuple[NDArray[np.bool_], NDArray[np.intp], NDArray[np.bool_]]:
         """Validity of ``n`` motions from their check poses, one checker call per level.
 
         ``coarse`` holds the coarse check poses of all motions (``groups`` says which motion each
@@ -79,7 +79,12 @@ class Motions:
         ``fine(mask)`` returns the fine check poses and groups of the motions in ``mask``.
         Returns whether each motion is wholly valid and, for the fine-checked ones (all failing
         ones when ``prefixes``, else only those not already certainly blocked), how many of its
-        leading fine poses are valid (-1 for motions not fine-checked).
+        leading fine poses are valid (-1 for motions not fine-checked), and whether each passed
+        the coarse check (then all its poses are clear by the coarse margin).
+
+        Soundness: the interval between two check poses is covered only if *both* are clear by
+        that level's margin, so the first pose of every motion must be among its check poses at
+        that level or be known to be clear by that margin (the caller's job).
         """
         nc = np.bincount(groups, minlength=n)
         clocal = np.arange(len(groups)) - (np.cumsum(nc) - nc)[groups]
@@ -107,6 +112,7 @@ class Motions:
         pmask = np.broadcast_to(np.asarray(prefixes, dtype=bool), (n,))
         retry = bad & (pmask | ~sure_bad)
         ok = ~bad
+        coarse_ok = ok.copy()
         prefix = np.full(n, -1, dtype=np.intp)
         if retry.any():
             fp, fg = fine(retry)
@@ -126,7 +132,7 @@ class Motions:
             np.minimum.at(first_f, fg[stop], flocal[stop])
             prefix[retry] = first_f[retry]
             ok |= retry & (first_f == nf)
-        return ok, prefix
+        return ok, prefix, coarse_ok
 
     def valid_curve(self, path: Any) -> bool:
         """Whether an exact steering curve (``SteeringPath``) is free, checked in one batch."""
@@ -138,6 +144,7 @@ class Motions:
             return p, np.zeros(len(p), dtype=np.intp)
 
         self.count("curves_checked")
+        # The curve's samples include both its end poses, so every interval is covered.
         return bool(self.valid_groups(coarse, np.zeros(len(coarse), np.intp), 1, fine)[0][0])
 
 
@@ -248,6 +255,9 @@ class Search:
         motion: list[tuple[float, float]] = [(0.0, 0.0)]
         gear: list[int] = [0]
         steer: list[int] = [0]
+        # Whether a node's pose is known clear by the coarse margin (else its motions' coarse
+        # checks start with the node's own pose; every node is clear by the fine margin).
+        cclear: list[bool] = [False]
         h0 = float(self.h(self.source[None])[0])
         if not math.isfinite(h0):
             return None
@@ -298,7 +308,7 @@ class Search:
                     if keys[k] in closed or keys[k] == key:
                         continue
                     a, b = ps.c_slices[k]
-                    coarse.append(allc[a:b])
+                    coarse.append(allc[a:b] if cclear[nid] else np.vstack([q, allc[a:b]]))
                     fine_of.append(partial(_placed, q, ps.f_off[k]))
                     truncatable.append(True)
                     meta.append((bi, k, ps))
@@ -315,7 +325,7 @@ class Search:
                 parts = [fine_of[i]() for i in sel]
                 return np.concatenate(parts), np.repeat(sel, [len(p_) for p_ in parts])
 
-            ok, prefix = m.valid_groups(
+            ok, prefix, coarse_ok = m.valid_groups(
                 np.concatenate(coarse), grp, n, fine, prefixes=np.array(truncatable)
             )
             # A free analytic curve ends the search (the best-ranked node of the batch wins).
@@ -323,20 +333,20 @@ class Search:
                 if k < 0 and ok[i]:
                     m.count("curves_valid")
                     return self._pieces(batch[bi][0], poses, parent, motion, obj)
-            kids: list[tuple[int, int, _PrimSet, FloatArray, float]] = []
+            kids: list[tuple[int, int, _PrimSet, FloatArray, float, bool]] = []
             for i, (bi, k, obj) in enumerate(meta):
                 if k < 0:
                     continue
                 ps = obj
                 if ok[i]:
                     end = place(qs[bi], ps.end[k : k + 1])[0][0]
-                    kids.append((bi, k, ps, end, ps.length[k]))
+                    kids.append((bi, k, ps, end, ps.length[k], bool(coarse_ok[i])))
                 elif prefix[i] > 0:
                     nf = len(ps.f_off[k])
                     Lk = ps.length[k] * prefix[i] / nf
                     if abs(Lk) >= cfg.min_length:
                         end = place(qs[bi], ps.f_off[k][prefix[i] - 1 : prefix[i]])[0][0]
-                        kids.append((bi, k, ps, end, Lk))
+                        kids.append((bi, k, ps, end, Lk, False))
             m.count("children_tried", sum(1 for x in meta if x[1] >= 0))
             m.count("children_valid", len(kids))
             if not kids:
@@ -344,7 +354,7 @@ class Search:
             kid_poses = np.array([kd[3] for kd in kids])
             kid_keys = self._keys(kid_poses)
             hs = self.h(kid_poses).tolist()
-            for (bi, k, ps, end, L), ck, hk in zip(kids, kid_keys, hs, strict=True):
+            for (bi, k, ps, end, L, cc), ck, hk in zip(kids, kid_keys, hs, strict=True):
                 nid, key = batch[bi]
                 if not math.isfinite(hk):
                     m.count("pruned_heuristic")
@@ -369,6 +379,7 @@ class Search:
                 motion.append((ps.kappa[k], L))
                 gear.append(ps.gear[k])
                 steer.append(ps.steer[k])
+                cclear.append(cc)
                 hval.append(hk)
                 heapq.heappush(heap, (gc + w * hk, counter, cid))
                 counter += 1
