@@ -50,7 +50,12 @@ inside the bounds (the checker tests the whole inflated footprint against the bo
 motion.  For the TPCAP car (corners at x = -0.929 / 3.76, y = +-0.971, r_min = 3.0056)
 ``v_max = 5.473 / 3.0056 = 1.821``: ``ds = 0.1 m`` needs ``m = 0.091 m`` and ``ds = 0.02 m``
 needs ``m = 0.018 m``.  Each motion is first checked coarsely (``ds = check_step``); motions that
-fail are re-checked finely (``ds = fine_check_step``, smaller margin); both are sound.
+fail are re-checked finely (``ds = fine_check_step``, smaller margin); both are sound because
+both end poses of every interval are checked at that level: every node is clear by the fine
+margin (the start and goal are checked so at the outset), and a motion's coarse check includes
+its parent pose unless that pose passed a coarse check itself.  RS curves are checked the same
+way, their samples including both end poses.  The checker tests the whole inflated footprint
+against the bounds too, so no corner leaves the box.
 """
 
 from __future__ import annotations
