@@ -340,7 +340,10 @@ def hybrid_astar_plan(
             return None
         return path
 
-    res0 = portfolio[0].field_resolution
+    # At most ~250k field cells, so that large maps keep a quick set-up.
+    area = local.bounds.width * local.bounds.height
+    res0 = max(portfolio[0].field_resolution, math.sqrt(area / 250_000.0))
+    stats["field_resolution"] = res0
     field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0)
     heur = Heuristic(field, target, r_min, reeds_shepp_distance)
     motions = Motions(
