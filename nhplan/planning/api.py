@@ -195,6 +195,7 @@ def plan(
     record_tree: bool = False,
     verbose: bool = False,
     planner_options: dict[str, Any] | None = None,
+    motion_validation: str = "batch",
 ) -> Result:
     """Plan a path for ``vehicle`` from ``start`` to ``goal`` in ``world``.
 
@@ -234,6 +235,11 @@ def plan(
         Show OMPL's progress log.
     planner_options
         OMPL planner settings by snake_case name, e.g. ``{"range": 2.0, "goal_bias": 0.1}``.
+
+    motion_validation
+        ``"batch"`` (default): every motion is sampled along nhplan's exact curve and all its
+        poses are checked in one call; ``"per_state"``: OMPL's discrete validator calls the
+        checker once per pose (the slow baseline the benchmark compares against).
 
     Returns
     -------
@@ -280,6 +286,10 @@ def plan(
         return hybrid_astar_plan(
             world, veh, s, g, time_limit=float(time_limit), seed=seed, record_tree=record_tree
         )
+    if motion_validation not in ("batch", "per_state"):
+        raise InputError(
+            f"must be 'batch' or 'per_state', got {motion_validation!r}", field="motion_validation"
+        )
     m = default_margin(veh, float(resolution)) if margin is None else float(margin)
     if not (math.isfinite(m) and m >= 0):
         raise InputError(f"must be >= 0, got {margin!r}", field="margin")
@@ -309,6 +319,7 @@ def plan(
         record_tree=bool(record_tree),
         verbose=bool(verbose),
         planner_options=dict(planner_options or {}),
+        motion_validation=motion_validation,
     )
     _warm_up(metric)
     job, checker, invalid = _checker_for(job, world, margin is None)

@@ -33,6 +33,7 @@ class Job:
     record_tree: bool
     verbose: bool
     planner_options: dict[str, Any] = field(default_factory=dict)
+    motion_validation: str = "batch"
 
 
 @dataclass

@@ -183,7 +183,12 @@ def run(job: Job, checker: Any) -> Outcome:
 
     ss.setStateValidityChecker(state_valid)
     validator = _BatchMotionValidator(si, steering, checker, job.resolution, c)
-    si.setMotionValidator(validator)
+    if job.motion_validation == "batch":
+        si.setMotionValidator(validator)
+    else:
+        # The baseline: OMPL's discrete motion validator calling the Python state checker once
+        # per pose along OMPL's own interpolation (used by benchmarks to measure batching).
+        si.setStateValidityCheckingResolution(job.resolution / space.getMaximumExtent())
     start = _make_state(space, job.start)
     goal = _make_state(space, job.goal)
     ss.setStartAndGoalStates(start, goal)
@@ -286,6 +291,7 @@ def run(job: Job, checker: Any) -> Outcome:
         "tree_edges": ne,
         "waypoints": waypoints,
         "motion_checks": plan_motions,
+        "motion_validation": job.motion_validation,
         "state_checks": c.states,
         "checker_calls": c.checker_calls,
         "checked_states": c.checked_states,

@@ -1,0 +1,187 @@
+"""Planning benchmark: TPCAP Cases 1-12 and the shipped maps, Reeds-Shepp, several planners.
+
+For every planner, case and seed it records whether an exact solution was found within the time
+limit and the time to the first exact solution (anytime planners stop right there:
+``improve_checks=0``), plus the first path's length and the independent verifier's verdict.
+A baseline measured in the same run - OMPL's per-state motion validation with the same checker -
+shows what batching the poses of a motion into one checker call buys.
+
+Usage::
+
+    python benchmarks/planning.py [--time 10] [--seeds 3] [--planners rrtconnect,rrtstar,bitstar]
+
+The last line of stdout is one JSON object with every figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import nhplan
+
+REPO = Path(__file__).resolve().parents[1]
+TPCAP = REPO.parent / "shared" / "external" / "scenarios" / "tpcap"
+
+
+def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,
+            time_limit: float, **kw: Any) -> dict[str, Any]:
+    t0 = time.perf_counter()
+    r = nhplan.plan(world, vehicle, planner=planner, time_limit=time_limit, seed=seed,
+                    improve_checks=0, **kw)
+    wall = time.perf_counter() - t0
+    st = r.stats
+    solved = r.solved
+    pt = r.planning_time or 1e-9
+    return {
+        "planner": planner,
+        "seed": seed,
+        "status": r.status.value,
+        "solved": solved,
+        "first_solution_time": st.get("first_solution_time") if solved else None,
+        "length": r.length if solved else None,
+        "cusps": r.cusps if solved else None,
+        "feasible": r.feasible,
+        "planning_time": r.planning_time,
+        "wall_time": wall,
+        "motion_checks": st.get("motion_checks"),
+        "motion_checks_per_s": (st.get("motion_checks") or 0) / pt,
+        "checker_calls_per_s": st.get("checker_calls_per_s"),
+        "checked_states_per_s": st.get("checked_states_per_s"),
+        "checked_states_per_planning_s": (st.get("checked_states") or 0) / pt,
+    }
+
+
+def median(xs: list[float]) -> float | None:
+    xs = [x for x in xs if x is not None]
+    return statistics.median(xs) if xs else None
+
+
+def summarize(runs: list[dict[str, Any]], cases: list[str]) -> dict[str, Any]:
+    per_case = {}
+    for case in cases:
+        rs = [r for r in runs if r["case"] == case]
+        per_case[case] = {
+            "solved_runs": sum(r["solved"] for r in rs),
+            "runs": len(rs),
+            "median_first_solution_time": median([r["first_solution_time"] for r in rs]),
+            "median_length": median([r["length"] for r in rs]),
+        }
+    solved = [r for r in runs if r["solved"]]
+    return {
+        "runs": len(runs),
+        "solved_runs": len(solved),
+        "success_rate": len(solved) / len(runs) if runs else 0.0,
+        "cases_solved_every_seed": sum(
+            1 for c in per_case.values() if c["solved_runs"] == c["runs"]
+        ),
+        "cases_solved_any_seed": sum(1 for c in per_case.values() if c["solved_runs"] > 0),
+        "cases": len(cases),
+        "median_first_solution_time": median([r["first_solution_time"] for r in solved]),
+        "max_first_solution_time": max((r["first_solution_time"] for r in solved), default=None),
+        "median_length": median([r["length"] for r in solved]),
+        "feasible_fraction_of_solved": (
+            sum(r["feasible"] for r in solved) / len(solved) if solved else None
+        ),
+        "median_checked_states_per_s_in_checker": median(
+            [r["checked_states_per_s"] for r in runs]
+        ),
+        "median_checked_states_per_planning_s": median(
+            [r["checked_states_per_planning_s"] for r in runs]
+        ),
+        "median_checker_calls_per_s": median([r["checker_calls_per_s"] for r in runs]),
+        "median_motion_checks_per_s": median([r["motion_checks_per_s"] for r in runs]),
+        "per_case": per_case,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--time", type=float, default=10.0, help="time limit per run (s)")
+    ap.add_argument("--seeds", type=int, default=3, help="seeds per case")
+    ap.add_argument("--planners", default="rrtconnect,rrtstar,bitstar")
+    ap.add_argument("--cases", default="1-12", help="TPCAP case range, e.g. 1-12")
+    ap.add_argument("--baseline-cases", default="1,2,4,5,6", help="cases for the baseline")
+    args = ap.parse_args(argv)
+    planners = [p for p in args.planners.split(",") if p]
+    lo, hi = (int(x) for x in args.cases.split("-"))
+    tpcap_vehicle = nhplan.PRESETS["tpcap"]
+    worlds: dict[str, tuple[nhplan.World, nhplan.Car]] = {}
+    for k in range(lo, hi + 1):
+        worlds[f"Case{k}"] = (nhplan.load_world(TPCAP / f"Case{k}.csv"), tpcap_vehicle)
+    shipped: dict[str, tuple[nhplan.World, nhplan.Car]] = {}
+    for p in sorted((REPO / "maps").glob("*.yaml")):
+        w = nhplan.load_world(p)
+        if w.vehicle is not None and w.start is not None and w.goal is not None:
+            shipped[p.stem] = (w, w.vehicle)
+
+    report: dict[str, Any] = {"time_limit": args.time, "seeds": args.seeds, "planners": {}}
+    seeds = list(range(1, args.seeds + 1))
+    for planner in planners:
+        runs_t: list[dict[str, Any]] = []
+        runs_m: list[dict[str, Any]] = []
+        for group, table, runs in (("tpcap", worlds, runs_t), ("maps", shipped, runs_m)):
+            for case, (w, v) in table.items():
+                for seed in seeds:
+                    rec = run_one(w, v, planner, seed, args.time)
+                    rec["case"] = case
+                    runs.append(rec)
+                    fst = rec["first_solution_time"]
+                    print(f"{planner:12s} {group:5s} {case:18s} seed {seed}: {rec['status']:11s} "
+                          f"first {fst if fst is None else round(fst, 3)} s "
+                          f"len {rec['length'] and round(rec['length'], 2)} "
+                          f"feasible {rec['feasible']}", flush=True)
+        report["planners"][planner] = {
+            "tpcap": summarize(runs_t, list(worlds)),
+            "maps": summarize(runs_m, list(shipped)),
+        }
+
+    # Baseline in the same run: per-state (OMPL discrete validator) vs batch motion checks.
+    base_cases = [f"Case{c}" for c in args.baseline_cases.split(",") if f"Case{c}" in worlds]
+    baseline: dict[str, Any] = {}
+    for mode in ("per_state", "batch"):
+        rs = []
+        for case in base_cases:
+            w, v = worlds[case]
+            rec = run_one(w, v, "rrtconnect", 1, args.time, motion_validation=mode)
+            rec["case"] = case
+            rs.append(rec)
+        baseline[mode] = {
+            "solved_runs": sum(r["solved"] for r in rs),
+            "runs": len(rs),
+            "median_first_solution_time": median([r["first_solution_time"] for r in rs]),
+            "median_checked_states_per_planning_s": median(
+                [r["checked_states_per_planning_s"] for r in rs]
+            ),
+            "median_motion_checks_per_s": median([r["motion_checks_per_s"] for r in rs]),
+        }
+    b, p = baseline["batch"], baseline["per_state"]
+    baseline["states_per_s_speedup"] = (
+        b["median_checked_states_per_planning_s"] / p["median_checked_states_per_planning_s"]
+        if p["median_checked_states_per_planning_s"] else None
+    )
+    report["baseline_rrtconnect"] = baseline
+
+    print("\nTPCAP (reeds_shepp), per planner:")
+    print(f"{'planner':12s} {'success':>8s} {'cases':>7s} {'median t1':>10s} {'max t1':>8s} "
+          f"{'median len':>10s} {'states/s':>10s}")
+    for planner, rep in report["planners"].items():
+        t = rep["tpcap"]
+        print(f"{planner:12s} {t['success_rate']:8.2f} "
+              f"{t['cases_solved_every_seed']:>3d}/{t['cases']:<3d} "
+              f"{t['median_first_solution_time'] or float('nan'):10.3f} "
+              f"{t['max_first_solution_time'] or float('nan'):8.3f} "
+              f"{t['median_length'] or float('nan'):10.2f} "
+              f"{t['median_checked_states_per_planning_s'] or 0:10.0f}")
+    sys.stdout.flush()
+    print(json.dumps(report, sort_keys=True))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
