@@ -15,8 +15,10 @@ How it works
   ones in the open).
 * **Costs** (weights in :class:`HybridAStarConfig`): arc length, times ``reverse_factor`` when
   reversing, plus ``gear_cost`` metres per gear switch and ``steer_cost`` metres per steering
-  level changed.  All weights are mild, so the search prefers short paths; the improvement
-  pass removes what the grid costs anyway.
+  level changed (defaults 1.05, 0.5 m and 0.05 m; 0.1 m per cusp in the tight-space search,
+  whose escapes need many).  All weights are mild, so the search prefers short paths; the
+  improvement pass removes what the grid costs anyway, and the reported length is the plain
+  arc length.
 * **Heuristic.**  ``max(RS distance, obstacle-aware 2D distance)``
   (:mod:`nhplan.planning.heuristics`), times ``weight``.
 * **Analytic expansion.**  From every expanded node whose heuristic is below ``analytic_near``
