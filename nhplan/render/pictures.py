@@ -109,6 +109,19 @@ def _violation_indices(result: Result, n: int) -> NDArray[np.intp]:
     return bad[(bad >= 0) & (bad < n)]
 
 
+def _spread(xy: NDArray[np.float64], idx: NDArray[np.intp], spacing: float) -> NDArray[np.intp]:
+    """The subset of ``idx`` at least ``spacing`` metres of arc length apart (the first kept), so
+    that a long run of flagged states shows as a row of marks and the path stays visible."""
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+    keep: list[int] = []
+    last = -math.inf
+    for i in idx:
+        if s[i] - last >= spacing:
+            keep.append(int(i))
+            last = s[i]
+    return np.asarray(keep, dtype=np.intp)
+
+
 def draw_result(
     result: Result,
     ax: Axes | None = None,
@@ -122,7 +135,8 @@ def draw_result(
 
     Shows obstacles, bounds, the path coloured by gear (forward blue, reverse orange), the
     vehicle footprint about every ``footprint_every`` metres, start and goal with arrows, cusps
-    (black diamonds), the states the verifier flagged (red x) when the path is not feasible,
+    (black diamonds), the states the verifier flagged (red x, about one per half metre of a
+    flagged stretch) when the path is not feasible,
     optionally the search tree or roadmap, a title with planner, metric, status, length, cusps
     and planning time, and a legend.
 
@@ -203,15 +217,18 @@ def _draw_path(
 
     cusp_idx = np.flatnonzero(dirs[1:] != dirs[:-1]) + 1
     if len(cusp_idx):
-        draw_markers(xy[cusp_idx], ax, marker="D", color=COLORS["cusp"], size=6, zorder=6)
+        draw_markers(xy[cusp_idx], ax, marker="D", color=COLORS["cusp"], size=6, zorder=8)
         handles.append(legend_handle(f"cusp ({len(cusp_idx)})", COLORS["cusp"], kind="D"))
 
     ver = result.verification
     if ver is not None and not ver.feasible:
         bad = _violation_indices(result, len(xy))
         if len(bad):
+            b = result.world.bounds
+            spacing = max(0.5, math.hypot(b.width, b.height) / 100.0)
+            shown = _spread(xy, bad, spacing)
             draw_markers(
-                xy[bad], ax, marker="x", color=COLORS["violation"], size=7, mew=1.8, zorder=7
+                xy[shown], ax, marker="x", color=COLORS["violation"], size=7, mew=1.8, zorder=7
             )
         counts = ", ".join(f"{k} {v}" for k, v in ver.violations.items() if v)
         label = f"violation ({counts})" if counts else "violation"
