@@ -25,6 +25,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, PathPatch
 from matplotlib.patches import Rectangle as MplRectangle
 from matplotlib.path import Path as MplPath
+from matplotlib.transforms import offset_copy
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 from numpy.typing import ArrayLike, NDArray
 from shapely.geometry import Polygon
@@ -75,12 +76,21 @@ Vehicle = Car | VehicleModel
 
 
 def new_axes(bounds: Bounds | None = None, *, width: float = 8.0) -> Axes:
-    """A new figure (not registered with pyplot) with one axes sized for ``bounds``."""
-    height = 0.8 * width
+    """A new figure (not registered with pyplot) with one axes sized for ``bounds``.
+
+    The figure is ``width`` inches wide for wide maps; tall maps get a narrower figure (at most
+    1.3 ``width`` high) instead of white bands beside the map.
+    """
+    side, extra = 1.0, 2.0  # room for tick labels (left) and title, labels, legend (height)
+    plot_w, plot_h = width - side, 0.7 * (width - side)
     if bounds is not None and bounds.width > 0:
         aspect = bounds.height / bounds.width
-        height = float(np.clip(width * aspect + 1.3, 3.5, 1.4 * width))
-    fig = Figure(figsize=(width, height), layout="constrained")
+        plot_h = (width - side) * aspect
+        max_h = 1.3 * width - extra
+        if plot_h > max_h:
+            plot_w, plot_h = max_h / aspect, max_h
+    figsize = (max(plot_w + side, 0.6 * width), max(plot_h + extra, 3.5))
+    fig = Figure(figsize=figsize, layout="constrained")
     return fig.add_subplot()
 
 
@@ -289,10 +299,14 @@ def _problem_handles(has_obstacles: bool) -> list[Any]:
 
 
 def _legend(ax: Axes, handles: list[Any]) -> None:
+    """The legend under the axes, below the x label (a fixed distance in inches, whatever the
+    axes' size)."""
+    below = offset_copy(ax.transAxes, fig=ax.get_figure(root=True), y=-0.5, units="inches")
     ax.legend(
         handles=handles,
         loc="upper center",
-        bbox_to_anchor=(0.5, -0.12),
+        bbox_to_anchor=(0.5, 0.0),
+        bbox_transform=below,
         ncol=min(len(handles), 5),
         frameon=False,
         fontsize="small",

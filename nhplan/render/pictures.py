@@ -70,7 +70,7 @@ def draw_world(
     ax, handles = draw_background(world, ax)
     if title is None:
         b = world.bounds
-        title = f"{world.name} ({world.format}), {b.width:g} m x {b.height:g} m"
+        title = f"{world.name} ({world.format}), {b.width:.4g} m x {b.height:.4g} m"
         if veh is not None:
             title += f", vehicle {veh.name}"
     return finish_picture(
