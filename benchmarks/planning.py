@@ -33,7 +33,7 @@ def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,
             time_limit: float, **kw: Any) -> dict[str, Any]:
     t0 = time.perf_counter()
     r = nhplan.plan(world, vehicle, planner=planner, time_limit=time_limit, seed=seed,
-                    improve_checks=0, **kw)
+                    improve_checks=0, simplify=False, **kw)
     wall = time.perf_counter() - t0
     st = r.stats
     solved = r.solved
@@ -43,7 +43,9 @@ def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,
         "seed": seed,
         "status": r.status.value,
         "solved": solved,
-        "first_solution_time": st.get("first_solution_time") if solved else None,
+        "first_solution_time": (st.get("first_solution_time") or r.planning_time)
+        if solved
+        else None,
         "length": r.length if solved else None,
         "cusps": r.cusps if solved else None,
         "feasible": r.feasible,

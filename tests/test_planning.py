@@ -72,12 +72,13 @@ def test_every_planner_name_plans() -> None:
         assert r.status in (Status.EXACT, Status.APPROXIMATE, Status.TIMEOUT), name
         if r.status is Status.EXACT:
             check_path(r)
-        assert r.stats["tree_vertices"] > 0, name
+        if name != "aorrtc":  # OMPL's AORRTC exports no planner data
+            assert r.stats["tree_vertices"] > 0, name
 
 
 def test_same_seed_same_states_in_one_process() -> None:
     w = open_world()
-    for planner in ("rrtconnect", "rrtstar", "bitstar"):
+    for planner in ("rrtconnect", "rrtstar", "bitstar", "aorrtc"):
         runs = [
             nhplan.plan(w, planner=planner, time_limit=10.0, seed=7, improve_checks=300)
             for _ in range(2)
@@ -168,6 +169,8 @@ def test_bad_inputs_raise() -> None:
         nhplan.plan(World(Bounds(0, 0, 10, 10)), CAR)  # no start/goal
     with pytest.raises(InputError):
         nhplan.plan(World(Bounds(0, 0, 10, 10), start=Pose(1, 1), goal=Pose(5, 5)))  # no car
+    with pytest.raises(InputError, match="symmetric"):
+        nhplan.plan(w, planner="aorrtc", metric="dubins")
     with pytest.raises(InputError, match="option"):
         nhplan.plan(w, planner="rrt", planner_options={"warp_drive": 1})
     assert set(METRICS) == {"dubins", "reeds_shepp", "se2"}

@@ -189,7 +189,7 @@ def plan(
     seed: int | None = None,
     resolution: float = 0.05,
     margin: float | None = None,
-    simplify: bool = False,
+    simplify: bool = True,
     max_checks: int | None = None,
     improve_checks: int | None = None,
     record_tree: bool = False,
@@ -223,7 +223,7 @@ def plan(
         whole swept area, so the verifier at any finer resolution finds no contact.
     simplify
         Post-process an exact path with OMPL's ``PathSimplifier`` (shortcuts along the exact
-        curves); the CLI turns it on by default.
+        curves; every motion of the result is checked again, else the raw path is kept).
     max_checks
         Work budget: stop after this many motion checks in total.
     improve_checks
@@ -259,6 +259,11 @@ def plan(
         )
     if metric not in METRICS:
         raise InputError(f"unknown metric '{metric}' (known: {', '.join(METRICS)})", field="metric")
+    if planner == "aorrtc" and metric == "dubins":
+        raise InputError(
+            "aorrtc needs a symmetric metric (OMPL's AORRTC finds no neighbours with dubins)",
+            field="planner",
+        )
     veh = vehicle if vehicle is not None else world.vehicle
     if veh is None:
         raise InputError("no vehicle given and the world names none", field="vehicle")

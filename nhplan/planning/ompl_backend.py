@@ -34,6 +34,7 @@ _PLANNERS: dict[str, Any] = {
     "bitstar": og.BITstar,
     "fmt": og.FMT,
     "kpiece": og.KPIECE1,
+    "aorrtc": og.AORRTC,
 }
 
 
@@ -162,9 +163,10 @@ def _planner_size(planner: Any, si: Any, record_tree: bool) -> tuple[int, int, n
 
 def run(job: Job, checker: Any) -> Outcome:
     """Plan ``job`` (local frame) with ``checker`` (``is_valid(states) -> bool[N]``)."""
-    ou.setLogLevel(ou.LOG_INFO if job.verbose else ou.LOG_WARN)
-    if not job.verbose:
-        ou.setLogLevel(ou.LOG_ERROR)
+    if job.verbose:
+        ou.setLogLevel(ou.LOG_INFO)
+    else:
+        ou.noOutputHandler()  # this process is discarded after planning: nothing to restore
     c = _Counters()
     reach = max(b.rectangle.circumradius() for b in job.vehicle.bodies)
     steering = Steering(job.metric, float(job.vehicle.min_turning_radius or 1.0), reach)
@@ -172,10 +174,13 @@ def run(job: Job, checker: Any) -> Outcome:
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
 
+    single = getattr(checker, "is_state_valid", None)
+
     def state_valid(s: Any) -> bool:
         c.states += 1
         t0 = time.perf_counter()
-        ok = bool(checker.is_valid(_xyz(s)[None, :])[0])
+        q = _xyz(s)
+        ok = bool(single(q)) if single is not None else bool(checker.is_valid(q[None, :])[0])
         c.checker_calls += 1
         c.checked_states += 1
         c.checker_time += time.perf_counter() - t0

@@ -1,11 +1,26 @@
 """Names of the planners and metrics :func:`nhplan.plan` accepts, with one-line descriptions.
 
 Plain data (no OMPL import), so the CLI can list them without loading the planning backend.
+
+Post-processing: ``plan(..., simplify=True)`` (the default, and the CLI's) runs OMPL's
+``PathSimplifier.simplifyMax`` on an exact path - shortcuts along the exact steering curves -
+and keeps the result only if every one of its motions passes the collision check again.
+
+Reproducibility: a seeded run of an anytime planner stops by a work budget (see
+:mod:`nhplan.planning.api`); PRM and PRM* are multi-threaded inside OMPL and stop by the
+wall clock only, so their seeded runs are not guaranteed to repeat.
 """
 
 from __future__ import annotations
 
-__all__ = ["ANYTIME_PLANNERS", "DEFAULT_METRIC", "DEFAULT_PLANNER", "METRICS", "PLANNERS"]
+__all__ = [
+    "ANYTIME_PLANNERS",
+    "DEFAULT_METRIC",
+    "DEFAULT_PLANNER",
+    "METRICS",
+    "PLANNERS",
+    "POST_PROCESSING",
+]
 
 #: Planner name -> one-line description.
 PLANNERS: dict[str, str] = {
@@ -18,13 +33,15 @@ PLANNERS: dict[str, str] = {
     "bitstar": "BIT*: batch-informed trees, an anytime optimal search over sample batches",
     "fmt": "FMT*: fast marching tree over a fixed sample set (one batch, then stops)",
     "kpiece": "KPIECE: tree expanded through a grid projection of the state space; not optimal",
+    "aorrtc": "AORRTC: asymptotically optimal RRT-Connect; RRT-Connect's fast first path, "
+    "then anytime shortening",
     "hybrid-astar": "Hybrid A*: lattice search with RS analytic expansion and an obstacle-aware "
     "heuristic, then RS shortcuts; deterministic, made for parking (reeds_shepp only)",
 }
 
 #: Planners that keep improving a solution until the time limit or work budget ends.
 ANYTIME_PLANNERS: frozenset[str] = frozenset(
-    {"rrtstar", "informed_rrtstar", "prm", "prmstar", "bitstar"}
+    {"rrtstar", "informed_rrtstar", "prmstar", "bitstar", "aorrtc"}
 )
 
 #: Metric name -> one-line description.
@@ -36,3 +53,8 @@ METRICS: dict[str, str] = {
 
 DEFAULT_PLANNER = "rrtstar"
 DEFAULT_METRIC = "reeds_shepp"
+
+#: Post-processing option -> one-line description.
+POST_PROCESSING: dict[str, str] = {
+    "simplify": "OMPL PathSimplifier shortcuts along the exact curves, re-checked; on by default",
+}
