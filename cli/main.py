@@ -10,6 +10,7 @@ The heavy parts (OMPL, matplotlib) are imported only by the subcommands that nee
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
@@ -84,6 +85,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("nhplan: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `nhplan validate maps/*.yaml | head -1`: stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover

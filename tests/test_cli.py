@@ -289,6 +289,22 @@ def test_planners_lists_the_registry() -> None:
     assert len(lines) == len(PLANNERS) + len(METRICS) + 2
 
 
+def test_closed_output_pipe_is_not_an_error(tmp_path: Path) -> None:
+    world = tmp_path / ("w" * 200 + ".yaml")  # long lines: the output overflows the pipe
+    world.write_text("bounds: [0, 0, 10, 10]\n")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nhplan_cli", "validate", *[str(world)] * 400],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    proc.stdout.readline()
+    proc.stdout.close()  # like `| head -1`
+    _, err = proc.communicate(timeout=60)
+    assert "Traceback" not in err and proc.returncode == 141
+
+
 def test_main_runs_in_process(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["planners"]) == 0
     assert "rrtstar" in capsys.readouterr().out
