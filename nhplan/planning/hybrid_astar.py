@@ -204,6 +204,7 @@ def hybrid_astar_plan(
     portfolio: Sequence[HybridAStarConfig] = DEFAULT_PORTFOLIO,
     improve: bool = True,
     polish_tries: int = 300,
+    final_polish_tries: int = 1500,
     record_tree: bool = False,
 ) -> Result:
     """Plan a parking manoeuvre with Hybrid A* and Reeds-Shepp analytic expansion.
@@ -229,6 +230,8 @@ def hybrid_astar_plan(
     polish_tries
         After the greedy shortcuts of each search's path, RS shortcuts between this many random
         pairs of its states (drawn from a generator seeded with ``seed``, or 0).
+    final_polish_tries
+        Random RS shortcuts tried on the best path once every search has run.
     record_tree
         Keep the search tree's edges in ``Result.tree``.
 
@@ -406,6 +409,14 @@ def hybrid_astar_plan(
                     deadline=lambda: time.perf_counter() > deadline,
                 )
                 offer(polished, f"polish{n}")
+    if improve and best is not None and final_polish_tries > 0 and (
+        time.perf_counter() < deadline
+    ):
+        polished = random_shortcut(
+            best, steer, valid_curve, OUTPUT_STEP, tries=final_polish_tries, rng=rng,
+            deadline=lambda: time.perf_counter() > deadline,
+        )
+        offer(polished, "polish")
     # Every phase ran to its work bound (so the result does not depend on the clock).
     stats["complete"] = time.perf_counter() <= deadline
     if best is None:
