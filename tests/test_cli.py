@@ -305,6 +305,20 @@ def test_closed_output_pipe_is_not_an_error(tmp_path: Path) -> None:
     assert "Traceback" not in err and proc.returncode == 141
 
 
+def test_readme_commands_and_example_are_real(tmp_path: Path) -> None:
+    readme = (REPO / "README.md").read_text()
+    assert "make demo" in readme and "make test" in readme and "docs/demo.png" in readme
+    assert (REPO / "docs" / "demo.png").is_file()
+    code = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    svg = tmp_path / "parking.svg"
+    code = code.replace('"parking.svg"', repr(str(svg)))
+    proc = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("exact ") and proc.stdout.strip().endswith("True")
+    assert ET.parse(svg).getroot().tag.endswith("svg")
+
+
 def test_main_runs_in_process(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["planners"]) == 0
     assert "rrtstar" in capsys.readouterr().out
