@@ -205,6 +205,7 @@ def hybrid_astar_plan(
     improve: bool = True,
     polish_tries: int = 300,
     final_polish_tries: int = 1500,
+    defer_refine: int = 0,
     record_tree: bool = False,
 ) -> Result:
     """Plan a parking manoeuvre with Hybrid A* and Reeds-Shepp analytic expansion.
@@ -232,6 +233,8 @@ def hybrid_astar_plan(
         pairs of its states (drawn from a generator seeded with ``seed``, or 0).
     final_polish_tries
         Random RS shortcuts tried on the best path once every search has run.
+    defer_refine
+        Paths found by the searches up to this portfolio index are shortcut only after it ran.
     record_tree
         Keep the search tree's edges in ``Result.tree``.
 
@@ -374,6 +377,28 @@ def hybrid_astar_plan(
         return motions.valid_curve(rs)
 
     stats["setup_time"] = time.perf_counter() - t0
+    def refine(path: Piece, n: int) -> None:
+        """Greedy RS shortcuts (until no gain, at most 3 passes), then the seeded polish."""
+        for _ in range(3):
+            shorter = shortcut(
+                path, steer, valid_curve, OUTPUT_STEP,
+                deadline=lambda: time.perf_counter() > deadline,
+            )
+            if shorter.length >= path.length - 1e-6:
+                break
+            path = shorter
+            offer(path, f"shortcut{n}")
+        if polish_tries > 0:
+            polished = random_shortcut(
+                path, steer, valid_curve, OUTPUT_STEP, tries=polish_tries, rng=rng,
+                deadline=lambda: time.perf_counter() > deadline,
+            )
+            offer(polished, f"polish{n}")
+
+    # Paths of the searches up to ``defer`` are refined only after that search has run: a raw
+    # path of a less greedy search is often already shorter than a refined first path.
+    defer = min(defer_refine, len(portfolio) - 1)
+    waiting: list[tuple[Piece, int]] = []
     for n, cfg in enumerate(portfolio):
         if best is not None and (not improve or time.perf_counter() > deadline):
             break
@@ -386,29 +411,20 @@ def hybrid_astar_plan(
         stats["searches"].append({"expansions": search.expansions, "found": pieces is not None})
         if record_tree:
             tree_edges.extend(search.tree)
-        if pieces is None:
-            continue
-        path = search_path(pieces, from_goal)
-        if best is None:
-            stats["first_solution_time"] = time.perf_counter() - t0
-            stats["first_solution_length"] = path.length
-        offer(path, f"search{n}")
-        if improve:
-            for _ in range(3):
-                shorter = shortcut(
-                    path, steer, valid_curve, OUTPUT_STEP,
-                    deadline=lambda: time.perf_counter() > deadline,
-                )
-                if shorter.length >= path.length - 1e-6:
-                    break
-                path = shorter
-                offer(path, f"shortcut{n}")
-            if polish_tries > 0:
-                polished = random_shortcut(
-                    path, steer, valid_curve, OUTPUT_STEP, tries=polish_tries, rng=rng,
-                    deadline=lambda: time.perf_counter() > deadline,
-                )
-                offer(polished, f"polish{n}")
+        if pieces is not None:
+            path = search_path(pieces, from_goal)
+            if best is None:
+                stats["first_solution_time"] = time.perf_counter() - t0
+                stats["first_solution_length"] = path.length
+            offer(path, f"search{n}")
+            waiting.append((path, n))
+        if improve and n >= defer:
+            for path, k in sorted(waiting, key=lambda item: item[0].length):
+                refine(path, k)
+            waiting = []
+    if improve:
+        for path, k in sorted(waiting, key=lambda item: item[0].length):
+            refine(path, k)
     if improve and best is not None and final_polish_tries > 0 and (
         time.perf_counter() < deadline
     ):
