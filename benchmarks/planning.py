@@ -8,7 +8,7 @@ shows what batching the poses of a motion into one checker call buys.
 
 Usage::
 
-    python benchmarks/planning.py [--time 10] [--seeds 3] [--planners rrtconnect,rrtstar,bitstar]
+    python benchmarks/planning.py [--time 10] [--seeds 3] [--planners rrtconnect,aorrtc,...]
 
 The last line of stdout is one JSON object with every figure.
 """
@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time", type=float, default=10.0, help="time limit per run (s)")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per case")
-    ap.add_argument("--planners", default="rrtconnect,rrtstar,bitstar")
+    ap.add_argument("--planners", default="rrtconnect,rrtstar,bitstar,aorrtc,hybrid-astar")
     ap.add_argument("--cases", default="1-12", help="TPCAP case range, e.g. 1-12")
     ap.add_argument("--baseline-cases", default="1,2,4,5,6", help="cases for the baseline")
     args = ap.parse_args(argv)
@@ -122,7 +122,15 @@ def main(argv: list[str] | None = None) -> int:
         if w.vehicle is not None and w.start is not None and w.goal is not None:
             shipped[p.stem] = (w, w.vehicle)
 
-    report: dict[str, Any] = {"time_limit": args.time, "seeds": args.seeds, "planners": {}}
+    from nhplan.planning.registry import AUTO_PLANNERS, DEFAULT_PLANNER
+
+    report: dict[str, Any] = {
+        "time_limit": args.time,
+        "seeds": args.seeds,
+        "default_planner": DEFAULT_PLANNER,
+        "default_planner_reeds_shepp": AUTO_PLANNERS["reeds_shepp"],
+        "planners": {},
+    }
     seeds = list(range(1, args.seeds + 1))
     for planner in planners:
         runs_t: list[dict[str, Any]] = []

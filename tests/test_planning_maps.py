@@ -103,9 +103,19 @@ def test_movingai_street_map_with_a_car_scaled_to_its_cells() -> None:
     assert r.length >= sc.optimal_length * 0.99 - 1.0  # a car cannot beat the grid optimum
 
 
+@pytest.mark.parametrize("metric", ["dubins", "se2"])
+def test_auto_planner_for_other_metrics(metric: str) -> None:
+    world = nhplan.load_world(REPO / "maps" / "open_field.yaml")
+    r = nhplan.plan(world, metric=metric, time_limit=5.0, seed=6)
+    assert r.status is Status.EXACT
+    assert r.planner == {"dubins": "rrtstar", "se2": "aorrtc"}[metric]
+    if metric == "dubins":
+        verified(r)
+
+
 def test_default_planner_on_a_parking_map() -> None:
     world = nhplan.load_world(REPO / "maps" / "parallel_parking.yaml")
     r = nhplan.plan(world, time_limit=5.0, seed=5, simplify=True)
     verified(r)
-    assert r.planner == "rrtstar" and r.metric == "reeds_shepp"
+    assert r.planner == "hybrid-astar" and r.metric == "reeds_shepp"  # what "auto" picks
     assert r.cusps >= 1  # parking into the gap needs reversing

@@ -31,7 +31,13 @@ import numpy as np
 from nhplan.errors import InputError, PlannerError
 from nhplan.geometry import Pose
 from nhplan.planning.job import Job, Outcome
-from nhplan.planning.registry import ANYTIME_PLANNERS, METRICS, PLANNERS
+from nhplan.planning.registry import (
+    ANYTIME_PLANNERS,
+    AUTO_PLANNERS,
+    DEFAULT_PLANNER,
+    METRICS,
+    PLANNERS,
+)
 from nhplan.planning.result import Result, Status
 from nhplan.vehicles import Car
 from nhplan.vehicles import vehicle as make_vehicle
@@ -183,7 +189,7 @@ def plan(
     start: Any = None,
     goal: Any = None,
     *,
-    planner: str = "rrtstar",
+    planner: str = DEFAULT_PLANNER,
     metric: str = "reeds_shepp",
     time_limit: float = 2.0,
     seed: int | None = None,
@@ -208,7 +214,9 @@ def plan(
     start, goal
         Poses ``(x, y, yaw)`` of the rear-axle centre.
     planner
-        A name from :data:`nhplan.planning.PLANNERS`.
+        A name from :data:`nhplan.planning.PLANNERS`; ``"auto"`` (the default) picks the
+        measured best for the metric (:data:`~nhplan.planning.registry.AUTO_PLANNERS`), and
+        ``Result.planner`` names the one used.
     metric
         ``"reeds_shepp"``, ``"dubins"`` or ``"se2"`` (see :data:`nhplan.planning.METRICS`).
     time_limit
@@ -259,6 +267,8 @@ def plan(
         )
     if metric not in METRICS:
         raise InputError(f"unknown metric '{metric}' (known: {', '.join(METRICS)})", field="metric")
+    if planner == "auto":
+        planner = AUTO_PLANNERS[metric]
     if planner == "aorrtc" and metric == "dubins":
         raise InputError(
             "aorrtc needs a symmetric metric (OMPL's AORRTC finds no neighbours with dubins)",

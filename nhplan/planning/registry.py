@@ -15,6 +15,7 @@ from __future__ import annotations
 
 __all__ = [
     "ANYTIME_PLANNERS",
+    "AUTO_PLANNERS",
     "DEFAULT_METRIC",
     "DEFAULT_PLANNER",
     "METRICS",
@@ -24,6 +25,8 @@ __all__ = [
 
 #: Planner name -> one-line description.
 PLANNERS: dict[str, str] = {
+    "auto": "the default: hybrid-astar for reeds_shepp (solves every TPCAP case), rrtstar "
+    "for dubins, aorrtc for se2",
     "rrt": "RRT: one tree grown from the start towards random samples; first path, not optimal",
     "rrtconnect": "RRT-Connect: two trees that greedily connect; fastest first path, not optimal",
     "rrtstar": "RRT*: asymptotically optimal RRT that rewires its tree; anytime",
@@ -51,7 +54,17 @@ METRICS: dict[str, str] = {
     "se2": "straight lines in (x, y, yaw), ignoring the car's constraints (lecture PRM baseline)",
 }
 
-DEFAULT_PLANNER = "rrtstar"
+#: What ``"auto"`` plans with, per metric (measured by ``benchmarks/planning.py``: on TPCAP
+#: Cases 1-12 hybrid-astar solved 36/36 runs, aorrtc 33/36, rrtconnect 33/36, bitstar 30/36,
+#: rrtstar 28/36; AORRTC cannot use the asymmetric Dubins metric and RRT-Connect often fails
+#: to connect its two Dubins trees).
+AUTO_PLANNERS: dict[str, str] = {
+    "reeds_shepp": "hybrid-astar",
+    "dubins": "rrtstar",
+    "se2": "aorrtc",
+}
+
+DEFAULT_PLANNER = "auto"
 DEFAULT_METRIC = "reeds_shepp"
 
 #: Post-processing option -> one-line description.
