@@ -6,15 +6,22 @@ UTM-like coordinates (1e6 m) plan exactly as well as the same world at the origi
 
 Determinism.  OMPL's global RNG can be seeded only before the first planner or sampler of a
 process exists.  Every plan therefore runs in a child process forked from the caller (which
-never creates an OMPL object itself): the child seeds the RNG first, builds the collision model
-and the planner, plans and sends back plain arrays.  The child exits without running OMPL
-destructors at interpreter shutdown, so no nanobind "leaked" lines are printed either.
-A wall-clock limit stops anytime planners after a machine-dependent amount of work, so a seeded
-run of an anytime planner (RRT*, Informed RRT*, BIT*, PRM, PRM*) stops by a work budget counted
-in motion checks: after the first exact solution, ``improve_checks`` more motion checks (default
-:data:`SEEDED_IMPROVE_CHECKS`), or after ``max_checks`` in total.  Seeded runs that end by the
-budget are reproducible on any machine; a run that hits ``time_limit`` first is still valid but
-reports ``stats["stopped_by"] == "time"`` and is only as reproducible as the machine's speed.
+never imports ompl itself): the child seeds the RNG first, builds the planner over the collision
+checker (built once in the caller and inherited through the fork), plans and sends back plain
+arrays.  The child leaves through ``os._exit`` without OMPL destructors at interpreter shutdown,
+so no nanobind "leaked" lines are printed either.  Unseeded children seed from OMPL's clock.
+
+Work budget.  A wall-clock limit stops anytime planners after a machine-dependent amount of
+work, so a seeded run of an anytime planner (RRT*, Informed RRT*, BIT*, AORRTC) stops by a work
+budget counted in motion checks: ``improve_checks`` more motion checks after the first exact
+solution (default :data:`SEEDED_IMPROVE_CHECKS`), or ``max_checks`` in total.  The condition is
+polled once per planner iteration, so a budget can be overrun by one iteration's checks - the same
+overrun on every machine.  Seeded runs that end by the budget (``stats["stopped_by"] ==
+"budget"``) or by the planner itself (RRT, RRT-Connect, KPIECE, FMT*, PRM at their first or only
+solution) repeat exactly; a run that hits ``time_limit`` first (``"time"``) is valid but only as
+reproducible as the machine's speed.  PRM and PRM* run several threads inside OMPL and cannot
+take a Python termination condition (it deadlocks against the GIL): they stop by the wall clock
+only, and their seeded runs are not guaranteed to repeat (in our runs PRM's did).
 """
 
 from __future__ import annotations
