@@ -160,7 +160,23 @@ def _child(conn: Any, job: Job, checker: Any) -> None:
         conn.close()
 
 
+def _run_inline(job: Job, checker: Any) -> Outcome:
+    """Plan in this process (a daemonic process may not fork children, e.g. a Pool worker).
+
+    The seed takes effect only if this process has not created an OMPL RNG yet.
+    """
+    from nhplan.planning import ompl_backend
+
+    seeded = ompl_backend.seed_rng(job.seed) if job.seed is not None else False
+    outcome = ompl_backend.run(job, checker)
+    outcome.stats["seed_applied"] = bool(seeded)
+    outcome.stats["isolated"] = False
+    return outcome
+
+
 def _run_isolated(job: Job, checker: Any) -> Outcome:
+    if mp.current_process().daemon:
+        return _run_inline(job, checker)
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
     ctx: Any = mp.get_context(method)
     recv, send = ctx.Pipe(duplex=False)

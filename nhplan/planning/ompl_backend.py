@@ -53,8 +53,13 @@ class _Counters:
         self.checker_time = 0.0
 
 
+_USED = [False]  # whether this process has built a planner (then OMPL's RNG exists)
+
+
 def seed_rng(seed: int) -> bool:
-    """Seed OMPL's global RNG; True if it took effect (only before any RNG exists)."""
+    """Seed OMPL's global RNG; True if it took effect (only before any planner was built)."""
+    if _USED[0]:
+        return False
     ou.RNG.setSeed(int(seed))
     return int(ou.RNG.getSeed()) == int(seed)
 
@@ -167,6 +172,7 @@ def run(job: Job, checker: Any) -> Outcome:
         ou.setLogLevel(ou.LOG_INFO)
     else:
         ou.noOutputHandler()  # this process is discarded after planning: nothing to restore
+    _USED[0] = True
     c = _Counters()
     reach = max(b.rectangle.circumradius() for b in job.vehicle.bodies)
     steering = Steering(job.metric, float(job.vehicle.min_turning_radius or 1.0), reach)
