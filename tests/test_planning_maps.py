@@ -87,9 +87,10 @@ def test_movingai_street_map_with_a_car_scaled_to_its_cells() -> None:
     checker = CollisionChecker(scenarios[0].world, car, margin=0.1)
     chosen = None
     for sc in scenarios:
-        if not 25.0 <= sc.optimal_length <= 60.0:
+        if sc.optimal_length is None or not 25.0 <= sc.optimal_length <= 60.0:
             continue
         s, g = sc.world.start, sc.world.goal
+        assert s is not None and g is not None
         yaws = [0.0, math.pi / 2, -math.pi, -math.pi / 2]
         sy = [y for y in yaws if checker.is_valid(np.array([s.x, s.y, y]))[0]]
         gy = [y for y in yaws if checker.is_valid(np.array([g.x, g.y, y]))[0]]
@@ -100,7 +101,9 @@ def test_movingai_street_map_with_a_car_scaled_to_its_cells() -> None:
     sc, start, goal = chosen
     r = nhplan.plan(sc.world, car, start, goal, planner="rrtconnect", time_limit=10.0, seed=4)
     verified(r)
-    assert r.length >= sc.optimal_length * 0.99 - 1.0  # a car cannot beat the grid optimum
+    assert sc.optimal_length is not None
+    # octile grid lengths exceed straight lines by at most 8.3 %: a car cannot do much better
+    assert r.length >= sc.optimal_length / 1.083 - 1.0
 
 
 @pytest.mark.parametrize("metric", ["dubins", "se2"])
