@@ -7,10 +7,11 @@ prints as one line (exit code 2).  Nothing here plans or draws.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import BinaryIO
 
@@ -26,6 +27,7 @@ __all__ = [
     "positive_float",
     "progress",
     "resolve_vehicle",
+    "stdout_to_stderr",
     "write_bytes_atomic",
     "write_output",
 ]
@@ -122,6 +124,24 @@ def write_bytes_atomic(path: str, data: bytes) -> None:
         fh.write(data)
 
     atomic_write(path, put)
+
+
+@contextlib.contextmanager
+def stdout_to_stderr(enabled: bool) -> Iterator[None]:
+    """While active (and ``enabled``), file descriptor 1 points at stderr, also for child
+    processes and C++ code, so that progress logs never mix with the results on stdout."""
+    if not enabled:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def progress(enabled: bool) -> Callable[[str], None]:

@@ -13,6 +13,7 @@ from nhplan_cli.common import (
     positive_float,
     progress,
     resolve_vehicle,
+    stdout_to_stderr,
     write_bytes_atomic,
     write_output,
 )
@@ -141,19 +142,20 @@ def run_plan(args: argparse.Namespace) -> int:
 
     say(f"planning with {planner} over {metric} for up to {args.time:g} s "
         f"(seed {args.seed}, vehicle {vehicle.name}, r_min {vehicle.min_turning_radius:.3g} m)")
-    result = plan(
-        world,
-        vehicle,
-        start,
-        goal,
-        planner=planner,
-        metric=metric,
-        time_limit=args.time,
-        seed=args.seed,
-        simplify=not args.no_simplify,
-        record_tree=args.tree,
-        verbose=args.verbose,
-    )
+    with stdout_to_stderr(args.verbose):  # OMPL's progress log goes to stdout otherwise
+        result = plan(
+            world,
+            vehicle,
+            start,
+            goal,
+            planner=planner,
+            metric=metric,
+            time_limit=args.time,
+            seed=args.seed,
+            simplify=not args.no_simplify,
+            record_tree=args.tree,
+            verbose=args.verbose,
+        )
     if args.verbose:
         stats = ", ".join(
             f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in result.stats.items()
@@ -168,9 +170,13 @@ def run_plan(args: argparse.Namespace) -> int:
             f"{result.cusps} cusp{'' if result.cusps == 1 else 's'}, "
             f"{len(result.states)} states, {result.planning_time:.2f} s, {feasible}"
             + (f" ({viol})" if viol else "")
+            + f" [{result.planner}, {result.metric}]"
         )
     else:
-        print(f"{result.status.value}: no path ({result.planning_time:.2f} s)")
+        print(
+            f"{result.status.value}: no path ({result.planning_time:.2f} s) "
+            f"[{result.planner}, {result.metric}]"
+        )
 
     if args.out is not None:
         data = json.dumps(result.to_dict(args.map), allow_nan=False).encode("utf-8") + b"\n"

@@ -194,11 +194,12 @@ def test_show_replaces_an_existing_picture(open_map: Path, tmp_path: Path) -> No
 # --- plan --------------------------------------------------------------------------------
 def test_plan_exact_writes_json_and_picture(open_map: Path, tmp_path: Path) -> None:
     out, png = tmp_path / "p.json", tmp_path / "p.png"
-    proc = nhplan("plan", open_map, "--seed", "3", "--time", "1", "--out", out, "--image", png,
-                  "--tree")
+    proc = nhplan("plan", open_map, "--planner", "rrtstar", "--seed", "3", "--time", "1",
+                  "--out", out, "--image", png, "--tree")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stderr == "", proc.stderr  # quiet: no OMPL log, no nanobind "leaked" lines
     assert proc.stdout.startswith("exact: length ")
+    assert proc.stdout.splitlines()[0].endswith("[rrtstar, reeds_shepp]")
     data = json.loads(out.read_text())
     keys = {"status", "planner", "metric", "seed", "planning_time", "length", "cusps",
             "feasible", "violations", "map", "vehicle", "state_names", "states", "directions",
@@ -275,9 +276,10 @@ def test_plan_se2_prm_is_marked_infeasible(open_map: Path, tmp_path: Path) -> No
 
 
 def test_verbose_shows_progress(open_map: Path) -> None:
-    proc = nhplan("plan", open_map, "--time", "0.5", "--seed", "1", "-v")
+    proc = nhplan("plan", open_map, "--planner", "rrtconnect", "--time", "5", "--seed", "1", "-v")
     assert proc.returncode == 0
-    assert "planning with rrtstar over reeds_shepp" in proc.stderr
+    assert "planning with rrtconnect over reeds_shepp " in proc.stderr
+    assert proc.stdout.startswith("exact: ")
 
 
 def test_planners_lists_the_registry() -> None:
