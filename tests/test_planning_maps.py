@@ -49,6 +49,10 @@ def test_tpcap_cases(case: int) -> None:
     world = nhplan.load_world(TPCAP / f"Case{case}.csv")
     r = nhplan.plan(world, nhplan.PRESETS["tpcap"], planner="rrtconnect", time_limit=8.0, seed=2)
     verified(r)
+    # the margin makes the planner's 5 cm checks conservative: no contact even at 1 cm
+    fine = nhplan.verify(r.states, r.directions, world, r.vehicle, r.start, r.goal,
+                         check_step=0.01)
+    assert fine.violations["collision"] == 0 and fine.violations["out_of_bounds"] == 0
 
 
 def free_poses(world: nhplan.World, vehicle: Car, n: int, spacing: float) -> list[Pose]:
