@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -187,6 +188,7 @@ def test_tree_and_json() -> None:
             "violations", "map", "vehicle", "state_names", "states", "directions", "body_poses"}
     assert keys <= set(d)
     assert d["map"] == "maps/wall.yaml" and d["state_names"] == ["x", "y", "yaw"]
+    assert json.loads(json.dumps(d)) == d  # plain JSON types only
     assert len(d["body_poses"]) == len(d["states"]) and len(d["body_poses"][0]) == 1
     assert d["vehicle"]["bodies"][0]["rectangle"] == list(CAR.footprint.as_list())
 
