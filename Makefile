@@ -18,7 +18,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 demo: $(STAMP)
 	mkdir -p demo
-	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 60 \
+	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 120 \
 		--out demo/parking.json --image demo/parking.png
 
 test: $(STAMP)
