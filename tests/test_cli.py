@@ -226,7 +226,8 @@ def test_plan_with_a_seed_is_repeatable(open_map: Path, tmp_path: Path) -> None:
     runs = []
     for i in range(2):
         out = tmp_path / f"run{i}.json"
-        proc = nhplan("plan", open_map, "--seed", "5", "--time", "20", "--out", out)
+        proc = nhplan("plan", open_map, "--planner", "rrtstar", "--seed", "5", "--time", "20",
+                      "--out", out)
         assert proc.returncode == 0, proc.stdout + proc.stderr
         runs.append(json.loads(out.read_text()))
     assert runs[0]["states"] == runs[1]["states"] and runs[0]["length"] == runs[1]["length"]
