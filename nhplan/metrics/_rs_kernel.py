@@ -96,7 +96,7 @@ def _base(
     if f == 0:  # 8.1 L+ S+ L+
         xi = x - s
         eta = y - 1.0 + c
-        u = math.hypot(xi, eta)
+        u = math.sqrt(xi * xi + eta * eta)
         t = atan2(eta, xi)
         if t < -ZERO:
             return False
@@ -121,7 +121,7 @@ def _base(
     if f == 2 or f == 3:  # 8.3 L+ R- L(+/-); f == 3 is used on the reversed problem
         xi = x - s
         eta = y - 1.0 + c
-        rho = math.hypot(xi, eta)
+        rho = math.sqrt(xi * xi + eta * eta)
         if rho > 4.0:
             return False
         u = -2.0 * math.asin(0.25 * rho)
@@ -138,7 +138,7 @@ def _base(
     if f == 4:  # 8.7 L+ R+ L- R-
         xi = x + s
         eta = y - 1.0 - c
-        rho = 0.25 * (2.0 + math.hypot(xi, eta))
+        rho = 0.25 * (2.0 + math.sqrt(xi * xi + eta * eta))
         if rho > 1.0:
             return False
         u = math.acos(rho)
@@ -151,7 +151,7 @@ def _base(
     if f == 5:  # 8.8 L+ R- L- R+
         xi = x + s
         eta = y - 1.0 - c
-        rho = (20.0 - xi * xi - eta * eta) / 16.0
+        rho = (20.0 - (xi * xi + eta * eta)) / 16.0
         if rho < 0.0 or rho > 1.0:
             return False
         u = -math.acos(rho)
@@ -166,7 +166,7 @@ def _base(
     if f == 6 or f == 8:  # 8.9 L+ R-(pi/2) S- L-; f == 8 on the reversed problem
         xi = x - s
         eta = y - 1.0 + c
-        rho = math.hypot(xi, eta)
+        rho = math.sqrt(xi * xi + eta * eta)
         if rho < 2.0:
             return False
         r = math.sqrt(rho * rho - 4.0)
@@ -187,7 +187,7 @@ def _base(
     if f == 7 or f == 9:  # 8.10 L+ R-(pi/2) S- R-; f == 9 on the reversed problem
         xi = x + s
         eta = y - 1.0 - c
-        rho = math.hypot(eta, xi)
+        rho = math.sqrt(xi * xi + eta * eta)
         if rho < 2.0:
             return False
         t = atan2(xi, -eta)
@@ -207,7 +207,7 @@ def _base(
     # 8.11 L+ R-(pi/2) S- L-(pi/2) R+
     xi = x + s
     eta = y - 1.0 - c
-    rho = math.hypot(xi, eta)
+    rho = math.sqrt(xi * xi + eta * eta)
     if rho < 2.0:
         return False
     u = 4.0 - math.sqrt(rho * rho - 4.0)
@@ -282,7 +282,20 @@ def shortest(
     x, y, phi = _local(x0, y0, th0, x1, y1, th1, radius)
     _, k = min_length(x, y, phi)
     seg = np.zeros(5)
-    candidate(k, x, y, phi, seg)
+    if k < 0 or not candidate(k, x, y, phi, seg):
+        # At a feasibility boundary (a segment of length ~0) the pruned arithmetic of
+        # min_length and the candidate formulas can round to different sides; then take the
+        # shortest candidate the formulas themselves accept, so the segments always exist.
+        k = -1
+        best = np.inf
+        tmp = np.zeros(5)
+        for c in range(N_CAND):
+            if candidate(c, x, y, phi, tmp):
+                length = np.abs(tmp).sum()
+                if length < best:
+                    best = length
+                    k = c
+                    seg[:] = tmp
     return k, seg[0], seg[1], seg[2], seg[3], seg[4]
 
 
