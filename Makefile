@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test warm lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -16,21 +16,28 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-demo: $(STAMP)
+# Compile the numba metric kernels once (about a minute when cold, under a second when cached),
+# so that neither the demo's planning clock nor two parallel test workers pay for it.
+warm: $(STAMP)
+	$(BIN)/python -m nhplan.metrics.warmup
+
+demo: warm
 	mkdir -p demo
-	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 120 \
+	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 10 \
 		--out demo/parking.json --image demo/parking.png
 
-test: $(STAMP)
+test: warm
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 tests
 
 lint: $(STAMP)
 	$(BIN)/ruff check nhplan cli tests benchmarks
 	$(BIN)/mypy
 
-bench: $(STAMP)
+bench: warm
 	$(BIN)/python benchmarks/collision.py
 	$(BIN)/python benchmarks/metrics.py
+	$(BIN)/python benchmarks/planning.py
+	$(BIN)/python benchmarks/tpcap.py
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache

@@ -71,20 +71,13 @@ def default_margin(vehicle: Car, resolution: float) -> float:
     return 0.5 * resolution * (1.0 + k * rho) + 1e-3
 
 
-_WARM: set[str] = set()
-
-
 def _warm_up(metric: str) -> None:
     """Compile/load the steering kernels once in this process, so forked children inherit them."""
-    if metric in _WARM or metric == "se2":
+    if metric == "se2":
         return
-    from nhplan import metrics
+    from nhplan.metrics.warmup import warm_up
 
-    curve = metrics.reeds_shepp_path if metric == "reeds_shepp" else metrics.dubins_path
-    path = curve((0.0, 0.0, 0.0), (1.0, 1.0, 1.0), 1.0)
-    if path is not None:
-        path.sample(0.1)
-    _WARM.add(metric)
+    warm_up((metric,))
 
 
 def _pose(value: Any, name: str) -> Pose:
@@ -310,8 +303,11 @@ def plan(
     for name, value in (("time_limit", time_limit), ("resolution", resolution)):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise InputError(f"must be a positive number, got {value!r}", field=name)
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
-                             or not 0 < int(seed) < 2**63):
+    if seed is not None and (
+        isinstance(seed, bool)
+        or not isinstance(seed, (int, np.integer))
+        or not 0 < int(seed) < 2**63
+    ):
         raise InputError(f"must be a positive integer, got {seed!r}", field="seed")
     for name, budget in (("max_checks", max_checks), ("improve_checks", improve_checks)):
         if budget is not None and (not isinstance(budget, (int, np.integer)) or budget < 0):
@@ -321,6 +317,7 @@ def plan(
             raise InputError("hybrid-astar plans with reeds_shepp only", field="metric")
         from nhplan.planning.hybrid_astar import hybrid_astar_plan
 
+        _warm_up(metric)  # compile time is not planning time
         return hybrid_astar_plan(
             world, veh, s, g, time_limit=float(time_limit), seed=seed, record_tree=record_tree
         )
@@ -331,8 +328,11 @@ def plan(
     m = default_margin(veh, float(resolution)) if margin is None else float(margin)
     if not (math.isfinite(m) and m >= 0):
         raise InputError(f"must be >= 0, got {margin!r}", field="margin")
-    if seed is not None and planner in ANYTIME_PLANNERS and improve_checks is None and (
-        max_checks is None
+    if (
+        seed is not None
+        and planner in ANYTIME_PLANNERS
+        and improve_checks is None
+        and (max_checks is None)
     ):
         improve_checks = SEEDED_IMPROVE_CHECKS
 
