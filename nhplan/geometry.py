@@ -21,6 +21,7 @@ __all__ = [
     "Pose",
     "Rectangle",
     "as_poses",
+    "finite_float",
     "rectangle_corners",
     "to_local",
     "to_world",
@@ -47,6 +48,17 @@ def wrap_angle(angle: ArrayLike) -> Any:
     return w
 
 
+def finite_float(value: object, field: str) -> float:
+    """``value`` as a finite float, else :class:`~nhplan.errors.InputError` naming ``field``."""
+    try:
+        f = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InputError(f"must be a number, got {value!r}", field=field) from None
+    if not math.isfinite(f):
+        raise InputError(f"must be finite, got {f}", field=field)
+    return f
+
+
 @dataclass(frozen=True, slots=True)
 class Pose:
     """A planar pose of a vehicle's reference point (the rear-axle centre).
@@ -61,14 +73,7 @@ class Pose:
 
     def __post_init__(self) -> None:
         for name in ("x", "y", "yaw"):
-            value = getattr(self, name)
-            try:
-                f = float(value)
-            except (TypeError, ValueError):
-                raise InputError(f"must be a number, got {value!r}", field=name) from None
-            if not math.isfinite(f):
-                raise InputError(f"must be finite, got {f}", field=name)
-            object.__setattr__(self, name, f)
+            object.__setattr__(self, name, finite_float(getattr(self, name), name))
         object.__setattr__(self, "yaw", wrap_angle(self.yaw))
 
     @classmethod

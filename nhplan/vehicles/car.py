@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nhplan.errors import InputError
-from nhplan.geometry import Rectangle
+from nhplan.geometry import Rectangle, finite_float
 
 __all__ = ["Body", "Car", "VehicleModel"]
 
@@ -59,12 +59,7 @@ class VehicleModel(Protocol):
 
 
 def _check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"must be a number, got {value!r}", field=name) from None
-    if not math.isfinite(f):
-        raise InputError(f"must be finite, got {f}", field=name)
+    f = finite_float(value, name)
     if f < 0 or (f == 0 and not allow_zero):
         raise InputError(f"must be {'>= 0' if allow_zero else '> 0'}, got {f}", field=name)
     return f
