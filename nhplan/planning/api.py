@@ -26,9 +26,13 @@ only, and their seeded runs are not guaranteed to repeat (in our runs PRM's did)
 
 from __future__ import annotations
 
+import ctypes
 import math
 import multiprocessing as mp
+import os
 import pickle
+import signal
+import sys
 import traceback
 from dataclasses import replace
 from typing import Any, cast
@@ -136,7 +140,21 @@ def _checker_for(job: Job, key: World, auto_margin: bool) -> tuple[Job, Any, str
     return replace(job, margin=0.0, resolution=min(job.resolution, 0.005)), exact, None
 
 
-def _child(conn: Any, job: Job, checker: Any) -> None:
+def _die_with_parent(parent_pid: int) -> None:
+    """Ask Linux to kill this process when its parent dies (a killed CLI leaves no planner)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+
+
+def _child(conn: Any, job: Job, checker: Any, parent_pid: int) -> None:
+    _die_with_parent(parent_pid)
     try:
         from nhplan.planning import ompl_backend
 
@@ -173,7 +191,7 @@ def _run_isolated(job: Job, checker: Any) -> Outcome:
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
     ctx: Any = mp.get_context(method)
     recv, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(send, job, checker), daemon=True)
+    proc = ctx.Process(target=_child, args=(send, job, checker, os.getpid()), daemon=True)
     proc.start()
     send.close()
     # A watchdog: the child stops itself at the time limit; never wait forever for it.
