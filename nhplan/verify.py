@@ -7,7 +7,8 @@ tangency are estimated from consecutive states alone.  A path passes when
 
 * at a fine resolution (``check_step``, by default 1/4 of the planner's 0.05 m) no footprint
   touches an obstacle and every footprint corner lies inside the bounds;
-* between cusps the curvature is at most ``1 / r_min`` (plus 1 %);
+* between cusps the curvature is at most ``1 / r_min`` (plus 1 %), both as the rate of change
+  of the heading and as the turning of the trace itself (the direction of motion);
 * the motion is tangent to the heading (no sideways motion) and agrees with ``directions``;
 * consecutive states are at most ``max_spacing`` (0.05 m) apart;
 * the first and last states equal the start and goal.
@@ -58,7 +59,8 @@ class Verification:
         For each kind, the sorted state indices where it happens (a violation on the motion from
         state ``i`` to ``i + 1`` is reported at ``i``).
     max_curvature
-        The largest curvature estimated between consecutive states (1/m).
+        The largest curvature estimated from the change of heading between consecutive states
+        (1/m).
     max_spacing
         The largest distance between consecutive states (m).
     check_step
@@ -248,10 +250,21 @@ def verify(
         with np.errstate(divide="ignore", invalid="ignore"):
             curv = np.where(chord > 0, bend / chord, np.where(bend > 0, np.inf, 0.0))
         max_curv = float(np.max(curv))
-        idx["curvature"] = np.flatnonzero(bend > (1.0 + curvature_tolerance) * kmax * chord + 1e-9)
+        heading_bad = np.flatnonzero(bend > (1.0 + curvature_tolerance) * kmax * chord + 1e-9)
         moving = chord > 1e-6
         mean_yaw = arr[:-1, 2] + dyaw / 2.0
         motion_dir = np.arctan2(dxy[:, 1], dxy[:, 0])
+        # The trace itself must bend no more than the car can, whatever the headings say: the
+        # direction of motion (modulo pi, so cusps do not count) turns by at most k_max per
+        # metre between the midpoints of consecutive steps (exact for a sampled arc).  Steps
+        # under 0.1 mm are skipped: their direction is rounding noise far from the origin.
+        mv = np.flatnonzero(chord > 1e-4)
+        trace_bad = empty
+        if mv.size > 1:
+            turn = np.abs(_wrap(2.0 * np.diff(motion_dir[mv]))) / 2.0
+            between = 0.5 * (chord[mv[:-1]] + chord[mv[1:]])
+            trace_bad = mv[1:][turn > (1.0 + curvature_tolerance) * kmax * between + 1e-9]
+        idx["curvature"] = np.union1d(heading_bad, trace_bad)
         dev = np.abs(_wrap(motion_dir - mean_yaw))  # 0 forward, pi backward
         axis_dev = np.minimum(dev, np.pi - dev)
         idx["sideways"] = np.flatnonzero(moving & (axis_dev > sideways_tolerance))

@@ -164,3 +164,16 @@ def test_bad_input_raises():
         nhplan.verify(np.full((3, 3), np.nan), None, world(), CAR)
     with pytest.raises(InputError):
         nhplan.verify(np.zeros((3, 2)), None, world(), CAR)
+
+
+def test_a_zigzag_trace_is_a_curvature_violation_even_with_a_steady_heading():
+    # heading fixed at 0; the motion alternates +-0.0095 rad about it, inside the sideways
+    # tolerance (0.01 rad), so only the turning of the trace (0.019 rad per 4.9 cm) gives it away
+    n = 200
+    dy = np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * 0.049 * math.tan(0.0095)
+    xy = np.c_[2.0 + 0.049 * np.arange(n + 1), 10.0 + np.r_[0.0, np.cumsum(dy)]]
+    s = np.c_[xy, np.zeros(n + 1)]
+    v = nhplan.verify(s, fwd(s), world(), CAR, s[0], s[-1])
+    assert v.violations["sideways"] == 0 and v.violations["gap"] == 0
+    assert v.violations["curvature"] > 0.9 * n and not v.feasible
+    assert v.max_curvature == 0.0  # the headings alone look straight
