@@ -39,29 +39,13 @@ import shapely
 from numpy.typing import NDArray
 
 import nhplan
-from nhplan import Bounds, CollisionChecker, World, vehicle
+from nhplan import CollisionChecker, World, vehicle
 from nhplan.collision.fcl_model import polygon_parts, triangulate
 from nhplan.vehicles import VehicleModel
+from nhplan.world import random_world
 
 EXTERNAL = Path(__file__).resolve().parents[1].parent / "shared" / "external"
 TB3 = EXTERNAL / "maps" / "ros" / "nav2" / "tb3_sandbox.yaml"
-
-
-def random_world(n: int = 100, seed: int = 0, size: float = 100.0) -> World:
-    rng = np.random.default_rng(seed)
-    obstacles = []
-    for i in range(n):
-        cx, cy = rng.uniform(0, size, 2)
-        if i % 3 == 0:
-            length, width = rng.uniform(1, 6, 2)
-            box = shapely.box(cx - length / 2, cy - width / 2, cx + length / 2, cy + width / 2)
-            obstacles.append(shapely.affinity.rotate(box, rng.uniform(-180, 180)))
-        elif i % 3 == 1:
-            obstacles.append(shapely.Point(cx, cy).buffer(rng.uniform(0.5, 3), 16))
-        else:
-            pts = rng.uniform(-3, 3, (7, 2)) + np.array([cx, cy])
-            obstacles.append(shapely.MultiPoint(pts).convex_hull)
-    return World(Bounds(0, 0, size, size), tuple(obstacles))
 
 
 # --- states ------------------------------------------------------------------------------------

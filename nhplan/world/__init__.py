@@ -1,5 +1,6 @@
 """Worlds: bounds, obstacles and optional problem data, and readers for map file formats."""
 
+from nhplan.world.generate import random_world
 from nhplan.world.io.ros_map import load_ros_image
 from nhplan.world.io.scenario import Scenario
 from nhplan.world.loader import FORMATS, detect_format, load_scenarios, load_world
@@ -15,4 +16,5 @@ __all__ = [
     "load_ros_image",
     "load_scenarios",
     "load_world",
+    "random_world",
 ]
