@@ -7,7 +7,7 @@ curvature-bounded motion exact.
 """
 
 from nhplan.collision.checker import CollisionChecker
-from nhplan.collision.margin import motion_margin
+from nhplan.collision.margin import motion_margin, rectangle_motion_margin
 from nhplan.collision.stats import CheckerStats
 
-__all__ = ["CheckerStats", "CollisionChecker", "motion_margin"]
+__all__ = ["CheckerStats", "CollisionChecker", "motion_margin", "rectangle_motion_margin"]

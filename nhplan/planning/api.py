@@ -65,14 +65,12 @@ SEEDED_IMPROVE_CHECKS = 3000
 def default_margin(vehicle: Car, resolution: float) -> float:
     """The footprint inflation (m) that makes checks every ``resolution`` metres conservative.
 
-    Between two checked poses ``ds`` apart along a curve of curvature at most ``k``, a body point
-    ``rho`` from the reference point travels at most ``ds * (1 + k * rho)``; every intermediate
-    position is within half of that of one of the two checked positions.  Inflating the footprint
-    by that half (plus 1 mm) therefore covers the whole swept area between check points.
+    :func:`nhplan.collision.motion_margin` (the farthest any footprint point can be from a
+    checked position between two checks along a curvature-bounded curve) plus 1 mm.
     """
-    rho = max(b.rectangle.circumradius() for b in vehicle.bodies)
-    k = 1.0 / float(vehicle.min_turning_radius)
-    return 0.5 * resolution * (1.0 + k * rho) + 1e-3
+    from nhplan.collision.margin import motion_margin
+
+    return motion_margin(vehicle, resolution) + 1e-3
 
 
 def _warm_up(metric: str) -> None:

@@ -71,6 +71,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from nhplan.collision.margin import rectangle_motion_margin
 from nhplan.errors import InputError
 from nhplan.geometry import Pose, Rectangle
 from nhplan.planning.heuristics import Heuristic, distance_field
@@ -86,12 +87,11 @@ FloatArray = NDArray[np.float64]
 
 
 def swept_margin(rect: Rectangle, r_min: float, ds: float) -> float:
-    """Inflation (m) that makes checks ``ds`` apart cover the swept footprint (module docstring)."""
-    corners = rect.corners()
-    far = max(
-        float(np.max(np.hypot(corners[:, 0], corners[:, 1] - side * r_min))) for side in (1, -1)
-    )
-    return 0.5 * ds * max(1.0, far / r_min)
+    """Inflation (m) that makes checks ``ds`` apart cover the swept footprint (module docstring).
+
+    The bound is :func:`nhplan.collision.rectangle_motion_margin`'s.
+    """
+    return rectangle_motion_margin(rect, r_min, ds)
 
 
 @dataclass(frozen=True)
