@@ -12,6 +12,7 @@ import pytest
 import shapely
 
 import nhplan
+from nhplan.collision import rectangle_motion_margin
 from nhplan.geometry import rectangle_corners, wrap_angle
 from nhplan.planning import Status
 from nhplan.planning.heuristics import distance_field
@@ -19,7 +20,6 @@ from nhplan.planning.hybrid_astar import (
     DEFAULT_PORTFOLIO,
     HybridAStarConfig,
     hybrid_astar_plan,
-    swept_margin,
 )
 from nhplan.planning.primitives import arc_offsets, arc_poses, place
 from nhplan.verify import verify
@@ -161,7 +161,7 @@ def test_swept_margin_covers_motion_between_checks() -> None:
     car = nhplan.vehicle("tpcap")
     r = car.min_turning_radius
     ds = 0.1
-    m = swept_margin(car.footprint, r, ds)
+    m = rectangle_motion_margin(car.footprint, r, ds)
     assert m == pytest.approx(0.5 * ds * 5.4729 / r, rel=1e-3)
     # Brute force: every corner position along a full-lock arc lies within m of its position
     # at one of the two check poses (so the inflated footprints there cover the sweep).

@@ -73,7 +73,7 @@ from numpy.typing import NDArray
 
 from nhplan.collision.margin import rectangle_motion_margin
 from nhplan.errors import InputError
-from nhplan.geometry import Pose, Rectangle
+from nhplan.geometry import Pose
 from nhplan.planning.heuristics import Heuristic, distance_field
 from nhplan.planning.hybrid_path import Piece, cusp_count, random_shortcut, shortcut
 from nhplan.planning.hybrid_search import OUTPUT_STEP, Motions, Search, search_path
@@ -81,17 +81,9 @@ from nhplan.planning.result import Result, Status
 from nhplan.vehicles import Car
 from nhplan.world import World
 
-__all__ = ["DEFAULT_PORTFOLIO", "HybridAStarConfig", "hybrid_astar_plan", "swept_margin"]
+__all__ = ["DEFAULT_PORTFOLIO", "HybridAStarConfig", "hybrid_astar_plan"]
 
 FloatArray = NDArray[np.float64]
-
-
-def swept_margin(rect: Rectangle, r_min: float, ds: float) -> float:
-    """Inflation (m) that makes checks ``ds`` apart cover the swept footprint (module docstring).
-
-    The bound is :func:`nhplan.collision.rectangle_motion_margin`'s.
-    """
-    return rectangle_motion_margin(rect, r_min, ds)
 
 
 @dataclass(frozen=True)
@@ -223,7 +215,8 @@ def hybrid_astar_plan(
         Seeds the polishing shortcuts (``polish_tries``); the search itself uses no randomness.
     check_step, fine_check_step
         Arc-length spacing (m) of the coarse and fine collision checks; the footprint is inflated
-        by :func:`swept_margin` of each, which makes the checks cover the swept area.
+        by :func:`nhplan.collision.rectangle_motion_margin` of each, which makes the checks
+        cover the swept area.
     portfolio
         The searches to run (the first finds the first solution).
     improve
@@ -308,8 +301,8 @@ def hybrid_astar_plan(
         )
 
     tree_edges: list[tuple[float, float, float, float]] = []
-    m_c = swept_margin(rect, r_min, check_step)
-    m_f = swept_margin(rect, r_min, fine_check_step)
+    m_c = rectangle_motion_margin(rect, r_min, check_step)
+    m_f = rectangle_motion_margin(rect, r_min, fine_check_step)
     stats["margin_coarse"] = m_c
     stats["margin_fine"] = m_f
     fine = CollisionChecker(local, veh, margin=m_f)

@@ -35,7 +35,8 @@ class Motions:
     """What a search needs from its caller: checkers, steering, and the target (local frame).
 
     ``checker_coarse``/``checker_fine`` are ``nhplan.CollisionChecker`` objects inflated by
-    :func:`swept_margin` for ``ds``/``ds_fine``; ``steer(q0, q1)`` returns the exact RS curve.
+    :func:`nhplan.collision.rectangle_motion_margin` for ``ds``/``ds_fine``; ``steer(q0, q1)``
+    returns the exact RS curve.
     """
 
     world: World
