@@ -39,6 +39,7 @@ from typing import Any, cast
 
 import numpy as np
 
+from nhplan.collision.margin import motion_margin
 from nhplan.errors import InputError, PlannerError
 from nhplan.geometry import Pose
 from nhplan.planning.job import Job, Outcome
@@ -68,8 +69,6 @@ def default_margin(vehicle: Car, resolution: float) -> float:
     :func:`nhplan.collision.motion_margin` (the farthest any footprint point can be from a
     checked position between two checks along a curvature-bounded curve) plus 1 mm.
     """
-    from nhplan.collision.margin import motion_margin
-
     return motion_margin(vehicle, resolution) + 1e-3
 
 
