@@ -44,7 +44,7 @@ from nhplan.collision.fcl_model import polygon_parts, triangulate
 from nhplan.vehicles import VehicleModel
 from nhplan.world import random_world
 
-EXTERNAL = Path(__file__).resolve().parents[1].parent / "shared" / "external"
+EXTERNAL = Path(__file__).resolve().parents[1] / "data"
 TB3 = EXTERNAL / "maps" / "ros" / "nav2" / "tb3_sandbox.yaml"
 
 

@@ -26,7 +26,7 @@ from typing import Any
 import nhplan
 
 REPO = Path(__file__).resolve().parents[1]
-TPCAP = REPO.parent / "shared" / "external" / "scenarios" / "tpcap"
+TPCAP = REPO / "data" / "scenarios" / "tpcap"
 
 
 def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,

@@ -33,7 +33,7 @@ from nhplan.verify import verify
 from nhplan.world.loader import load_world
 
 ROOT = Path(__file__).resolve().parents[1]
-CASES = ROOT.parent / "shared" / "external" / "scenarios" / "tpcap"
+CASES = ROOT / "data" / "scenarios" / "tpcap"
 BEST = ROOT / "benchmarks" / "data" / "tpcap_best.json"
 PLANNER = "hybrid-astar"
 

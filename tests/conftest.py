@@ -11,8 +11,8 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 REPO = Path(__file__).resolve().parents[1]
 MAPS = REPO / "maps"
-#: ../shared/external beside the repository (CI clones the repo with shared/ as its sibling).
-EXTERNAL = REPO.parent / "shared" / "external"
+#: data/ in the repository: external maps and scenarios with their MANIFEST (sources, licences).
+EXTERNAL = REPO / "data"
 
 
 @pytest.fixture(scope="session")
@@ -28,5 +28,5 @@ def maps_dir() -> Path:
 @pytest.fixture(scope="session")
 def external_dir() -> Path:
     if not EXTERNAL.is_dir():
-        pytest.fail(f"shared external data not found at {EXTERNAL}")
+        pytest.fail(f"external data not found at {EXTERNAL}")
     return EXTERNAL

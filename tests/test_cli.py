@@ -20,7 +20,7 @@ from nhplan.render import COLORS
 
 REPO = Path(__file__).resolve().parents[1]
 MAPS = REPO / "maps"
-EXTERNAL = REPO.parent / "shared" / "external"
+EXTERNAL = REPO / "data"
 ROS = EXTERNAL / "maps" / "ros"
 MOVINGAI = EXTERNAL / "maps" / "movingai"
 TPCAP = EXTERNAL / "scenarios" / "tpcap"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-EXTERNAL = Path(__file__).resolve().parents[1].parent / "shared" / "external"
+EXTERNAL = Path(__file__).resolve().parents[1] / "data"
 RANDOM_MAP = EXTERNAL / "maps" / "movingai" / "Kei18-pypibt" / "random-32-32-10.map"
 
 GOOD_YAML = """\

@@ -20,7 +20,7 @@ from nhplan import Bounds, CollisionChecker, World, vehicle
 from nhplan.vehicles import VehicleModel
 from nhplan.world import random_world
 
-EXTERNAL = Path(__file__).resolve().parents[1].parent / "shared" / "external"
+EXTERNAL = Path(__file__).resolve().parents[1] / "data"
 TB3 = EXTERNAL / "maps" / "ros" / "nav2" / "tb3_sandbox.yaml"
 TPCAP = EXTERNAL / "scenarios" / "tpcap"
 N_POSES = 10_000

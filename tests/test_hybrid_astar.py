@@ -26,7 +26,7 @@ from nhplan.verify import verify
 from nhplan.world.loader import load_world
 
 REPO = Path(__file__).resolve().parents[1]
-TPCAP = REPO.parent / "shared" / "external" / "scenarios" / "tpcap"
+TPCAP = REPO / "data" / "scenarios" / "tpcap"
 MAPS = REPO / "maps"
 
 

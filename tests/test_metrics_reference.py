@@ -1,4 +1,4 @@
-"""Every row of ../shared/external/reference_paths/*.csv, within the row's own tolerance.
+"""Every row of data/ (copied from the shared external set, with its MANIFEST)/reference_paths/*.csv, within the row's own tolerance.
 
 The rows come from independent implementations' test suites (Dubins-Curves, pydubins,
 Dubins.jl, rsplan): shortest lengths and words, fixed-word rows (segments in radius units) and
@@ -17,7 +17,7 @@ import pytest
 
 from nhplan.metrics import dubins_path, reeds_shepp_path
 
-REF = Path(__file__).resolve().parents[1].parent / "shared" / "external" / "reference_paths"
+REF = Path(__file__).resolve().parents[1] / "data" / "reference_paths"
 
 
 def _tolerance(text: str, expected: float) -> float:

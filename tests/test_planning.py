@@ -17,7 +17,7 @@ from nhplan.errors import InputError
 from nhplan.planning import METRICS, PLANNERS
 
 REPO = Path(__file__).resolve().parents[1]
-EXTERNAL = REPO.parent / "shared" / "external"
+EXTERNAL = REPO / "data"
 TPCAP = EXTERNAL / "scenarios" / "tpcap"
 CAR = nhplan.PRESETS["car"]
 

@@ -13,7 +13,7 @@ from nhplan import Car, Pose, Status
 from nhplan.collision import CollisionChecker
 
 REPO = Path(__file__).resolve().parents[1]
-EXTERNAL = REPO.parent / "shared" / "external"
+EXTERNAL = REPO / "data"
 TPCAP = EXTERNAL / "scenarios" / "tpcap"
 SHIPPED = sorted((REPO / "maps").glob("*.yaml"))
 

@@ -13,7 +13,7 @@ import pytest
 import nhplan
 from nhplan.errors import InputError, MapFormatError
 
-EXTERNAL = Path(__file__).resolve().parents[1].parent / "shared" / "external"
+EXTERNAL = Path(__file__).resolve().parents[1] / "data"
 ROS = EXTERNAL / "maps" / "ros"
 MOVINGAI = EXTERNAL / "maps" / "movingai"
 TPCAP = EXTERNAL / "scenarios" / "tpcap"

@@ -1,4 +1,4 @@
-"""Every real map in ../shared/external loads, with values checked against independent reads."""
+"""Every real map in data/ (copied from the shared external set, with its MANIFEST) loads, with values checked against independent reads."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import nhplan
 from nhplan.world import detect_format, load_ros_image
 from nhplan.world.io import grid_rectangles
 
-EXTERNAL = Path(__file__).resolve().parents[1].parent / "shared" / "external"
+EXTERNAL = Path(__file__).resolve().parents[1] / "data"
 ROS = EXTERNAL / "maps" / "ros"
 MOVINGAI = EXTERNAL / "maps" / "movingai"
 TPCAP = EXTERNAL / "scenarios" / "tpcap"
