@@ -67,13 +67,24 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
 
 
 def run_planners(args: argparse.Namespace) -> int:
-    from nhplan.planning.registry import DEFAULT_METRIC, DEFAULT_PLANNER, METRICS, PLANNERS
+    from nhplan.planning.registry import (
+        AUTO_PLANNERS,
+        DEFAULT_METRIC,
+        DEFAULT_PLANNER,
+        METRICS,
+        PLANNERS,
+        SPECS,
+    )
 
     width = max(len(n) for n in (*PLANNERS, *METRICS))
     print("planners (--planner):")
     for name, text in PLANNERS.items():
         mark = " (default)" if name == DEFAULT_PLANNER else ""
         print(f"  {name:<{width}}  {text}{mark}")
+        if name in SPECS:
+            print(f"  {'':<{width}}    {SPECS[name].capabilities()}")
+    picks = ", ".join(f"{metric} -> {planner}" for metric, planner in AUTO_PLANNERS.items())
+    print(f"what auto picks, per metric: {picks}")
     print("metrics (--metric):")
     for name, text in METRICS.items():
         mark = " (default)" if name == DEFAULT_METRIC else ""
@@ -81,14 +92,23 @@ def run_planners(args: argparse.Namespace) -> int:
     return 0
 
 
-def _choice(value: str | None, known: dict[str, str], option: str, default: str) -> str:
-    if value is None:
-        return default
-    if value not in known:
-        raise InputError(
-            f"unknown name '{value}' (known: {', '.join(known)})", source=CMDLINE, field=option
-        )
-    return value
+#: Library setting -> the command-line option that sets it.
+_OPTIONS = {
+    "planner": "--planner",
+    "metric": "--metric",
+    "time_limit": "--time",
+    "seed": "--seed",
+    "simplify": "--no-simplify",
+    "record_tree": "--tree",
+}
+
+
+def _as_option(err: InputError) -> InputError:
+    """A library error about a setting, re-worded to name the command-line option."""
+    option = _OPTIONS.get(err.field or "")
+    if option is None or err.source is not None:
+        return err
+    return InputError(err.message, source=CMDLINE, field=option)
 
 
 def _pose(text: str | None, world: World, which: str, map_path: str) -> Pose:
@@ -113,11 +133,22 @@ def _pose(text: str | None, world: World, which: str, map_path: str) -> Pose:
 
 
 def run_plan(args: argparse.Namespace) -> int:
-    from nhplan.planning.registry import DEFAULT_METRIC, DEFAULT_PLANNER, METRICS, PLANNERS
+    from nhplan.planning.planner import Planner
+    from nhplan.planning.problem import PlannerConfig
 
     say = progress(args.verbose)
-    planner = _choice(args.planner, PLANNERS, "--planner", DEFAULT_PLANNER)
-    metric = _choice(args.metric, METRICS, "--metric", DEFAULT_METRIC)
+    try:
+        config = PlannerConfig(
+            planner=args.planner or "auto",
+            metric=args.metric,
+            time_limit=args.time,
+            seed=args.seed,
+            simplify=False if args.no_simplify else None,
+            record_tree=args.tree,
+            verbose=args.verbose,
+        )
+    except InputError as err:
+        raise _as_option(err) from None
     if args.out is not None:
         check_output(args.out, "--out", (".json",))
     if args.image is not None:
@@ -138,24 +169,15 @@ def run_plan(args: argparse.Namespace) -> int:
             "the map names no vehicle; pass --vehicle NAME|FILE", source=args.map, field="vehicle"
         )
 
-    from nhplan import plan
-
-    say(f"planning with {planner} over {metric} for up to {args.time:g} s "
+    try:
+        planner = Planner(world, vehicle, config)
+        spec, resolved = planner.resolved()
+    except InputError as err:
+        raise _as_option(err) from None
+    say(f"planning with {spec.name} over {resolved.metric} for up to {args.time:g} s "
         f"(seed {args.seed}, vehicle {vehicle.name}, r_min {vehicle.min_turning_radius:.3g} m)")
     with stdout_to_stderr(args.verbose):  # OMPL's progress log goes to stdout otherwise
-        result = plan(
-            world,
-            vehicle,
-            start,
-            goal,
-            planner=planner,
-            metric=metric,
-            time_limit=args.time,
-            seed=args.seed,
-            simplify=not args.no_simplify,
-            record_tree=args.tree,
-            verbose=args.verbose,
-        )
+        result = planner.plan(start, goal)
     if args.verbose:
         stats = ", ".join(
             f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in result.stats.items()

@@ -19,7 +19,16 @@ from nhplan.metrics import (
     so2_distance,
     so3_distance,
 )
-from nhplan.planning import Result, Status, plan
+from nhplan.planning import (
+    GoalRegion,
+    Planner,
+    PlannerConfig,
+    Problem,
+    Result,
+    Status,
+    plan,
+)
+from nhplan.trajectory import Trajectory
 from nhplan.vehicles import PRESETS, Body, Car, VehicleModel, load_vehicle, vehicle
 from nhplan.verify import Verification, verify
 from nhplan.world import Bounds, OccupancyGrid, Scenario, World, load_scenarios, load_world
@@ -34,18 +43,23 @@ __all__ = [
     "CheckerStats",
     "CollisionChecker",
     "DubinsMetric",
+    "GoalRegion",
     "InputError",
     "MapFormatError",
     "NhplanError",
     "OccupancyGrid",
+    "Planner",
+    "PlannerConfig",
     "PlannerError",
     "Pose",
+    "Problem",
     "Rectangle",
     "ReedsSheppMetric",
     "Result",
     "Scenario",
     "Status",
     "SteeringPath",
+    "Trajectory",
     "VehicleModel",
     "Verification",
     "World",

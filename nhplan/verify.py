@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
@@ -26,8 +26,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
-from nhplan.vehicles import Car, VehicleModel
+from nhplan.vehicles import VehicleModel
 from nhplan.world import World
+
+if TYPE_CHECKING:  # pragma: no cover
+    from shapely.geometry.base import BaseGeometry
 
 __all__ = ["VIOLATION_NAMES", "Verification", "verify"]
 
@@ -151,7 +154,7 @@ def verify(
     states: ArrayLike,
     directions: ArrayLike | None,
     world: World,
-    vehicle: VehicleModel | Car,
+    vehicle: VehicleModel,
     start: Pose | ArrayLike | None = None,
     goal: Pose | ArrayLike | None = None,
     *,
@@ -160,6 +163,10 @@ def verify(
     curvature_tolerance: float = 0.01,
     sideways_tolerance: float = 0.01,
     endpoint_tolerance: float = 1e-3,
+    goal_tolerance: tuple[float, float] = (0.0, 0.0),
+    goal_polygon: BaseGeometry | None = None,
+    goal_heading_interval: tuple[float, float] | None = None,
+    margin: float = 0.0,
 ) -> Verification:
     """Check a path independently of the code that produced it.
 
@@ -186,10 +193,28 @@ def verify(
         Largest angle (rad) between the displacement and the (mean) heading axis.
     endpoint_tolerance
         Largest position (m) and yaw (rad) error of the first/last state.
+    goal_tolerance
+        ``(position m, heading rad)`` the last state may be off ``goal`` (a goal region).
+    goal_polygon, goal_heading_interval
+        A goal region given as a polygon for the reference point and a ``(low, high)``
+        heading interval (counter-clockwise), instead of a pose and tolerances.
+    margin
+        Clearance (m) every footprint must keep from every obstacle (the footprints are
+        buffered by it, round corners, before the intersection test).
 
     Returns
     -------
     Verification
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nhplan import World, Bounds, vehicle
+    >>> world = World(Bounds(0, 0, 20, 10), ())
+    >>> states = np.column_stack([np.linspace(2, 6, 81), np.full(81, 5.0), np.zeros(81)])
+    >>> v = verify(states, np.ones(81), world, vehicle("car"), states[0], states[-1])
+    >>> v.feasible, v.summary()
+    (True, 'feasible')
     """
     names = tuple(vehicle.state_names)
     arr = np.asarray(states, dtype=float)
@@ -234,6 +259,8 @@ def verify(
         )
         if not obstacles.is_empty:
             polys = shapely.polygons(corners)
+            if margin > 0:
+                polys = shapely.buffer(polys, float(margin), quad_segs=4)
             hit |= shapely.intersects(polys, obstacles)
     idx["collision"] = np.unique(owner[hit])
     idx["out_of_bounds"] = np.unique(owner[out])
@@ -286,18 +313,36 @@ def verify(
             idx[key] = empty
 
     # --- endpoints --------------------------------------------------------------------------
-    def off(state: NDArray[np.float64], pose: Any) -> bool:
+    def off(state: NDArray[np.float64], pose: Any, dp_tol: float, dy_tol: float) -> bool:
         if pose is None:
             return False
         p = np.asarray(list(pose), dtype=np.float64).reshape(-1)[:3]
         dp = math.hypot(state[0] - p[0], state[1] - p[1])
         dy = abs(float(_wrap(np.array([state[2] - p[2]]))[0]))
-        return dp > endpoint_tolerance or dy > endpoint_tolerance
+        return dp > dp_tol or dy > dy_tol
+
+    def off_goal(state: NDArray[np.float64], pose: Any) -> bool:
+        pos_tol = max(endpoint_tolerance, float(goal_tolerance[0]))
+        head_tol = max(endpoint_tolerance, float(goal_tolerance[1]))
+        if goal_polygon is None and goal_heading_interval is None:
+            return off(state, pose, pos_tol, head_tol)
+        if goal_polygon is not None:
+            where = shapely.Point(float(state[0]), float(state[1]))
+            if where.distance(goal_polygon) > endpoint_tolerance:
+                return True
+        elif off(state, pose, pos_tol, math.inf):
+            return True
+        if goal_heading_interval is not None:
+            lo, hi = (float(v) for v in goal_heading_interval)
+            width = (hi - lo) % (2 * math.pi)
+            return bool((state[2] - lo) % (2 * math.pi) > width + endpoint_tolerance)
+        return off(state, pose, math.inf, head_tol)
 
     start_pose = start if start is not None else world.start
     goal_pose = goal if goal is not None else world.goal
-    idx["start"] = np.array([0], dtype=np.intp) if off(arr[0], start_pose) else empty
-    idx["goal"] = np.array([n - 1], dtype=np.intp) if off(arr[-1], goal_pose) else empty
+    bad_start = off(arr[0], start_pose, endpoint_tolerance, endpoint_tolerance)
+    idx["start"] = np.array([0], dtype=np.intp) if bad_start else empty
+    idx["goal"] = np.array([n - 1], dtype=np.intp) if off_goal(arr[-1], goal_pose) else empty
 
     indices = {k: np.asarray(idx[k], dtype=np.intp) for k in VIOLATION_NAMES}
     counts = {k: len(v) for k, v in indices.items()}

@@ -254,7 +254,8 @@ def test_plan_without_a_solution_exits_1_and_still_writes(tmp_path: Path) -> Non
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert proc.stderr == ""
     data = json.loads(out.read_text())
-    assert data["status"] in ("timeout", "approximate") and data["feasible"] is False
+    assert data["status"] in ("no_solution", "timeout", "approximate")
+    assert data["feasible"] is False
     _open_png(png)
 
 
@@ -289,7 +290,11 @@ def test_planners_lists_the_registry() -> None:
     lines = proc.stdout.splitlines()
     for name in (*PLANNERS, *METRICS):
         assert sum(1 for ln in lines if ln.split()[0] == name) == 1, name
-    assert len(lines) == len(PLANNERS) + len(METRICS) + 2
+    from nhplan.planning.registry import SPECS
+
+    assert len(lines) == len(PLANNERS) + len(SPECS) + len(METRICS) + 3
+    assert any(ln.startswith("what auto picks, per metric: reeds_shepp -> hybrid-astar") for ln in lines)
+    assert sum("deterministic" in ln for ln in lines) == len(SPECS)
 
 
 def test_closed_output_pipe_is_not_an_error(tmp_path: Path) -> None:

@@ -15,17 +15,27 @@ import nhplan
 from nhplan.collision import rectangle_motion_margin
 from nhplan.geometry import rectangle_corners, wrap_angle
 from nhplan.planning import Status
-from nhplan.planning.heuristics import distance_field
-from nhplan.planning.hybrid_astar import (
-    DEFAULT_PORTFOLIO,
-    HybridAStarConfig,
-    hybrid_astar_plan,
-)
-from nhplan.planning.primitives import arc_offsets, arc_poses, place
+from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, HybridAStarConfig
+from nhplan.planning.hybrid.heuristics import distance_field
+from nhplan.planning.hybrid.primitives import arc_offsets, arc_poses, place
 from nhplan.verify import verify
 from nhplan.world.loader import load_world
 
 REPO = Path(__file__).resolve().parents[1]
+def hybrid_astar_plan(
+    world: nhplan.World,
+    start: object = None,
+    goal: object = None,
+    *,
+    time_limit: float,
+    seed: int | None = None,
+    portfolio: tuple[HybridAStarConfig, ...] | None = None,
+) -> nhplan.Result:
+    options = {} if portfolio is None else {"portfolio": portfolio}
+    return nhplan.plan(world, None, start, goal, planner="hybrid-astar", time_limit=time_limit,
+                       seed=seed, planner_options=options)
+
+
 TPCAP = REPO / "data" / "scenarios" / "tpcap"
 MAPS = REPO / "maps"
 
@@ -150,11 +160,12 @@ def test_invalid_start_and_goal() -> None:
     assert r.status is Status.INVALID_GOAL and len(r.states) == 0
 
 
-def test_unreachable_goal_times_out_as_a_status() -> None:
+def test_a_spent_expansion_budget_is_no_solution_by_budget() -> None:
     world = tpcap(1)
     cfg = HybridAStarConfig(max_expansions=5, analytic_every=10**9, analytic_near=-1.0)
     r = hybrid_astar_plan(world, time_limit=2.0, portfolio=(cfg,))
-    assert r.status is Status.TIMEOUT and len(r.states) == 0 and r.verification is None
+    assert r.status is Status.NO_SOLUTION and len(r.states) == 0 and r.verification is None
+    assert r.stats["stopped_by"] == "budget"
 
 
 def test_swept_margin_covers_motion_between_checks() -> None:

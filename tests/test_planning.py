@@ -69,8 +69,11 @@ def test_plans_around_a_wall(metric: str) -> None:
 def test_every_planner_name_plans() -> None:
     w = open_world()
     for name in PLANNERS:
-        r = nhplan.plan(w, planner=name, time_limit=1.5, seed=2, max_checks=4000)
-        assert r.status in (Status.EXACT, Status.APPROXIMATE, Status.TIMEOUT), name
+        spec, _ = nhplan.planning.registry.resolve(name, None)
+        budget = {"max_checks": 4000} if "max_checks" in spec.settings else {}
+        r = nhplan.plan(w, planner=name, time_limit=1.5, seed=2, **budget)
+        assert r.status in (Status.EXACT, Status.APPROXIMATE, Status.TIMEOUT,
+                            Status.NO_SOLUTION), name
         if r.status is Status.EXACT:
             check_path(r)
         if name != "aorrtc":  # OMPL's AORRTC exports no planner data
@@ -81,7 +84,8 @@ def test_same_seed_same_states_in_one_process() -> None:
     w = open_world()
     for planner in ("rrtconnect", "rrtstar", "bitstar", "aorrtc"):
         runs = [
-            nhplan.plan(w, planner=planner, time_limit=10.0, seed=7, improve_checks=300)
+            nhplan.plan(w, planner=planner, time_limit=10.0, seed=7,
+                        **({} if planner == "rrtconnect" else {"improve_checks": 300}))
             for _ in range(2)
         ]
         assert runs[0].status is Status.EXACT, planner
@@ -96,7 +100,7 @@ def test_seeded_anytime_run_stops_by_its_work_budget() -> None:
     r = nhplan.plan(open_world(), planner="rrtstar", time_limit=20.0, seed=3)
     check_path(r)
     assert r.stats["stopped_by"] == "budget"
-    from nhplan.planning.api import SEEDED_IMPROVE_CHECKS
+    from nhplan.planning.ompl.geometric import SEEDED_IMPROVE_CHECKS
 
     extra = r.stats["motion_checks"] - r.stats["first_solution_motions"]
     assert SEEDED_IMPROVE_CHECKS <= extra <= SEEDED_IMPROVE_CHECKS + 500  # checked per iteration
@@ -156,9 +160,11 @@ def test_prm_se2_ignores_the_car_and_is_caught() -> None:
 
 def test_bad_inputs_raise() -> None:
     w = open_world()
-    with pytest.raises(InputError, match="unknown planner"):
+    with pytest.raises(InputError, match="field 'planner': unknown name 'astar9000'"):
         nhplan.plan(w, planner="astar9000")
-    with pytest.raises(InputError, match="unknown metric"):
+    with pytest.raises(InputError, match="did you mean 'rrtstar'"):
+        nhplan.plan(w, planner="rrtstr")
+    with pytest.raises(InputError, match="field 'metric': unknown name"):
         nhplan.plan(w, metric="manhattan")
     with pytest.raises(TypeError):
         nhplan.plan(w, planer="rrt")  # type: ignore[call-arg]
@@ -199,8 +205,8 @@ def test_plain_call_prints_nothing() -> None:
         "from nhplan import World, Bounds, Pose\n"
         "w = World(Bounds(0, 0, 40, 20), (shapely.box(15, 0, 18, 12),), Pose(4, 4, 0),"
         " Pose(30, 4, 0), nhplan.PRESETS['car'])\n"
-        "r = nhplan.plan(w, planner='rrtstar', time_limit=1.0, simplify=True)\n"
-        "import sys; assert 'ompl' not in sys.modules\n"
+        "r = nhplan.plan(w, planner='rrtstar', time_limit=1.0, simplify=True, seed=0)\n"
+        "assert r.stats['seed_applied'] and r.stats['isolated']\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, cwd=REPO)

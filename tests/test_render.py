@@ -16,6 +16,7 @@ from PIL import Image
 from nhplan import Body, Bounds, OccupancyGrid, Pose, Rectangle, World, vehicle
 from nhplan.errors import InputError
 from nhplan.planning.result import Result, Status
+from nhplan.trajectory import Trajectory
 from nhplan.render import COLORS, draw_result, draw_world, save_figure
 from nhplan.verify import verify
 
@@ -151,8 +152,9 @@ def _hand_result(world: World) -> Result:
     states = np.concatenate([fwd, rev, side])
     dirs = np.concatenate([np.ones(200), -np.ones(60), np.ones(60)]).astype(np.int8)
     ver = verify(states, dirs, world, veh, start=states[0], goal=states[-1])
+    traj = Trajectory(states, dirs[:-1].copy(), 16.0)
     return Result(
-        status=Status.EXACT, states=states, directions=dirs, length=16.0, cusps=2,
+        status=Status.EXACT, trajectory=traj,
         planning_time=0.25, planner="prm", metric="se2", seed=1, world=world, vehicle=veh,
         start=Pose.of(states[0]), goal=Pose.of(states[-1]), verification=ver,
         tree=np.array([[[2.0, 12.0], [8.0, 13.5]], [[8.0, 13.5], [16.0, 13.0]]]),
@@ -178,8 +180,7 @@ def test_result_picture_shows_gears_cusps_violations_tree(world: World, tmp_path
 
 def test_result_without_a_path_still_draws(world: World, tmp_path: Path) -> None:
     res = Result(
-        status=Status.TIMEOUT, states=np.zeros((0, 3)), directions=np.zeros(0, np.int8),
-        length=math.inf, cusps=0, planning_time=1.0, planner="rrt", metric="dubins", seed=None,
+        status=Status.TIMEOUT, trajectory=Trajectory.empty(), planning_time=1.0, planner="rrt", metric="dubins", seed=None,
         world=world, vehicle=vehicle("car"), start=world.start, goal=world.goal,  # type: ignore[arg-type]
     )
     ax = draw_result(res)

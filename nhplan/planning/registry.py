@@ -1,17 +1,28 @@
-"""Names of the planners and metrics :func:`nhplan.plan` accepts, with one-line descriptions.
+"""Every planner by name, with the capabilities it declares and the settings it honours.
 
-Plain data (no OMPL import), so the CLI can list them without loading the planning backend.
+Plain data (no OMPL import), so the CLI can list planners without loading a backend.  A setting
+of :class:`~nhplan.planning.PlannerConfig` that a planner does not honour, or a planner option
+it does not know, raises :class:`~nhplan.errors.InputError` naming both: nothing is dropped in
+silence.
 
-Post-processing: ``plan(..., simplify=True)`` (the default, and the CLI's) runs OMPL's
-``PathSimplifier.simplifyMax`` on an exact path - shortcuts along the exact steering curves -
-and keeps the result only if every one of its motions passes the collision check again.
-
-Reproducibility: a seeded run of an anytime planner stops by a work budget (see
-:mod:`nhplan.planning.api`); PRM and PRM* are multi-threaded inside OMPL and stop by the
-wall clock only, so their seeded runs are not guaranteed to repeat.
+Reproducibility: a seeded run of an anytime OMPL planner stops by a work budget (see
+:mod:`nhplan.planning.ompl.geometric`); Hybrid A*'s phases are bounded by work.  Either repeats
+exactly when ``stats["stopped_by"]`` is not ``"time"``.  PRM and PRM* are multi-threaded inside
+OMPL and stop by the wall clock only, so their seeded runs are not guaranteed to repeat.
 """
 
 from __future__ import annotations
+
+import difflib
+import importlib
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from nhplan.errors import InputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from nhplan.planning.backend import Backend
+    from nhplan.planning.problem import PlannerConfig
 
 __all__ = [
     "ANYTIME_PLANNERS",
@@ -20,32 +31,11 @@ __all__ = [
     "DEFAULT_PLANNER",
     "METRICS",
     "PLANNERS",
-    "POST_PROCESSING",
+    "SPECS",
+    "PlannerSpec",
+    "check_config",
+    "resolve",
 ]
-
-#: Planner name -> one-line description.
-PLANNERS: dict[str, str] = {
-    "auto": "the default: hybrid-astar for reeds_shepp (solves every TPCAP case), rrtstar "
-    "for dubins, aorrtc for se2",
-    "rrt": "RRT: one tree grown from the start towards random samples; first path, not optimal",
-    "rrtconnect": "RRT-Connect: two trees that greedily connect; fastest first path, not optimal",
-    "rrtstar": "RRT*: asymptotically optimal RRT that rewires its tree; anytime",
-    "informed_rrtstar": "Informed RRT*: RRT* that samples only where a shorter path can lie",
-    "prm": "PRM: multi-query roadmap of random samples; finds a path, not optimal",
-    "prmstar": "PRM*: PRM with the connection radius that makes it asymptotically optimal",
-    "bitstar": "BIT*: batch-informed trees, an anytime optimal search over sample batches",
-    "fmt": "FMT*: fast marching tree over a fixed sample set (one batch, then stops)",
-    "kpiece": "KPIECE: tree expanded through a grid projection of the state space; not optimal",
-    "aorrtc": "AORRTC: asymptotically optimal RRT-Connect; RRT-Connect's fast first path, "
-    "then anytime shortening",
-    "hybrid-astar": "Hybrid A*: lattice search with RS analytic expansion and an obstacle-aware "
-    "heuristic, then RS shortcuts; deterministic, made for parking (reeds_shepp only)",
-}
-
-#: Planners that keep improving a solution until the time limit or work budget ends.
-ANYTIME_PLANNERS: frozenset[str] = frozenset(
-    {"rrtstar", "informed_rrtstar", "prmstar", "bitstar", "aorrtc"}
-)
 
 #: Metric name -> one-line description.
 METRICS: dict[str, str] = {
@@ -53,6 +43,8 @@ METRICS: dict[str, str] = {
     "reeds_shepp": "Reeds-Shepp curves: forward and reverse with cusps, bounded curvature",
     "se2": "straight lines in (x, y, yaw), ignoring the car's constraints (lecture PRM baseline)",
 }
+DEFAULT_PLANNER = "auto"
+DEFAULT_METRIC = "reeds_shepp"
 
 #: What ``"auto"`` plans with, per metric (measured by ``benchmarks/planning.py``: on TPCAP
 #: Cases 1-12 hybrid-astar solved 36/36 runs, aorrtc 33/36, rrtconnect 33/36, bitstar 30/36,
@@ -64,10 +56,209 @@ AUTO_PLANNERS: dict[str, str] = {
     "se2": "aorrtc",
 }
 
-DEFAULT_PLANNER = "auto"
-DEFAULT_METRIC = "reeds_shepp"
+_OMPL_SETTINGS = frozenset(
+    {"metric", "resolution", "margin", "simplify", "max_checks", "motion_validation",
+     "planner_options"}
+)
 
-#: Post-processing option -> one-line description.
-POST_PROCESSING: dict[str, str] = {
-    "simplify": "OMPL PathSimplifier shortcuts along the exact curves, re-checked; on by default",
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """What a planner is and what it can do.
+
+    Attributes
+    ----------
+    name, description
+        The name users give and one line about it.
+    family
+        ``"ompl-geometric"`` or ``"hybrid-astar"`` (more to come: control, kinodynamic).
+    kind
+        ``"geometric"`` (steers with exact curves) or ``"kinodynamic"`` (integrates controls).
+    metrics
+        The metrics it plans with.
+    anytime
+        Keeps improving its path until the limit or its work budget.
+    deterministic
+        The same seed gives the same states (when ``stopped_by`` is not ``"time"``).
+    symmetric_metric
+        Needs ``d(a, b) == d(b, a)`` (bidirectional trees): refuses ``dubins``.
+    vehicles
+        Vehicle kinds it plans for: ``"car"`` (one body), ``"rigid"`` (several rigid bodies).
+    settings
+        :class:`~nhplan.planning.PlannerConfig` fields it honours beyond the universal ones.
+    options
+        ``planner_options`` names it knows (``None``: checked against the OMPL planner itself).
+    backend
+        ``"module:attribute"`` of the backend object, imported only when planning.
+    isolated
+        Runs in a forked child process (OMPL's RNG can be seeded only once per process).
+    """
+
+    name: str
+    description: str
+    family: str
+    kind: str
+    metrics: tuple[str, ...]
+    anytime: bool
+    deterministic: bool
+    symmetric_metric: bool
+    vehicles: tuple[str, ...]
+    settings: frozenset[str]
+    options: frozenset[str] | None
+    backend: str
+    isolated: bool
+
+    def load(self) -> Backend:
+        """Import and return the backend object."""
+        module, _, attr = self.backend.partition(":")
+        return getattr(importlib.import_module(module), attr)  # type: ignore[no-any-return]
+
+    def capabilities(self) -> str:
+        """One line of capabilities, as ``nhplan planners`` prints them.
+
+        Examples
+        --------
+        >>> SPECS["rrtstar"].capabilities()
+        'geometric; metrics dubins, reeds_shepp, se2; anytime; deterministic; vehicles car, rigid'
+        """
+        parts = [self.kind, "metrics " + ", ".join(self.metrics)]
+        parts.append("anytime" if self.anytime else "first solution")
+        parts.append("deterministic" if self.deterministic else "not deterministic")
+        if self.symmetric_metric:
+            parts.append("needs a symmetric metric")
+        parts.append("vehicles " + ", ".join(self.vehicles))
+        return "; ".join(parts)
+
+
+def _ompl(name: str, description: str, *, anytime: bool = False,
+          deterministic: bool = True, symmetric: bool = False) -> PlannerSpec:
+    settings = _OMPL_SETTINGS | ({"improve_checks"} if anytime else frozenset())
+    return PlannerSpec(
+        name=name, description=description, family="ompl-geometric", kind="geometric",
+        metrics=("reeds_shepp", "se2") if symmetric else ("dubins", "reeds_shepp", "se2"),
+        anytime=anytime, deterministic=deterministic, symmetric_metric=symmetric,
+        vehicles=("car", "rigid"), settings=frozenset(settings), options=None,
+        backend="nhplan.planning.ompl.geometric:BACKEND", isolated=True,
+    )
+
+
+#: Every planner by name.
+SPECS: dict[str, PlannerSpec] = {
+    s.name: s
+    for s in (
+        _ompl("rrt", "RRT: one tree grown from the start towards random samples; not optimal"),
+        _ompl("rrtconnect", "RRT-Connect: two trees that greedily connect; fastest first path"),
+        _ompl("rrtstar", "RRT*: asymptotically optimal RRT that rewires its tree", anytime=True),
+        _ompl("informed_rrtstar", "Informed RRT*: RRT* sampling only where a shorter path can "
+              "lie", anytime=True),
+        _ompl("prm", "PRM: multi-query roadmap of random samples; not optimal (wall clock only)",
+              deterministic=False),
+        _ompl("prmstar", "PRM*: PRM with the asymptotically optimal connection radius (wall "
+              "clock only)", anytime=True, deterministic=False),
+        _ompl("bitstar", "BIT*: batch-informed trees, anytime optimal search over sample "
+              "batches", anytime=True),
+        _ompl("fmt", "FMT*: fast marching tree over one fixed sample set, then stops"),
+        _ompl("kpiece", "KPIECE: tree expanded through a grid projection; not optimal"),
+        _ompl("aorrtc", "AORRTC: asymptotically optimal RRT-Connect: fast first path, then "
+              "anytime shortening", anytime=True, symmetric=True),
+        PlannerSpec(
+            name="hybrid-astar",
+            description="Hybrid A*: lattice search with RS analytic expansion and an "
+            "obstacle-aware heuristic, then RS shortcuts; made for parking",
+            family="hybrid-astar", kind="geometric", metrics=("reeds_shepp",), anytime=True,
+            deterministic=True, symmetric_metric=False, vehicles=("car", "rigid"),
+            settings=frozenset({"metric", "resolution", "margin", "simplify",
+                                "planner_options"}),
+            options=frozenset({
+                "check_step", "fine_check_step", "polish_tries", "final_polish_tries",
+                "max_expansions", "weight", "xy_resolution", "yaw_bins", "portfolio",
+            }),
+            backend="nhplan.planning.hybrid.solver:BACKEND", isolated=False,
+        ),
+    )
 }
+
+#: Planner name -> one-line description (``auto`` first).
+PLANNERS: dict[str, str] = {
+    "auto": "the default: " + ", ".join(f"{p} for {m}" for m, p in AUTO_PLANNERS.items()),
+    **{name: spec.description for name, spec in SPECS.items()},
+}
+
+#: Planners that keep improving a solution until the time limit or work budget ends.
+ANYTIME_PLANNERS: frozenset[str] = frozenset(n for n, s in SPECS.items() if s.anytime)
+
+
+def _canonical(name: str) -> str:
+    return name.strip().lower().replace("-", "_")
+
+
+def _lookup(name: str, known: dict[str, str], field: str) -> str:
+    """``name`` as registered, accepting case and ``-``/``_`` variants; else a suggestion."""
+    if not isinstance(name, str):
+        raise InputError(f"must be a name, got {name!r}", field=field)
+    wanted = _canonical(name)
+    for k in known:
+        if _canonical(k) == wanted:
+            return k
+    close = difflib.get_close_matches(wanted, [_canonical(k) for k in known], n=1, cutoff=0.6)
+    hint = ""
+    if close:
+        match = next(k for k in known if _canonical(k) == close[0])
+        hint = f"; did you mean '{match}'?"
+    raise InputError(f"unknown name '{name}'{hint} (known: {', '.join(known)})", field=field)
+
+
+def resolve(planner: str, metric: str | None) -> tuple[PlannerSpec, str]:
+    """The planner spec and metric a request names (``auto`` resolved per metric).
+
+    Examples
+    --------
+    >>> spec, metric = resolve("AUTO", None)
+    >>> spec.name, metric
+    ('hybrid-astar', 'reeds_shepp')
+    >>> resolve("hybrid_astar", "reeds_shepp")[0].name
+    'hybrid-astar'
+    """
+    m = _lookup(metric, METRICS, "metric") if metric is not None else None
+    name = _lookup(planner, PLANNERS, "planner")
+    if name == "auto":
+        name = AUTO_PLANNERS[m or DEFAULT_METRIC]
+    spec = SPECS[name]
+    if m is None:
+        m = DEFAULT_METRIC if DEFAULT_METRIC in spec.metrics else spec.metrics[0]
+    if m not in spec.metrics:
+        why = " (it needs a symmetric metric)" if spec.symmetric_metric and m == "dubins" else ""
+        raise InputError(
+            f"{spec.name} does not plan with {m}{why}; it takes {', '.join(spec.metrics)}",
+            field="metric",
+        )
+    return spec, m
+
+
+def check_config(spec: PlannerSpec, config: PlannerConfig) -> None:
+    """Refuse every setting and planner option ``spec`` does not honour (one clear error).
+
+    Examples
+    --------
+    >>> from nhplan.planning.problem import PlannerConfig
+    >>> check_config(SPECS["hybrid-astar"], PlannerConfig(max_checks=10))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'max_checks': hybrid-astar does not honour max_checks ...
+    """
+    from nhplan.planning.problem import UNIVERSAL_SETTINGS
+
+    for name in config.given():
+        if name in UNIVERSAL_SETTINGS or name in spec.settings:
+            continue
+        honoured = sorted(spec.settings - {"planner_options"})
+        raise InputError(
+            f"{spec.name} does not honour {name} (it honours {', '.join(honoured)})", field=name
+        )
+    if spec.options is not None:
+        for key in config.planner_options:
+            if key not in spec.options:
+                raise InputError(
+                    f"{spec.name} has no option '{key}' (known: {', '.join(sorted(spec.options))})",
+                    field=f"planner_options.{key}",
+                )

@@ -16,7 +16,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nhplan.geometry import Pose
-from nhplan.vehicles import Car
+from nhplan.planning.problem import GoalRegion
+from nhplan.trajectory import Trajectory
+from nhplan.vehicles import VehicleModel
 from nhplan.world import World
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -34,6 +36,12 @@ class Status(enum.StrEnum):
     APPROXIMATE = "approximate"
     #: No path at all within the time limit (``states`` is empty).
     TIMEOUT = "timeout"
+    #: The planner ended before the time limit without a path: it searched all it could
+    #: (Hybrid A*'s open lists emptied, a one-batch planner's samples did not connect) or used up
+    #: its work budget (``stats["stopped_by"]`` says which).
+    NO_SOLUTION = "no_solution"
+    #: The planner itself failed (its process crashed or hung); ``stats["error"]`` says how.
+    ERROR = "error"
     #: The start pose is in collision or (partly) outside the bounds.
     INVALID_START = "invalid_start"
     #: The goal pose is in collision or (partly) outside the bounds.
@@ -47,56 +55,102 @@ def _float(x: float | None) -> float | None:
     return f if math.isfinite(f) else None
 
 
+def vehicle_dict(vehicle: VehicleModel) -> dict[str, Any]:
+    """The JSON description of any vehicle model: its parameters and every body's rectangle.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> d = vehicle_dict(vehicle("car"))
+    >>> d["name"], len(d["bodies"])
+    ('car', 1)
+    """
+    out: dict[str, Any] = {}
+    to_dict = getattr(vehicle, "to_dict", None)
+    if callable(to_dict):
+        out.update(to_dict())
+    out["name"] = vehicle.name
+    out["min_turning_radius"] = float(vehicle.min_turning_radius)
+    out["bodies"] = [{"name": b.name, "rectangle": b.rectangle.as_list()} for b in vehicle.bodies]
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class Result:
-    """The outcome of :func:`nhplan.plan`.
+    """The outcome of :func:`nhplan.plan` and :meth:`nhplan.Planner.plan`.
 
     Attributes
     ----------
     status
         How planning ended (:class:`Status`).
-    states
-        ``(N, len(vehicle.state_names))`` states in world coordinates, consecutive states at most
-        0.05 m apart, sampled from the exact steering curves (empty when there is no path).
-    directions
-        ``(N,)`` gear of the motion leaving each state: +1 forward, -1 reverse (the last state
-        repeats the gear of the motion that reached it).
-    length
-        Path length in metres (sum of absolute segment lengths).
-    cusps
-        Number of gear changes along the path.
+    trajectory
+        The path (:class:`nhplan.Trajectory`), in world coordinates, consecutive states at most
+        0.05 m apart, sampled from the exact curves (empty when there is no path).
     planning_time
-        Wall-clock seconds spent in the planner (``solve``), excluding set-up and sampling.
-    planner, metric, seed
-        What was asked for (``seed`` is ``None`` for an unseeded run).
+        Wall-clock seconds the planner worked on this query: per-query set-up (state space,
+        heuristic), search and polishing; the same for every planner.  Excluded: building the
+        collision model of the world (done once per :class:`~nhplan.Planner`), the planning
+        process's start, and verification; ``stats`` gives each apart (``setup_time``,
+        ``search_time``, ``first_solution_time``, ``polish_time``, ``verify_time``,
+        ``wall_time``).
+    planner
+        The planner that ran (``"auto"`` resolved); ``requested`` is what was asked for.
+    metric, seed
+        The metric and the seed (``None`` for an unseeded run).
     stats
-        Counters: tree/graph size, checker calls and states, states/s, iterations, ...
+        Counters and times: ``first_solution_time``, ``first_solution_length``, ``stopped_by``
+        (``"planner"``, ``"budget"`` or ``"time"``), ``expansions`` or ``iterations``,
+        ``checker_calls``, tree size, ...
     verification
         The independent verifier's judgement (:class:`nhplan.verify.Verification`), or ``None``
         when there is no path to judge.
     world, vehicle, start, goal
-        The problem, in the caller's coordinates.
+        The problem, in the caller's coordinates (``goal`` is the goal pose).
+    requested
+        The planner name that was asked for (``"auto"``, or a spelling variant).
+    goal_region
+        The goal region with its tolerances (:class:`~nhplan.GoalRegion`; ``None`` means the
+        goal pose exactly).
     tree
         ``None`` or an ``(E, 2, 2)`` array of tree/roadmap edges ``[[x0, y0], [x1, y1]]`` for
         drawing (only with ``record_tree=True``).
     """
 
     status: Status
-    states: NDArray[np.float64]
-    directions: NDArray[np.int8]
-    length: float
-    cusps: int
+    trajectory: Trajectory
     planning_time: float
     planner: str
     metric: str
     seed: int | None
     world: World
-    vehicle: Car
+    vehicle: VehicleModel
     start: Pose
     goal: Pose
     stats: dict[str, Any] = field(default_factory=dict)
     verification: Verification | None = None
     tree: NDArray[np.float64] | None = None
+    requested: str | None = None
+    goal_region: GoalRegion | None = None
+
+    @property
+    def states(self) -> NDArray[np.float64]:
+        """``(N, len(vehicle.state_names))`` states (empty when there is no path)."""
+        return self.trajectory.states
+
+    @property
+    def directions(self) -> NDArray[np.int8]:
+        """``(N,)`` gear of the motion leaving each state (+1 forward, -1 reverse)."""
+        return self.trajectory.directions
+
+    @property
+    def length(self) -> float:
+        """Path length in metres (``inf`` when there is no path)."""
+        return self.trajectory.length if len(self.trajectory) else math.inf
+
+    @property
+    def cusps(self) -> int:
+        """Number of gear changes along the path."""
+        return self.trajectory.cusps
 
     @property
     def solved(self) -> bool:
@@ -122,26 +176,21 @@ class Result:
         return np.asarray(self.vehicle.body_poses(self.states), dtype=float)
 
     def to_dict(self, map_path: str | None = None) -> dict[str, Any]:
-        """A JSON-ready dict (the ``nhplan plan --out`` format).
+        """A JSON-ready dict (the ``nhplan plan --out`` format, ``docs/result.schema.json``).
 
         Parameters
         ----------
         map_path
             The map file to record under ``"map"`` (defaults to ``world.source``).
         """
-        veh = self.vehicle
-        vehicle: dict[str, Any] = {
-            "name": veh.name,
-            "wheelbase": veh.wheelbase,
-            "length": veh.length,
-            "width": veh.width,
-            "rear_overhang": veh.rear_overhang,
-            "min_turning_radius": veh.min_turning_radius,
-            "bodies": [{"name": b.name, "rectangle": b.rectangle.as_list()} for b in veh.bodies],
-        }
-        return {
+        from nhplan import __version__
+
+        traj = self.trajectory
+        out: dict[str, Any] = {
+            "nhplan_version": __version__,
             "status": self.status.value,
             "planner": self.planner,
+            "requested_planner": self.requested or self.planner,
             "metric": self.metric,
             "seed": self.seed,
             "planning_time": _float(self.planning_time),
@@ -150,12 +199,21 @@ class Result:
             "feasible": self.feasible,
             "violations": self.violations,
             "map": map_path if map_path is not None else self.world.source,
-            "vehicle": vehicle,
-            "state_names": list(veh.state_names),
-            "states": np.asarray(self.states, dtype=float).tolist(),
-            "directions": [int(d) for d in self.directions],
+            "vehicle": vehicle_dict(self.vehicle),
+            "start": [self.start.x, self.start.y, self.start.yaw],
+            "goal": [self.goal.x, self.goal.y, self.goal.yaw],
+            "goal_tolerance": (self.goal_region or GoalRegion(self.goal)).to_dict(),
+            "stats": _jsonable(self.stats),
+            "state_names": list(self.vehicle.state_names),
+            "states": np.asarray(traj.states, dtype=float).tolist(),
+            "directions": [int(d) for d in traj.directions],
             "body_poses": self.body_poses().tolist(),
         }
+        if traj.times is not None:
+            out["times"] = np.asarray(traj.times, dtype=float).tolist()
+        if traj.controls is not None:
+            out["controls"] = np.asarray(traj.controls, dtype=float).tolist()
+        return out
 
     def __repr__(self) -> str:
         return (
@@ -164,3 +222,20 @@ class Result:
             f"states={len(self.states)}, planning_time={self.planning_time:.3f}, "
             f"feasible={self.feasible})"
         )
+
+
+def _jsonable(value: Any) -> Any:
+    """Plain JSON values: numpy scalars to Python, non-finite floats to ``None``."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return _float(float(value))
+    if value is None or isinstance(value, str):
+        return value
+    return str(value)

@@ -1,6 +1,6 @@
 """The Hybrid A* search core: batched motion checks and the open/closed-list search.
 
-See :mod:`nhplan.planning.hybrid_astar` for the method, the costs and the margin derivation.
+See :mod:`nhplan.planning.hybrid.solver` for the method, the costs and the margin derivation.
 """
 
 from __future__ import annotations
@@ -12,18 +12,18 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from dataclasses import field as dc_field
 from functools import partial
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
-from nhplan.planning.heuristics import DistanceField, Heuristic
-from nhplan.planning.hybrid_path import Piece, arc_piece, join, steering_piece
-from nhplan.planning.primitives import make_primitives, place
+from nhplan.planning.backend import ValidityChecker
+from nhplan.planning.hybrid.config import HybridAStarConfig
+from nhplan.planning.hybrid.heuristics import DistanceField, Heuristic
+from nhplan.planning.hybrid.path import arc_piece, steering_piece
+from nhplan.planning.hybrid.primitives import make_primitives, place
+from nhplan.trajectory import Trajectory
 from nhplan.world import World
-
-if TYPE_CHECKING:  # pragma: no cover
-    from nhplan.planning.hybrid_astar import HybridAStarConfig
 
 __all__ = ["OUTPUT_STEP", "Motions", "Search", "search_path"]
 
@@ -40,15 +40,15 @@ class Motions:
     """
 
     world: World
-    checker_coarse: Any
-    checker_fine: Any
+    checker_coarse: ValidityChecker
+    checker_fine: ValidityChecker
     ds: float
     ds_fine: float
     r_min: float
     field: DistanceField
     steer: Callable[[FloatArray, FloatArray], Any]
     stats: dict[str, Any] = dc_field(default_factory=dict)
-    checker_exact: Any = None  # a checker that proves poses invalid (the fine one)
+    checker_exact: ValidityChecker | None = None  # proves poses invalid (the fine one)
 
     def count(self, key: str, n: int = 1) -> None:
         self.stats[key] = self.stats.get(key, 0) + n
@@ -217,6 +217,9 @@ class Search:
         self.ny_fine = math.ceil(b.height / cfg.fine_xy_resolution) + 2
         self.expansions = 0
         self.vertices = 0
+        #: How the search ended: "found", "exhausted" (open list empty), "unreachable" (the
+        #: heuristic proves the target unreachable), "budget" (max_expansions) or "time".
+        self.ended = "running"
         self.tree: list[tuple[float, float, float, float]] = []
 
     def _keys(self, q: FloatArray) -> list[int]:
@@ -241,7 +244,7 @@ class Search:
                 k = idx
         return self.sets[k]
 
-    def run(self, deadline: float) -> list[Piece] | None:
+    def run(self, deadline: float) -> list[Trajectory] | None:
         """Search until the analytic expansion succeeds (pieces in search order), the open list
         empties, ``max_expansions`` or ``deadline`` (``time.perf_counter``) is reached.
 
@@ -261,6 +264,7 @@ class Search:
         cclear: list[bool] = [False]
         h0 = float(self.h(self.source[None])[0])
         if not math.isfinite(h0):
+            self.ended = "unreachable"
             return None
         best_g: dict[int, float] = {self._keys(self.source[None])[0]: 0.0}
         closed: set[int] = set()
@@ -281,7 +285,11 @@ class Search:
             if not batch:
                 break
             self.expansions += len(batch)
-            if self.expansions > cfg.max_expansions or time.perf_counter() > deadline:
+            if self.expansions > cfg.max_expansions:
+                self.ended = "budget"
+                return None
+            if time.perf_counter() > deadline:
+                self.ended = "time"
                 return None
             qs = np.array([poses[nid] for nid, _ in batch])
             clear = self.clearances(qs) if need_clear else np.zeros(len(batch))
@@ -333,6 +341,7 @@ class Search:
             for i, (bi, k, obj) in enumerate(meta):
                 if k < 0 and ok[i]:
                     m.count("curves_valid")
+                    self.ended = "found"
                     return self._pieces(batch[bi][0], poses, parent, motion, obj)
             kids: list[tuple[int, int, _PrimSet, FloatArray, float, bool]] = []
             for i, (bi, k, obj) in enumerate(meta):
@@ -386,6 +395,7 @@ class Search:
                 counter += 1
                 q = qs[bi]
                 self.tree.append((q[0], q[1], end[0], end[1]))
+        self.ended = "exhausted"
         return None
 
     def _pieces(
@@ -395,7 +405,7 @@ class Search:
         parent: list[int],
         motion: list[tuple[float, float]],
         rs: Any,
-    ) -> list[Piece]:
+    ) -> list[Trajectory]:
         chain = []
         while parent[nid] >= 0:
             chain.append(nid)
@@ -412,8 +422,8 @@ class Search:
 OUTPUT_STEP = 0.05
 
 
-def search_path(pieces: list[Piece], reverse: bool) -> Piece:
+def search_path(pieces: list[Trajectory], reverse: bool) -> Trajectory:
     """Join search-order pieces into one path from the start (reversing a goal-rooted search)."""
     if reverse:
-        return join([p.reversed() for p in reversed(pieces)])
-    return join(pieces)
+        return Trajectory.join([p.reversed() for p in reversed(pieces)])
+    return Trajectory.join(pieces)

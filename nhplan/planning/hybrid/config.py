@@ -1,0 +1,99 @@
+"""Settings of Hybrid A* searches, and the portfolio of searches it runs by default."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["DEFAULT_PORTFOLIO", "TIGHT", "HybridAStarConfig"]
+
+
+@dataclass(frozen=True)
+class HybridAStarConfig:
+    """Settings of one Hybrid A* search (all lengths in metres).
+
+    Attributes
+    ----------
+    xy_resolution, yaw_bins
+        Cell size of the search grid (x, y) and number of yaw cells.
+    fine_xy_resolution, fine_yaw_bins, fine_clearance
+        Finer cells used where the rear axle is closer than ``fine_clearance`` to an obstacle
+        (slots), so that short primitives there reach new cells.
+    lengths
+        Primitive arc lengths available; a node uses the longest ``L`` with
+        ``L <= length_clearance_factor * clearance(node) + lengths[0]``.
+    min_length
+        A primitive that collides is cut back to its longest valid start (in fine check steps)
+        and kept if at least this long: "drive until nearly touching", as in a tight slot.
+    n_steer
+        Curvature levels (odd): 3 = full left, straight, full right; 5 adds half steer.
+    reverse_factor, gear_cost, steer_cost
+        Cost of reversing (factor on length), per gear switch (m), per steering level changed (m).
+    weight
+        Heuristic weight (1 = A*, larger = greedier).
+    analytic_near, analytic_every
+        Analytic RS expansion from every node with heuristic below ``analytic_near`` (m) and from
+        every ``analytic_every``-th expanded node otherwise; near nodes need a clearance of
+        ``analytic_clearance`` (m) too (a car deep in a slot cannot leave on one RS curve).
+    field_resolution
+        Cell size of the 2D distance field.
+    max_expansions
+        Work bound of one search.
+    batch
+        Open nodes expanded together (their checks share one checker call per level).
+    """
+
+    xy_resolution: float = 0.5
+    yaw_bins: int = 72
+    fine_xy_resolution: float = 0.1
+    fine_yaw_bins: int = 180
+    fine_clearance: float = 1.4
+    lengths: tuple[float, ...] = (0.15, 0.35, 0.8, 1.6)
+    min_length: float = 0.08
+    length_clearance_factor: float = 1.0
+    n_steer: int = 5
+    reverse_factor: float = 1.05
+    gear_cost: float = 0.5
+    steer_cost: float = 0.05
+    weight: float = 1.5
+    analytic_near: float = 8.0
+    analytic_clearance: float = 0.0
+    analytic_every: int = 5
+    field_resolution: float = 0.25
+    max_expansions: int = 20000
+    batch: int = 4
+
+
+#: Tight-space settings: every move is "drive until nearly touching" (primitives of 0.6 m cut
+#: back to their longest valid start), full lock or straight, on 2 cm / 1 degree cells near
+#: obstacles, with cheap cusps: the wiggle that gets a car out of a slot barely longer than it.
+TIGHT = HybridAStarConfig(
+    fine_clearance=1.4,
+    fine_xy_resolution=0.02,
+    fine_yaw_bins=360,
+    min_length=0.02,
+    lengths=(0.6,),
+    n_steer=3,
+    gear_cost=0.1,
+    analytic_clearance=0.25,
+    analytic_every=10,
+    max_expansions=40000,
+    batch=8,
+)
+
+#: Searches run one after the other: a quick coarse one, the tight-space one if that failed,
+#: then (while time remains) less greedy ones that can only make the returned path shorter.
+#: Fine cells are off (``fine_clearance=0``) and truncation is off (``min_length=inf``) in the
+#: coarse searches.
+DEFAULT_PORTFOLIO: tuple[HybridAStarConfig, ...] = (
+    HybridAStarConfig(weight=2.0, n_steer=3, fine_clearance=0.0, min_length=math.inf,
+                      lengths=(0.5, 1.0, 2.0), max_expansions=1500),
+    TIGHT,
+    HybridAStarConfig(weight=1.1, xy_resolution=0.4, analytic_every=3, n_steer=3,
+                      fine_clearance=0.0, min_length=math.inf, lengths=(0.5, 1.0, 2.0),
+                      max_expansions=4000),
+    HybridAStarConfig(weight=1.1, xy_resolution=0.4, analytic_every=3, fine_clearance=0.0,
+                      min_length=math.inf, lengths=(0.35, 0.8, 1.6), max_expansions=6000),
+    HybridAStarConfig(weight=1.0, analytic_every=2, fine_clearance=0.0, min_length=math.inf,
+                      lengths=(0.35, 0.8, 1.6), max_expansions=4000),
+)

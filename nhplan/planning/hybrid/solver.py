@@ -1,0 +1,311 @@
+"""Hybrid A*: a search over (x, y, yaw) cells with continuous states inside, for parking.
+
+How it works
+------------
+* **Frame.**  It plans in the local frame the :class:`~nhplan.Planner` gives every backend
+  (origin at the lower-left corner of the bounds), so worlds far from the origin plan like ones near it.
+* **Direction.**  The search grows from the *more constrained* end (the one with the smaller
+  clearance, usually the parking slot) towards the other, and the Reeds-Shepp analytic expansion
+  aims at the open end, where it succeeds.  A car path driven backwards is a car path (gears
+  flipped), so a path found from the goal is reversed at the end.
+* **Primitives.**  Forward and reverse arcs at ``n_steer`` curvature levels from ``-1/r_min`` to
+  ``+1/r_min`` (exact circular arcs and lines, :mod:`nhplan.planning.hybrid.primitives`), with an arc
+  length picked per node from a few lengths by the node's clearance (short moves in a slot, long
+  ones in the open).
+* **Costs** (weights in :class:`~nhplan.planning.hybrid.config.HybridAStarConfig`): arc length, times ``reverse_factor`` when
+  reversing, plus ``gear_cost`` metres per gear switch and ``steer_cost`` metres per steering
+  level changed (defaults 1.05, 0.5 m and 0.05 m; 0.1 m per cusp in the tight-space search,
+  whose escapes need many).  All weights are mild, so the search prefers short paths; the
+  improvement pass removes what the grid costs anyway, and the reported length is the plain
+  arc length.
+* **Heuristic.**  ``max(RS distance, obstacle-aware 2D distance)``
+  (:mod:`nhplan.planning.hybrid.heuristics`), times ``weight``.
+* **Analytic expansion.**  From every expanded node whose heuristic is below ``analytic_near``
+  and from every ``analytic_every``-th node otherwise, the exact RS curve to the target is
+  sampled and checked in one batch; the first one that is free ends the search.
+* **Batches.**  The ``batch`` best open nodes are expanded together, so that all their
+  primitives and analytic curves go to the checker in one call per check level (a checker call
+  has a large fixed cost in Python).
+* **Tight spaces.**  If the quick coarse search fails (its open list empties, as in a slot only
+  0.5 m longer than the car, TPCAP Case 7), :data:`TIGHT` searches again with every move cut
+  back to its longest valid start ("drive until nearly touching"), 2 cm / 1 degree cells where
+  the rear axle is near obstacles, and cheap cusps: the many-move wiggle out of the slot.
+* **Improvement** (while time remains): RS shortcuts between states of the path (checked the
+  same way), kept only when shorter, then further searches with other settings; the shortest
+  path found is returned, and each search's path is polished by RS shortcuts between random
+  pairs of its states (seeded).  Every phase is bounded by work, not time, so a run that
+  finishes inside its time limit is deterministic for a given seed (``stopped_by`` is
+  ``"budget"``; ``"time"`` when the limit cut a phase short).
+* **Statuses.**  ``exact``; without a path ``timeout`` when the time limit stopped a search,
+  else ``no_solution``: every search emptied its open list or found the target unreachable
+  (``stopped_by == "planner"``: no path exists at the lattice's resolution) or reached its
+  ``max_expansions`` (``"budget"``).
+* **Settings.**  ``resolution`` is the fine check step (default 0.02 m; the coarse step is
+  ``max(0.1, resolution)``), ``margin`` the clearance added to both check margins, ``simplify``
+  the improvement phases; ``planner_options`` take ``check_step``, ``fine_check_step``,
+  ``polish_tries``, ``final_polish_tries`` and the search settings ``max_expansions``,
+  ``weight``, ``xy_resolution`` and ``yaw_bins`` (applied to every search), and ``portfolio``
+  (the searches themselves, a sequence of ``HybridAStarConfig``).
+
+Correctness between check poses
+-------------------------------
+Poses are checked every ``ds`` of arc length with the footprint inflated by a margin ``m``.  For a
+motion at curvature ``kappa`` (``|kappa| <= 1/r_min``), a body point ``P`` (rear-axle frame)
+rotates about the instantaneous centre ``C = (0, 1/kappa)``; its speed per unit arc length is
+``|kappa| * |P - C| = |kappa P - e_y|``, a convex function of ``kappa``, so its maximum over
+``[-1/r_min, 1/r_min]`` is at full lock or straight: ``v_max = max(1, max_P |P -+ r_min e_y| /
+r_min)``, and over the rectangle at a corner.  Between two check poses ``ds`` apart each point
+travels at most ``ds * v_max``, so every point it passes lies within ``ds * v_max / 2`` of its
+position at one of the two check poses.  Hence with ``m = ds * v_max / 2`` the union of the two
+inflated footprints covers the swept area between them, and if both are free of obstacles and
+inside the bounds (the checker tests the whole inflated footprint against the bounds), so is the
+motion.  For the TPCAP car (corners at x = -0.929 / 3.76, y = +-0.971, r_min = 3.0056)
+``v_max = 5.473 / 3.0056 = 1.821``: ``ds = 0.1 m`` needs ``m = 0.091 m`` and ``ds = 0.02 m``
+needs ``m = 0.018 m``.  Each motion is first checked coarsely (``ds = check_step``); motions that
+fail are re-checked finely (``ds = fine_check_step``, smaller margin); both are sound because
+both end poses of every interval are checked at that level: every node is clear by the fine
+margin (the start and goal are checked so at the outset), and a motion's coarse check includes
+its parent pose unless that pose passed a coarse check itself.  RS curves are checked the same
+way, their samples including both end poses.  The checker tests the whole inflated footprint
+against the bounds too, so no corner leaves the box.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nhplan.collision.margin import motion_margin
+from nhplan.errors import InputError
+from nhplan.planning.backend import CheckerSource, Outcome
+from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, TIGHT, HybridAStarConfig
+from nhplan.planning.hybrid.heuristics import Heuristic, distance_field
+from nhplan.planning.hybrid.path import random_shortcut, shortcut
+from nhplan.planning.hybrid.search import OUTPUT_STEP, Motions, Search, search_path
+from nhplan.planning.problem import PlannerConfig, Problem
+from nhplan.trajectory import Trajectory
+from nhplan.vehicles import VehicleModel
+
+__all__ = ["BACKEND", "DEFAULT_RESOLUTION", "HybridAStar"]
+
+FloatArray = NDArray[np.float64]
+
+#: Default fine check step (m); the coarse one is ``max(COARSE_STEP, resolution)``.
+DEFAULT_RESOLUTION = 0.02
+COARSE_STEP = 0.1
+_SEARCH_OPTIONS = ("max_expansions", "weight", "xy_resolution", "yaw_bins")
+
+
+def _steps(config: PlannerConfig) -> tuple[float, float]:
+    """(coarse, fine) check steps for ``config``."""
+    opts = config.planner_options
+    fine = float(opts.get("fine_check_step", config.resolution or DEFAULT_RESOLUTION))
+    coarse = float(opts.get("check_step", max(COARSE_STEP, fine)))
+    for name, value in (("fine_check_step", fine), ("check_step", coarse)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"must be > 0, got {value}", field=f"planner_options.{name}")
+    return coarse, fine
+
+
+def _portfolio(config: PlannerConfig) -> tuple[HybridAStarConfig, ...]:
+    searches = config.planner_options.get("portfolio", DEFAULT_PORTFOLIO)
+    if not (isinstance(searches, (tuple, list)) and searches
+            and all(isinstance(c, HybridAStarConfig) for c in searches)):
+        raise InputError("must be a non-empty sequence of HybridAStarConfig",
+                         field="planner_options.portfolio")
+    changes = {k: config.planner_options[k] for k in _SEARCH_OPTIONS
+               if k in config.planner_options}
+    if not changes:
+        return tuple(searches)
+    for key, value in changes.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise InputError(f"must be a positive number, got {value!r}",
+                             field=f"planner_options.{key}")
+    return tuple(replace(c, **changes) for c in searches)
+
+
+class HybridAStar:
+    """Hybrid A* with Reeds-Shepp analytic expansion, behind the backend contract."""
+
+    def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
+        """(fine, coarse) footprint margins: the clearance asked for plus the motion margin of
+        each check step; start and goal must clear the fine one."""
+        coarse, fine = _steps(config)
+        extra = config.margin or 0.0
+        return (extra + motion_margin(vehicle, fine), extra + motion_margin(vehicle, coarse))
+
+    def solve(
+        self,
+        problem: Problem,
+        checkers: CheckerSource,
+        config: PlannerConfig,
+        deadline: float,
+    ) -> Outcome:
+        """Plan a parking manoeuvre (see the module notes) until ``deadline`` at the latest."""
+        from nhplan.metrics import reeds_shepp_distance, reeds_shepp_path
+
+        t0 = time.perf_counter()
+        veh = problem.vehicle
+        if tuple(veh.state_names) != ("x", "y", "yaw"):
+            raise InputError("hybrid-astar plans for rigid vehicles (state x, y, yaw)",
+                             field="vehicle")
+        opts = config.planner_options
+        check_step, fine_check_step = _steps(config)
+        portfolio = _portfolio(config)
+        improve = config.simplify is not False
+        polish_tries = int(opts.get("polish_tries", 300))
+        final_polish_tries = int(opts.get("final_polish_tries", 1500))
+        r_min = float(veh.min_turning_radius)
+        rect = veh.bodies[0].rectangle
+        local = problem.world
+        q_start = problem.start.as_array()
+        q_goal = problem.goal.pose.as_array()
+        m_f, m_c = self.margins(veh, config)
+        stats: dict[str, Any] = {
+            "expansions": 0,
+            "tree_vertices": 0,
+            "checker_calls": 0,
+            "states_checked": 0,
+            "resolution": check_step,
+            "fine_resolution": fine_check_step,
+            "margin_coarse": m_c,
+            "margin_fine": m_f,
+        }
+        tree_edges: list[tuple[float, float, float, float]] = []
+        fine = checkers.checker(m_f)
+        coarse = checkers.checker(m_c)
+
+        # Search from the more constrained end towards the open one.
+        ends = np.stack([q_start, q_goal])
+        clear = np.asarray(fine.clearance(ends), dtype=float)
+        from_goal = bool(clear[1] < clear[0])
+        source, target = (q_goal, q_start) if from_goal else (q_start, q_goal)
+        stats["search_from"] = "goal" if from_goal else "start"
+
+        def steer(a: FloatArray, b: FloatArray) -> Any:
+            path = reeds_shepp_path(a, b, r_min)
+            if path is None:
+                return None
+            # Use a curve only if it really ends at b (defence against a steering fault).
+            end = np.asarray(getattr(path, "end", None) or path.sample(1e9)[0][-1], dtype=float)
+            if math.hypot(end[0] - b[0], end[1] - b[1]) > 1e-6 or abs(
+                math.remainder(end[2] - b[2], 2 * math.pi)
+            ) > 1e-6:
+                stats["steering_rejected"] = stats.get("steering_rejected", 0) + 1
+                return None
+            return path
+
+        # At most ~250k field cells, so that large maps keep a quick set-up.
+        area = local.bounds.width * local.bounds.height
+        res0 = max(portfolio[0].field_resolution, math.sqrt(area / 250_000.0))
+        stats["field_resolution"] = res0
+        field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0)
+        heur = Heuristic(field, target, r_min, reeds_shepp_distance)
+        motions = Motions(
+            local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, fine
+        )
+
+        def clearance(q: FloatArray) -> FloatArray:
+            stats["clearance_calls"] = stats.get("clearance_calls", 0) + 1
+            return np.asarray(fine.clearance(q), dtype=float)
+
+        best: Trajectory | None = None
+        rng = np.random.default_rng(0 if config.seed is None else int(config.seed))
+        stats["improvements"] = []
+        stats["searches"] = []
+        first_time: float | None = None
+
+        def offer(path: Trajectory, what: str) -> None:
+            nonlocal best
+            if best is None or path.length < best.length - 1e-9:
+                best = path
+                stats["improvements"].append([time.perf_counter() - t0, path.length, what])
+
+        def over() -> bool:
+            return time.perf_counter() > deadline
+
+        setup_time = time.perf_counter() - t0
+        search_time = 0.0
+
+        def refine(path: Trajectory, n: int) -> None:
+            """Greedy RS shortcuts (until no gain, at most 3 passes), then the seeded polish."""
+            for _ in range(3):
+                shorter = shortcut(path, steer, motions.valid_curve, OUTPUT_STEP, deadline=over)
+                if shorter.length >= path.length - 1e-6:
+                    break
+                path = shorter
+                offer(path, f"shortcut{n}")
+            if polish_tries > 0:
+                polished = random_shortcut(
+                    path, steer, motions.valid_curve, OUTPUT_STEP, tries=polish_tries, rng=rng,
+                    deadline=over,
+                )
+                offer(polished, f"polish{n}")
+
+        endings: list[str] = []
+        for n, cfg in enumerate(portfolio):
+            if best is not None and (not improve or over()):
+                break
+            if best is not None and cfg is TIGHT:
+                continue  # the tight-space search is for finding a first path only
+            ts = time.perf_counter()
+            search = Search(motions, cfg, source, target, heur, 1 if from_goal else -1,
+                            clearance)
+            pieces = search.run(deadline)
+            search_time += time.perf_counter() - ts
+            endings.append(search.ended)
+            stats["expansions"] += search.expansions
+            stats["tree_vertices"] += max(1, search.vertices)
+            stats["searches"].append({"expansions": search.expansions, "ended": search.ended})
+            if config.record_tree:
+                tree_edges.extend(search.tree)
+            if pieces is not None:
+                path = search_path(pieces, from_goal)
+                if best is None:
+                    first_time = time.perf_counter() - t0
+                    stats["first_solution_length"] = path.length
+                offer(path, f"search{n}")
+                if improve:
+                    refine(path, n)
+            if search.ended in ("time", "unreachable"):
+                break  # no other search can do better
+        if improve and best is not None and final_polish_tries > 0 and not over():
+            polished = random_shortcut(
+                best, steer, motions.valid_curve, OUTPUT_STEP, tries=final_polish_tries,
+                rng=rng, deadline=over,
+            )
+            offer(polished, "polish")
+        t_end = time.perf_counter()
+        complete = t_end <= deadline and "time" not in endings
+        stats["complete"] = complete
+        stats["setup_time"] = setup_time
+        stats["search_time"] = search_time
+        stats["first_solution_time"] = first_time
+        stats["polish_time"] = (t_end - t0) - setup_time - search_time
+        if best is not None:
+            stats["stopped_by"] = "budget" if complete else "time"
+            status = "exact"
+            traj = best
+            traj.states[0] = q_start
+            traj.states[-1] = q_goal
+        else:
+            traj = Trajectory.empty()
+            if "time" in endings or not complete:
+                status, stats["stopped_by"] = "timeout", "time"
+            elif "budget" in endings:
+                status, stats["stopped_by"] = "no_solution", "budget"
+            else:
+                status, stats["stopped_by"] = "no_solution", "planner"
+        tree = None
+        if config.record_tree and tree_edges:
+            tree = np.asarray(tree_edges, dtype=float).reshape(-1, 2, 2)
+        return Outcome(status, traj, t_end - t0, stats, tree)
+
+
+#: The backend object the registry names.
+BACKEND = HybridAStar()

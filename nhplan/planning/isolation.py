@@ -1,0 +1,151 @@
+"""Run one backend call in a forked child: seeding, a watchdog, and faults turned into values.
+
+OMPL's global RNG can be seeded only before the first planner or sampler of a process exists,
+so a backend that declares ``isolated`` runs in a child forked from the caller for every query:
+the child seeds first, plans over the collision checkers it inherited (built once by the
+:class:`~nhplan.Planner`), sends back plain data through a pipe and leaves through
+``os._exit`` (no OMPL destructors at interpreter shutdown, so no nanobind "leaked" lines).  The
+caller may import OMPL itself (the :class:`~nhplan.Planner` does, so that children do not
+import it again) as long as it never builds a planner.  The child dies with its parent
+(``PR_SET_PDEATHSIG``).  A child that crashes (a segfault inside OMPL) or overruns its deadline
+by far is reported as an :class:`Outcome` with status ``error``/``timeout`` and a message, and
+the caller keeps working.  Inside a daemonic process (which may not fork) or where ``fork`` is
+unavailable the call runs inline and ``stats["isolated"]`` is False.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import multiprocessing as mp
+import os
+import pickle
+import select
+import signal
+import sys
+import time
+import traceback
+from collections.abc import Callable
+
+from nhplan.errors import InputError, PlannerError
+from nhplan.planning.backend import Outcome
+from nhplan.trajectory import Trajectory
+
+__all__ = ["run_isolated"]
+
+#: Seconds a child may overrun its deadline before it is killed.
+GRACE = 5.0
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Ask Linux to kill this process when its parent dies (a killed CLI leaves no planner)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+
+
+def _child(write_fd: int, work: Callable[[], Outcome], parent_pid: int) -> None:
+    code = 0
+    try:
+        _die_with_parent(parent_pid)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
+        try:
+            payload = ("ok", work())
+        except InputError as err:
+            payload = ("input", (err.message, err.source, err.field, err.line))
+        except BaseException as err:  # report every failure to the parent
+            payload = ("error", (type(err).__name__, str(err), traceback.format_exc()))
+        data = pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)
+        with os.fdopen(write_fd, "wb") as fh:
+            fh.write(data)
+    except BaseException:
+        code = 1
+    finally:
+        os._exit(code)
+
+
+def _failed(message: str) -> Outcome:
+    return Outcome("error", Trajectory.empty(), 0.0, {"error": message})
+
+
+def run_isolated(work: Callable[[], Outcome], deadline: float) -> Outcome:
+    """Run ``work()`` in a forked child and return its outcome.
+
+    Parameters
+    ----------
+    work
+        The backend call (a closure over the problem, checkers and configuration, which the
+        child inherits through the fork: nothing is pickled on the way in).
+    deadline
+        ``time.perf_counter()`` time by which the backend stops itself; the child is killed
+        :data:`GRACE` seconds after it.
+
+    Returns
+    -------
+    Outcome
+        The child's outcome; status ``"error"`` with ``stats["error"]`` if it died or hung.
+
+    Raises
+    ------
+    InputError
+        When the backend refused its input (re-raised with its field).
+    """
+    if mp.current_process().daemon or not hasattr(os, "fork"):
+        out = work()
+        out.stats["isolated"] = False
+        return out
+    read_fd, write_fd = os.pipe()
+    parent = os.getpid()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - runs in the child
+        os.close(read_fd)
+        _child(write_fd, work, parent)
+    os.close(write_fd)
+    chunks: list[bytes] = []
+    killed = False
+    try:
+        while True:
+            wait = deadline + GRACE - time.perf_counter()
+            if wait <= 0:
+                os.kill(pid, signal.SIGKILL)
+                killed = True
+                break
+            ready, _, _ = select.select([read_fd], [], [], wait)
+            if not ready:
+                continue
+            chunk = os.read(read_fd, 1 << 20)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    except BaseException:  # Ctrl-C or an error here: take the child with us
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise
+    finally:
+        os.close(read_fd)
+    _, status = os.waitpid(pid, 0)
+    if killed:
+        out = _failed(f"the planning process overran its time limit by {GRACE:.0f} s and was "
+                      "killed")
+        out.status = "timeout"
+        return out
+    if not chunks:
+        if os.WIFSIGNALED(status):
+            sig = signal.Signals(os.WTERMSIG(status)).name
+            return _failed(f"the planning process died of {sig}")
+        return _failed(f"the planning process died (exit code {os.WEXITSTATUS(status)})")
+    kind, payload = pickle.loads(b"".join(chunks))
+    if kind == "input":
+        message, source, field, line = payload
+        raise InputError(message, source=source, field=field, line=line)
+    if kind == "error":
+        name, message, tb = payload
+        raise PlannerError(f"planning failed: {name}: {message}\n{tb}")
+    out = payload
+    out.stats["isolated"] = True
+    return out  # type: ignore[no-any-return]

@@ -1,0 +1,316 @@
+"""The reusable :class:`Planner` that vehicle software keeps, and on which :func:`plan` builds.
+
+A planner holds one world and one vehicle.  It moves the world once to a local frame whose
+origin is the lower-left corner of the bounds (so UTM-sized coordinates plan like ones near the
+origin),
+and keeps the collision checkers it built, one per footprint margin, so that many queries pay
+for the collision model once.  Each :meth:`Planner.plan` call resolves the planner and its
+settings (refusing what the planner does not honour), checks the start and goal, lets the
+backend plan (in a forked child for OMPL, see :mod:`nhplan.planning.isolation`), moves the path
+back, and has :func:`nhplan.verify` judge it.  The caller owns the object: there is no
+module-level cache.  A planner is not thread-safe (its checkers are not); use one per thread.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from nhplan.errors import InputError
+from nhplan.geometry import Pose
+from nhplan.planning.backend import Backend, Outcome
+from nhplan.planning.isolation import run_isolated
+from nhplan.planning.problem import GoalRegion, PlannerConfig, PoseLike, Problem, as_vehicle
+from nhplan.planning.registry import PlannerSpec, check_config, resolve
+from nhplan.planning.result import Result, Status
+from nhplan.trajectory import Trajectory
+from nhplan.vehicles import VehicleModel
+from nhplan.world import World
+
+if TYPE_CHECKING:  # pragma: no cover - FCL is imported only when a checker is built
+    from nhplan.collision import CollisionChecker
+
+__all__ = ["Planner", "vehicle_kind"]
+
+#: Smallest check step (m) the start/goal clearance logic shrinks to.
+_MIN_RESOLUTION = 1e-3
+
+
+def vehicle_kind(vehicle: VehicleModel) -> str:
+    """``"car"`` (one body), ``"rigid"`` (several rigid bodies) or ``"articulated"``.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> vehicle_kind(vehicle("car"))
+    'car'
+    """
+    if tuple(vehicle.state_names) != ("x", "y", "yaw"):
+        return "articulated"
+    return "car" if len(vehicle.bodies) == 1 else "rigid"
+
+
+class Planner:
+    """Plans many queries in one world for one vehicle, reusing its collision model.
+
+    Parameters
+    ----------
+    world
+        Bounds and obstacles; its start, goal and vehicle are the defaults.
+    vehicle
+        A vehicle model or a preset name (default: the world's).
+    config
+        A :class:`PlannerConfig`; ``settings`` override its fields by name.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> world = nhplan.load_world("maps/open_field.yaml")
+    >>> planner = nhplan.Planner(world, planner="rrtconnect", seed=1, time_limit=5)
+    >>> result = planner.plan()
+    >>> result.status.value, result.feasible
+    ('exact', True)
+    >>> planner.plan(goal=(10.0, 10.0, 0.0), seed=2).solved
+    True
+    """
+
+    def __init__(
+        self,
+        world: World,
+        vehicle: VehicleModel | str | None = None,
+        config: PlannerConfig | None = None,
+        **settings: Any,
+    ) -> None:
+        if not isinstance(world, World):
+            raise InputError(f"expected a World, got {type(world).__name__}", field="world")
+        self.world = world
+        self.vehicle = as_vehicle(vehicle, world)
+        self.config = (config or PlannerConfig()).with_changes(**settings)
+        resolve(self.config.planner, self.config.metric)  # refuse a bad name now
+        # The local frame's origin is the lower-left corner of the bounds: map coordinates that
+        # lie on a lattice relative to that corner stay exactly on it (grids line up the same
+        # way for a world and the same world moved far away).
+        cx, cy = world.bounds.xmin, world.bounds.ymin
+        self._offset = (float(cx), float(cy))
+        self._local = world.translated(-cx, -cy)
+        self._checkers: dict[float, CollisionChecker] = {}
+        self._owner: int | None = None
+
+    # --- CheckerSource ---------------------------------------------------------------------
+    def checker(self, margin: float) -> CollisionChecker:
+        """The collision checker of the local world with the footprint inflated by ``margin``.
+
+        Built on first use and kept by this planner.
+        """
+        from nhplan.collision import CollisionChecker
+
+        key = round(float(margin), 12)
+        hit = self._checkers.get(key)
+        if hit is None:
+            hit = CollisionChecker(self._local, self.vehicle, margin=key)
+            self._checkers[key] = hit
+        return hit
+
+    # --- planning ----------------------------------------------------------------------------
+    def resolved(self, **changes: Any) -> tuple[PlannerSpec, PlannerConfig]:
+        """The planner spec and the configuration a call with ``changes`` would run.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> p = nhplan.Planner(nhplan.load_world("maps/open_field.yaml"))
+        >>> spec, cfg = p.resolved(metric="dubins")
+        >>> spec.name, cfg.metric
+        ('rrtstar', 'dubins')
+        """
+        config = self.config.with_changes(**changes) if changes else self.config
+        spec, metric = resolve(config.planner, config.metric)
+        check_config(spec, config)
+        kind = vehicle_kind(self.vehicle)
+        if kind not in spec.vehicles:
+            raise InputError(
+                f"{spec.name} does not plan for {kind} vehicles (it takes "
+                f"{', '.join(spec.vehicles)})",
+                field="vehicle",
+            )
+        return spec, replace(config, planner=spec.name, metric=metric)
+
+    def plan(
+        self,
+        start: PoseLike | None = None,
+        goal: PoseLike | GoalRegion | None = None,
+        *,
+        goal_tolerance: tuple[float, float] | None = None,
+        **changes: Any,
+    ) -> Result:
+        """Plan from ``start`` to ``goal``; settings given by name apply to this call only.
+
+        Parameters
+        ----------
+        start, goal
+            Rear-axle poses (default: the world's); ``goal`` may be a :class:`GoalRegion`.
+        goal_tolerance
+            ``(position m, heading rad)`` around a goal pose.
+        changes
+            Any :class:`PlannerConfig` field, e.g. ``seed=3`` or ``time_limit=0.5``.
+
+        Returns
+        -------
+        Result
+            Not finding a path is a status, never an exception.
+        """
+        t_call = time.perf_counter()
+        self._check_thread()
+        spec, config = self.resolved(**changes)
+        problem = Problem.create(self.world, self.vehicle, start, goal,
+                                 goal_tolerance=goal_tolerance)
+        local = self._to_local(problem)
+        deadline = t_call + config.time_limit
+        backend: Backend = spec.load()
+        if config.metric != "se2":
+            _warm_up(config.metric or "reeds_shepp")
+            deadline = time.perf_counter() + config.time_limit  # compiling is not planning
+        t_ready = time.perf_counter()
+        config, invalid = self._clear_ends(backend, local, config)
+        if invalid is not None:
+            outcome = invalid
+        else:
+            def work() -> Outcome:
+                return backend.solve(local, self, config, deadline)
+
+            outcome = run_isolated(work, deadline) if spec.isolated else work()
+        outcome.stats["ends_check_time"] = time.perf_counter() - t_ready - outcome.planning_time
+        requested = str(changes.get("planner", self.config.planner))
+        return self._result(outcome, problem, spec, config, t_call, requested)
+
+    def _check_thread(self) -> None:
+        me = threading.get_ident()
+        if self._owner is None:
+            self._owner = me
+        elif self._owner != me:
+            raise InputError(
+                "a Planner is not thread-safe: create one per thread", field="planner"
+            )
+
+    def _to_local(self, problem: Problem) -> Problem:
+        cx, cy = self._offset
+        g = problem.goal
+        polygon = None
+        if g.polygon is not None:
+            import shapely
+
+            polygon = shapely.transform(g.polygon, lambda c: c - (cx, cy))
+        goal = replace(g, pose=Pose(g.pose.x - cx, g.pose.y - cy, g.pose.yaw), polygon=polygon)
+        start = Pose(problem.start.x - cx, problem.start.y - cy, problem.start.yaw)
+        return Problem(self._local, problem.vehicle, start, goal)
+
+    def _clear_ends(
+        self, backend: Backend, local: Problem, config: PlannerConfig
+    ) -> tuple[PlannerConfig, Outcome | None]:
+        """Check start and goal: invalid ones end the call; ones closer to an obstacle than the
+        backend's check margin shrink its check step (and so the margin) until they clear."""
+        ends = np.array([local.start.as_array(), local.goal.pose.as_array()])
+        required = config.margin or 0.0
+        ok = np.asarray(self.checker(required).is_valid(ends), dtype=bool)
+        if not ok.all():
+            status = Status.INVALID_START if not ok[0] else Status.INVALID_GOAL
+            which = "start" if not ok[0] else "goal"
+            extra = f" with the {required:g} m margin" if required else ""
+            message = f"the {which} pose collides or leaves the bounds{extra}"
+            return config, Outcome(status.value, Trajectory.empty(), 0.0, {"error": message})
+        margins_of = getattr(backend, "margins", None)
+        if margins_of is None:
+            return config, None
+        while True:
+            margins = margins_of(self.vehicle, config)
+            if np.asarray(self.checker(margins[0]).is_valid(ends), dtype=bool).all():
+                for m in margins[1:]:
+                    self.checker(m)  # build in this process, so a forked child inherits it
+                return config, None
+            step = config.resolution or float(getattr(_module_of(backend), "DEFAULT_RESOLUTION"))
+            if step / 2 < _MIN_RESOLUTION:
+                message = (
+                    "start or goal lies within 1 mm of an obstacle: no motion from it can be "
+                    "proven free"
+                )
+                outcome = Outcome(Status.NO_SOLUTION.value, Trajectory.empty(), 0.0,
+                                  {"error": message, "stopped_by": "planner"})
+                return config, outcome
+            config = replace(config, resolution=step / 2)
+
+    def _result(
+        self,
+        outcome: Outcome,
+        problem: Problem,
+        spec: PlannerSpec,
+        config: PlannerConfig,
+        t_call: float,
+        requested: str,
+    ) -> Result:
+        from nhplan.verify import verify
+
+        cx, cy = self._offset
+        traj = outcome.trajectory
+        status = Status(outcome.status)
+        if len(traj):
+            traj = traj.shifted(cx, cy)
+            traj.states[0, :3] = problem.start.as_array()
+            if status is Status.EXACT and problem.goal.is_pose:
+                traj.states[-1, :3] = problem.goal.pose.as_array()
+        elif status is Status.EXACT:
+            status = Status.NO_SOLUTION  # defensive: an exact status needs states
+        tree = None
+        if outcome.tree is not None:
+            tree = np.asarray(outcome.tree, dtype=float).copy()
+            tree[..., 0] += cx
+            tree[..., 1] += cy
+        stats = dict(outcome.stats)
+        for name in ("setup_time", "search_time", "first_solution_time", "polish_time"):
+            stats.setdefault(name, None)
+        stats.setdefault("stopped_by", "planner")
+        verification = None
+        t_verify = time.perf_counter()
+        if len(traj):
+            g = problem.goal
+            verification = verify(
+                traj.states, traj.directions, self.world, self.vehicle, problem.start,
+                g.pose, goal_tolerance=(g.position_tolerance, g.heading_tolerance),
+                goal_polygon=g.polygon, goal_heading_interval=g.heading_interval,
+                margin=config.margin or 0.0,
+            )
+        now = time.perf_counter()
+        stats["verify_time"] = now - t_verify
+        stats["wall_time"] = now - t_call
+        return Result(
+            status=status,
+            trajectory=traj,
+            planning_time=float(outcome.planning_time),
+            planner=spec.name,
+            metric=config.metric or "reeds_shepp",
+            seed=config.seed,
+            world=self.world,
+            vehicle=self.vehicle,
+            start=problem.start,
+            goal=problem.goal.pose,
+            goal_region=problem.goal,
+            stats=stats,
+            verification=verification,
+            tree=tree,
+            requested=requested,
+        )
+
+
+def _module_of(backend: Backend) -> Any:
+    return sys.modules[type(backend).__module__]
+
+
+def _warm_up(metric: str) -> None:
+    """Compile/load the steering kernels once in this process, so forked children inherit them."""
+    from nhplan.metrics.warmup import warm_up
+
+    warm_up((metric,))

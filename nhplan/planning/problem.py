@@ -1,0 +1,388 @@
+"""What to plan (:class:`Problem`, :class:`GoalRegion`) and how (:class:`PlannerConfig`).
+
+Every default is resolved here, once, for the library and the command line alike: the vehicle,
+start and goal default to the world's, a goal pose becomes a :class:`GoalRegion` with zero
+tolerance, and every setting of a :class:`PlannerConfig` left at ``None`` means "the planner's
+own default" (see :mod:`nhplan.planning.registry` for what each planner honours).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+
+from nhplan.errors import InputError
+from nhplan.geometry import Pose, wrap_angle
+from nhplan.vehicles import VehicleModel
+from nhplan.world import World
+
+if TYPE_CHECKING:  # pragma: no cover
+    from shapely.geometry.base import BaseGeometry
+
+__all__ = ["GoalRegion", "PlannerConfig", "Problem", "as_vehicle"]
+
+PoseLike = Pose | ArrayLike
+
+
+def _pose(value: PoseLike, name: str) -> Pose:
+    try:
+        return value if isinstance(value, Pose) else Pose.of(value)  # type: ignore[arg-type]
+    except InputError as err:
+        raise InputError(err.message, field=name) from None
+
+
+def _tolerance(value: float, name: str) -> float:
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"must be a number, got {value!r}", field=name) from None
+    if not (math.isfinite(f) and f >= 0):
+        raise InputError(f"must be finite and >= 0, got {value!r}", field=name)
+    return f
+
+
+@dataclass(frozen=True)
+class GoalRegion:
+    """Where a path may end: a pose with tolerances, or a polygon and a heading interval.
+
+    Geometric planners and Hybrid A* aim at :attr:`pose` itself (which lies in the region);
+    kinodynamic planners stop anywhere inside it.
+
+    Parameters
+    ----------
+    pose
+        The representative goal pose (rear-axle centre).
+    position_tolerance
+        Largest distance (m) of the reference point from ``pose``; 0 means the pose itself.
+        Ignored when ``polygon`` is given.
+    heading_tolerance
+        Largest heading difference (rad) from ``pose.yaw``. Ignored with ``heading_interval``.
+    polygon
+        Optional region for the reference point (as CommonRoad goal shapes give).
+    heading_interval
+        Optional ``(low, high)`` heading interval (rad), walked counter-clockwise from ``low``.
+
+    Examples
+    --------
+    >>> g = GoalRegion(Pose(10, 5, 0), position_tolerance=0.5, heading_tolerance=0.1)
+    >>> g.contains([[10.3, 5.0, 0.05], [10.0, 5.0, 0.5]]).tolist()
+    [True, False]
+    """
+
+    pose: Pose
+    position_tolerance: float = 0.0
+    heading_tolerance: float = 0.0
+    polygon: BaseGeometry | None = None
+    heading_interval: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "pose", _pose(self.pose, "goal"))
+        object.__setattr__(
+            self, "position_tolerance",
+            _tolerance(self.position_tolerance, "goal_tolerance.position"),
+        )
+        object.__setattr__(
+            self, "heading_tolerance", _tolerance(self.heading_tolerance, "goal_tolerance.heading")
+        )
+        if self.polygon is not None and (self.polygon.is_empty or self.polygon.area <= 0):
+            raise InputError("the goal polygon is empty", field="goal_region.polygon")
+        if self.heading_interval is not None:
+            lo, hi = (float(v) for v in self.heading_interval)
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                raise InputError("must be finite", field="goal_region.heading_interval")
+            object.__setattr__(self, "heading_interval", (lo, hi))
+
+    @property
+    def is_pose(self) -> bool:
+        """True when the region is the single pose (zero tolerances, no polygon or interval)."""
+        return (
+            self.polygon is None
+            and self.heading_interval is None
+            and self.position_tolerance == 0.0
+            and self.heading_tolerance == 0.0
+        )
+
+    def contains(self, states: ArrayLike) -> NDArray[np.bool_]:
+        """Which states ``(N, >=3)`` end inside the region (1e-9 slack for rounding).
+
+        Examples
+        --------
+        >>> GoalRegion(Pose(0, 0, 0)).contains([[0, 0, 0], [0.1, 0, 0]]).tolist()
+        [True, False]
+        """
+        s = np.atleast_2d(np.asarray(states, dtype=float))
+        eps = 1e-9
+        if self.polygon is not None:
+            inside = shapely.intersects_xy(self.polygon, s[:, 0], s[:, 1])
+        else:
+            d = np.hypot(s[:, 0] - self.pose.x, s[:, 1] - self.pose.y)
+            inside = d <= self.position_tolerance + eps
+        if self.heading_interval is not None:
+            lo, hi = self.heading_interval
+            width = (hi - lo) % (2 * math.pi)
+            ok = (s[:, 2] - lo) % (2 * math.pi) <= width + eps
+        else:
+            ok = np.abs(wrap_angle(s[:, 2] - self.pose.yaw)) <= self.heading_tolerance + eps
+        return np.asarray(inside & ok, dtype=bool)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form: the pose, tolerances, and the polygon's exterior and heading interval.
+
+        Examples
+        --------
+        >>> GoalRegion(Pose(1, 2, 0), 0.5, 0.1).to_dict()["position"]
+        0.5
+        """
+        out: dict[str, Any] = {
+            "pose": [self.pose.x, self.pose.y, self.pose.yaw],
+            "position": self.position_tolerance,
+            "heading": self.heading_tolerance,
+        }
+        if self.polygon is not None:
+            out["polygon"] = [list(map(float, c)) for c in self.polygon.exterior.coords]
+        if self.heading_interval is not None:
+            out["heading_interval"] = list(self.heading_interval)
+        return out
+
+
+def as_vehicle(value: VehicleModel | str | None, world: World | None = None) -> VehicleModel:
+    """The vehicle model for ``value``: a model as it is, a preset name, or the world's vehicle.
+
+    Examples
+    --------
+    >>> as_vehicle("car").name
+    'car'
+    """
+    if value is None:
+        if world is None or world.vehicle is None:
+            raise InputError("no vehicle given and the world names none", field="vehicle")
+        return world.vehicle
+    if isinstance(value, str):
+        from nhplan.vehicles import vehicle as preset
+
+        return preset(value)
+    if not isinstance(value, VehicleModel):
+        raise InputError(
+            f"expected a vehicle model or a preset name, got {type(value).__name__}",
+            field="vehicle",
+        )
+    return value
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A planning query with every default resolved: world, vehicle, start and goal region.
+
+    Build one with :meth:`create`, which takes what a user has (poses as tuples, ``None`` for
+    the world's own start, goal and vehicle, an optional goal tolerance).
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> world = nhplan.load_world("maps/open_field.yaml")
+    >>> p = Problem.create(world, goal_tolerance=(0.5, 0.1))
+    >>> p.vehicle.name, p.goal.position_tolerance
+    ('car', 0.5)
+    """
+
+    world: World
+    vehicle: VehicleModel
+    start: Pose
+    goal: GoalRegion
+
+    @classmethod
+    def create(
+        cls,
+        world: World,
+        vehicle: VehicleModel | str | None = None,
+        start: PoseLike | None = None,
+        goal: PoseLike | GoalRegion | None = None,
+        *,
+        goal_tolerance: tuple[float, float] | None = None,
+    ) -> Problem:
+        """Resolve defaults and check the inputs.
+
+        Parameters
+        ----------
+        world
+            Bounds and obstacles; its ``start``, ``goal`` and ``vehicle`` are the defaults.
+        vehicle
+            A vehicle model or a preset name.
+        start, goal
+            Poses ``(x, y, yaw)``; ``goal`` may be a :class:`GoalRegion`.
+        goal_tolerance
+            ``(position m, heading rad)`` around a goal pose.
+        """
+        if not isinstance(world, World):
+            raise InputError(f"expected a World, got {type(world).__name__}", field="world")
+        veh = as_vehicle(vehicle, world)
+        s = _pose(start, "start") if start is not None else world.start
+        if s is None:
+            raise InputError("no start given and the world has none", field="start")
+        if isinstance(goal, GoalRegion):
+            region = goal
+            if goal_tolerance is not None:
+                region = replace(
+                    region, position_tolerance=goal_tolerance[0],
+                    heading_tolerance=goal_tolerance[1],
+                )
+        else:
+            g = _pose(goal, "goal") if goal is not None else world.goal
+            if g is None:
+                raise InputError("no goal given and the world has none", field="goal")
+            pos, head = goal_tolerance if goal_tolerance is not None else (0.0, 0.0)
+            region = GoalRegion(g, pos, head)
+        return cls(world, veh, s, region)
+
+    def translated(self, dx: float, dy: float) -> Problem:
+        """The same problem moved by ``(dx, dy)`` (to and from a local planning frame).
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> p = Problem.create(nhplan.load_world("maps/open_field.yaml"))
+        >>> round(p.translated(1.0, 0.0).start.x - p.start.x, 9)
+        1.0
+        """
+        g = self.goal
+        polygon = None if g.polygon is None else shapely.transform(g.polygon, lambda c: c + (dx, dy))
+        goal = replace(g, pose=Pose(g.pose.x + dx, g.pose.y + dy, g.pose.yaw), polygon=polygon)
+        start = Pose(self.start.x + dx, self.start.y + dy, self.start.yaw)
+        return Problem(self.world.translated(dx, dy), self.vehicle, start, goal)
+
+
+#: Settings every planner accepts (they do not change what is planned, only how it is run).
+UNIVERSAL_SETTINGS = frozenset({"planner", "time_limit", "seed", "verbose", "record_tree"})
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """How to plan: the planner and its settings; ``None`` means the planner's own default.
+
+    Parameters
+    ----------
+    planner
+        A name from :data:`nhplan.planning.PLANNERS` (``"auto"`` picks per metric).
+    metric
+        ``"reeds_shepp"``, ``"dubins"`` or ``"se2"``; ``None`` is ``"reeds_shepp"``.
+    time_limit
+        Wall-clock limit (s) of the planner's work on one query (see ``planning_time``).
+    seed
+        Any non-negative integer; the same seed and inputs give the same states.
+    resolution
+        Spacing (m) of collision checks along motions.
+    margin
+        Clearance (m) the path must keep from every obstacle, on top of the planner's own
+        discretisation margin (which makes checks at ``resolution`` cover the swept area).
+    simplify
+        Shorten an exact path afterwards (OMPL's simplifier, Hybrid A*'s RS shortcuts).
+    max_checks, improve_checks
+        Work budgets in motion checks (anytime OMPL planners).
+    motion_validation
+        ``"batch"`` or ``"per_state"`` (OMPL geometric planners).
+    record_tree
+        Return the search tree or roadmap for drawing.
+    verbose
+        Show the planner's progress on stderr.
+    planner_options
+        Planner-specific settings by name; unknown names raise :class:`InputError`.
+
+    Examples
+    --------
+    >>> PlannerConfig(planner="rrtconnect", seed=0).given()
+    {'planner': 'rrtconnect', 'seed': 0}
+    """
+
+    planner: str = "auto"
+    metric: str | None = None
+    time_limit: float = 2.0
+    seed: int | None = None
+    resolution: float | None = None
+    margin: float | None = None
+    simplify: bool | None = None
+    max_checks: int | None = None
+    improve_checks: int | None = None
+    motion_validation: str | None = None
+    record_tree: bool = False
+    verbose: bool = False
+    planner_options: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.planner, str):
+            raise InputError(f"must be a name, got {self.planner!r}", field="planner")
+        for name in ("time_limit", "resolution"):
+            value = getattr(self, name)
+            if value is None and name == "resolution":
+                continue
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value <= 0
+            ):
+                raise InputError(f"must be a positive number, got {value!r}", field=name)
+        if self.time_limit > 1e6:
+            raise InputError(
+                f"must be at most 1e6 s, got {self.time_limit!r}", field="time_limit"
+            )
+        if self.seed is not None and (
+            isinstance(self.seed, bool)
+            or not isinstance(self.seed, (int, np.integer))
+            or not 0 <= int(self.seed) < 2**63
+        ):
+            raise InputError(f"must be a non-negative integer, got {self.seed!r}", field="seed")
+        if self.margin is not None:
+            _tolerance(self.margin, "margin")
+        for name in ("max_checks", "improve_checks"):
+            budget = getattr(self, name)
+            if budget is not None and (
+                isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 0
+            ):
+                raise InputError(f"must be a non-negative integer, got {budget!r}", field=name)
+        if self.motion_validation not in (None, "batch", "per_state"):
+            raise InputError(
+                f"must be 'batch' or 'per_state', got {self.motion_validation!r}",
+                field="motion_validation",
+            )
+        if not isinstance(self.planner_options, Mapping):
+            raise InputError("must be a mapping of option names to values",
+                             field="planner_options")
+        object.__setattr__(self, "planner_options", dict(self.planner_options))
+
+    def given(self) -> dict[str, Any]:
+        """The settings that differ from the defaults, by name (what a planner must honour).
+
+        Examples
+        --------
+        >>> PlannerConfig(margin=0.2).given()
+        {'margin': 0.2}
+        """
+        default = PlannerConfig()
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value != getattr(default, f.name):
+                out[f.name] = value
+        return out
+
+    def with_changes(self, **changes: Any) -> PlannerConfig:
+        """A copy with some settings changed; unknown names raise :class:`InputError`.
+
+        Examples
+        --------
+        >>> PlannerConfig().with_changes(seed=3).seed
+        3
+        """
+        known = {f.name for f in fields(self)}
+        for name in changes:
+            if name not in known:
+                raise InputError(
+                    f"unknown setting '{name}' (known: {', '.join(sorted(known))})", field=name
+                )
+        return replace(self, **changes)
