@@ -1,0 +1,242 @@
+"""Propagate many controls from many states at once, stopping each where it becomes invalid.
+
+Safety between steps
+--------------------
+The checker sees the states at the step times only.  Between two steps the rear-axle centre
+travels at most ``max_speed * dt`` metres (:func:`max_step_length`) along a curve of curvature at
+most ``1 / model.min_turning_radius``.  Build the checker with the footprint inflated by
+``nhplan.collision.rectangle_motion_margin(car.footprint, model.min_turning_radius, step)``
+for a ``step >= max_step_length(model, dt)`` and pass that ``step`` as ``max_step``:
+:func:`propagate_while_valid` then refuses a ``dt`` whose steps could be longer, and every
+valid prefix it reports is free *between* the steps too.  The proof holds for the model's true
+motion between the computed states; with ``method="exact"`` (the kinematic car) the computed
+states lie on it exactly, with ``rk4``/``verlet`` up to their (tiny, measured) integration error,
+and with ``euler`` only to first order, so prefer the former for safety-critical checks.
+
+Examples
+--------
+>>> import shapely
+>>> from nhplan import CollisionChecker, World, Bounds, vehicle
+>>> from nhplan.collision import rectangle_motion_margin
+>>> from nhplan.dynamics import KinematicCar
+>>> car = vehicle("car")
+>>> model = KinematicCar.for_car(car, v_max=2.0)
+>>> m = rectangle_motion_margin(car.footprint, model.min_turning_radius, 0.2)
+>>> world = World(Bounds(0, 0, 40, 10), (shapely.box(20, 0, 22, 10),))
+>>> cc = CollisionChecker(world, car, margin=m)
+>>> out = propagate_while_valid(model, [[2.0, 5.0, 0.0]] * 2, [[2.0, 0.0], [1.0, 0.0]],
+...                             durations=10.0, dt=0.1, method="exact", checker=cc, max_step=0.2)
+>>> out.completed.tolist(), out.last_valid.tolist()
+([False, True], [70, 100])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nhplan.dynamics.integrators import (
+    MAX_STEPS,
+    check_dt,
+    get_integrator,
+    wrap_yaw,
+)
+from nhplan.dynamics.models import DynamicsModel, check_controls, check_states
+from nhplan.errors import InputError
+from nhplan.geometry import finite_float
+
+__all__ = ["Propagation", "StateValidityChecker", "max_step_length", "propagate_while_valid"]
+
+FloatArray = NDArray[np.float64]
+#: Aim for at least this many states per checker call (batches amortise its call overhead).
+_BATCH_STATES = 1024
+
+
+@runtime_checkable
+class StateValidityChecker(Protocol):
+    """Anything that decides the validity of a batch of configurations in one call.
+
+    ``states`` is ``(K, n_config)`` (``x, y, yaw`` for the cars here); the result is
+    ``bool[K]``.  :class:`nhplan.CollisionChecker` satisfies it.
+    """
+
+    def is_valid(self, states: FloatArray) -> NDArray[np.bool_]: ...
+
+
+@dataclass(frozen=True)
+class Propagation:
+    """What :func:`propagate_while_valid` found for each of ``N`` controls.
+
+    Attributes
+    ----------
+    last_valid
+        ``int[N]``: index of the last valid step (0 is the start state, ``steps`` the end);
+        ``-1`` when the start state itself is invalid.
+    final_states
+        ``(N, n)``: the state at ``last_valid`` (the start state when that is ``-1``).
+    final_times
+        ``(N,)``: the time of ``final_states`` (0 when ``last_valid`` is ``-1``).
+    completed
+        ``bool[N]``: the control ran its full duration with every step valid.
+    steps
+        ``int[N]``: the steps of each control's full duration.
+    states
+        ``(S + 1, N, n)`` with every step's state, NaN after a control stopped (only with
+        ``record=True``, else ``None``).
+    """
+
+    last_valid: NDArray[np.int64]
+    final_states: FloatArray
+    final_times: FloatArray
+    completed: NDArray[np.bool_]
+    steps: NDArray[np.int64]
+    states: FloatArray | None = None
+
+
+def max_step_length(model: DynamicsModel, dt: float) -> float:
+    """The longest path the reference point can travel in one step of ``dt`` seconds.
+
+    Examples
+    --------
+    >>> from nhplan.dynamics import KinematicCar
+    >>> max_step_length(KinematicCar(2.0, 0.5, -3.0, 2.0), 0.1)
+    0.30000000000000004
+    """
+    return model.max_speed * check_dt(dt)
+
+
+def _durations(durations: ArrayLike, n: int) -> FloatArray:
+    try:
+        d = np.asarray(durations, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"must be numbers, got {durations!r}", field="durations") from None
+    if d.ndim > 1 or (d.ndim == 1 and d.shape[0] not in (1, n)):
+        raise InputError(f"expected a number or shape ({n},), got {d.shape}", field="durations")
+    if d.size == 0:
+        raise InputError("is empty", field="durations")
+    if not np.all(np.isfinite(d)) or np.any(d <= 0):
+        raise InputError("must be finite and > 0", field="durations")
+    return np.broadcast_to(d, (n,)).astype(float)
+
+
+def propagate_while_valid(
+    model: DynamicsModel,
+    x0: ArrayLike,
+    controls: ArrayLike,
+    durations: ArrayLike,
+    dt: float,
+    method: str,
+    checker: StateValidityChecker,
+    *,
+    max_step: float | None = None,
+    record: bool = False,
+    chunk: int | None = None,
+) -> Propagation:
+    """Integrate ``N`` constant controls and stop each at its first invalid step.
+
+    Parameters
+    ----------
+    model
+        Any :class:`~nhplan.dynamics.DynamicsModel`.
+    x0
+        Start states ``(N, n)``, or one ``(n,)`` shared by every control.
+    controls
+        ``(N, m)`` within the model's control bounds.
+    durations
+        Seconds > 0: one for all, or ``(N,)``.  Each control's last step is shortened so it
+        ends exactly at its duration.
+    dt
+        Step (s) > 0.
+    method
+        An integrator name (:data:`~nhplan.dynamics.INTEGRATORS`).
+    checker
+        A :class:`StateValidityChecker`; it gets the configuration columns
+        (``states[:, :model.n_config]``) of many steps of many controls in one call.
+    max_step
+        If given, the step length (m) the checker's inflation was built for: a ``dt`` with
+        ``max_step_length(model, dt) > max_step`` raises :class:`~nhplan.errors.InputError`.
+    record
+        Keep every step's state in :attr:`Propagation.states`.
+    chunk
+        Steps integrated before each checker call (default: enough for about 1024 states).
+        It changes speed only, never the answer: states after a control's first invalid step
+        are integrated but discarded.
+
+    Returns
+    -------
+    Propagation
+        Last valid step, final states and times, completion flags.
+    """
+    step_fn = get_integrator(method)
+    h = check_dt(dt)
+    if max_step is not None:
+        ms = finite_float(max_step, "max_step")
+        if max_step_length(model, h) > ms * (1 + 1e-12):
+            raise InputError(
+                f"steps of up to {max_step_length(model, h):g} m exceed max_step {ms:g} m; "
+                "use a smaller dt or a checker inflated for longer steps",
+                field="dt",
+            )
+    u = check_controls(model, controls, "controls")
+    if u.ndim != 2:
+        raise InputError(f"expected shape (N, {u.shape[-1]}), got {u.shape}", field="controls")
+    n = u.shape[0]
+    x = check_states(model, x0, "x0")
+    if x.ndim == 1:
+        x = np.broadcast_to(x, (n, x.shape[0]))
+    if x.ndim != 2 or x.shape[0] != n:
+        raise InputError(f"expected shape ({n}, n) or (n,), got {x.shape}", field="x0")
+    d = _durations(durations, n)
+    steps = np.maximum(1, np.ceil(d / h - 1e-9)).astype(np.int64)
+    if int(steps.max()) > MAX_STEPS:
+        raise InputError(f"{int(steps.max())} steps exceed {MAX_STEPS}; use a larger dt",
+                         field="dt")
+    nc = model.n_config
+    cur = wrap_yaw(model, np.array(x, dtype=float))
+
+    ok0 = np.asarray(checker.is_valid(cur[:, :nc]), dtype=bool)
+    last_valid = np.where(ok0, 0, -1).astype(np.int64)
+    final = cur.copy()
+    rec: FloatArray | None = None
+    if record:
+        rec = np.full((int(steps.max()) + 1, n, x.shape[1]), np.nan)
+        rec[0] = cur
+    active = np.flatnonzero(ok0)
+    k = 0  # steps done by every active row
+    while active.size:
+        remaining = int(steps[active].max()) - k
+        c = chunk if chunk is not None else max(1, -(-_BATCH_STATES // active.size))
+        c = min(max(1, int(c)), remaining)
+        xa, ua, sa = cur[active], u[active], steps[active]
+        block = np.empty((c, active.size, x.shape[1]))
+        for j in range(c):
+            kk = k + j  # step kk -> kk + 1
+            hh = np.clip(d[active] - kk * h, 0.0, h)  # 0 once a row is past its duration
+            xa = wrap_yaw(model, model.saturate(step_fn(model, xa, ua, hh)))
+            block[j] = xa
+        idx = np.arange(1, c + 1)[:, None] + k  # step index of block[j]
+        live = idx <= sa[None, :]  # steps that exist for the row
+        ok = np.ones((c, active.size), dtype=bool)
+        ok[live] = np.asarray(checker.is_valid(block[live][:, :nc]), dtype=bool)
+        bad = ~ok & live
+        first_bad = np.where(bad.any(axis=0), bad.argmax(axis=0), c)  # first invalid j
+        good_end = np.minimum(first_bad, sa - k)  # steps in this block that are valid and live
+        has = good_end > 0
+        last_valid[active[has]] = k + good_end[has]
+        final[active[has]] = block[good_end[has] - 1, np.flatnonzero(has)]
+        if rec is not None:
+            for j in range(c):
+                keep = j < good_end
+                rec[k + 1 + j, active[keep]] = block[j, keep]
+        cur[active] = xa
+        go = (first_bad == c) & (sa > k + c)
+        active = active[go]
+        k += c
+    completed = last_valid == steps
+    times = np.where(
+        last_valid < 0, 0.0, np.minimum(np.maximum(last_valid, 0) * h, d)
+    )
+    return Propagation(last_valid, final, times, completed, steps, rec)
