@@ -57,7 +57,15 @@ MAX_STEPS = 10_000_000
 
 
 class Integrator(Protocol):
-    """``step(model, x, u, dt) -> x_next``; see the module documentation for shapes."""
+    """``step(model, x, u, dt) -> x_next``; see the module documentation for shapes.
+
+    Examples
+    --------
+    >>> step: Integrator = get_integrator("euler")
+    >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=2.0)
+    >>> step(car, np.zeros(3), np.array([1.0, 0.0]), 0.1).tolist()
+    [0.1, 0.0, 0.0]
+    """
 
     def __call__(
         self, model: DynamicsModel, x: FloatArray, u: FloatArray, dt: float | FloatArray
@@ -263,7 +271,13 @@ def get_integrator(method: str) -> Integrator:
 
 
 def check_dt(dt: object) -> float:
-    """``dt`` as a float > 0, else :class:`~nhplan.errors.InputError` naming ``dt``."""
+    """``dt`` as a float > 0, else :class:`~nhplan.errors.InputError` naming ``dt``.
+
+    Examples
+    --------
+    >>> check_dt("0.1")
+    0.1
+    """
     h = finite_float(dt, "dt")
     if h <= 0:
         raise InputError(f"must be > 0, got {h:g}", field="dt")
@@ -271,7 +285,14 @@ def check_dt(dt: object) -> float:
 
 
 def wrap_yaw(model: DynamicsModel, x: FloatArray) -> FloatArray:
-    """``x`` with its yaw column (named ``yaw``) wrapped to ``[-pi, pi)``, in place."""
+    """``x`` with its yaw column (named ``yaw``) wrapped to ``[-pi, pi)``, in place.
+
+    Examples
+    --------
+    >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=2.0)
+    >>> wrap_yaw(car, np.array([1.0, 2.0, 4.0])).round(6).tolist()
+    [1.0, 2.0, -2.283185]
+    """
     if "yaw" in model.state_names:
         k = model.state_names.index("yaw")
         x[..., k] = wrap_angle(x[..., k])
@@ -291,6 +312,13 @@ class Trajectory:
         yaw wrapped to ``[-pi, pi)``, state limits saturated.
     state_names
         The model's state names.
+
+    Examples
+    --------
+    >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=2.0)
+    >>> tr = integrate(car, np.zeros((4, 3)), [1.0, 0.1], duration=1.0, dt=0.1)
+    >>> tr.times.shape, tr.states.shape, tr.final.shape
+    ((11,), (11, 4, 3), (4, 3))
     """
 
     times: FloatArray

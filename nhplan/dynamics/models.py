@@ -46,6 +46,12 @@ class DynamicsModel(Protocol):
     state onto those limits (the propagators apply it after every step).  ``max_speed`` and
     ``min_turning_radius`` bound the motion of the reference point: at most ``max_speed`` m/s
     along a path of curvature at most ``1 / min_turning_radius``.
+
+    Examples
+    --------
+    >>> isinstance(KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=1.0),
+    ...            DynamicsModel)
+    True
     """
 
     @property
@@ -82,7 +88,14 @@ class DynamicsModel(Protocol):
 
 @runtime_checkable
 class DifferentiableModel(DynamicsModel, Protocol):
-    """A model with analytic Jacobians ``A = df/dx (..., n, n)`` and ``B = df/du (..., n, m)``."""
+    """A model with analytic Jacobians ``A = df/dx (..., n, n)`` and ``B = df/du (..., n, m)``.
+
+    Examples
+    --------
+    >>> car = SecondOrderCar(2.0, 0.5, 0.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+    >>> isinstance(car, DifferentiableModel)
+    True
+    """
 
     def jacobians(self, x: ArrayLike, u: ArrayLike) -> tuple[FloatArray, FloatArray]: ...
 

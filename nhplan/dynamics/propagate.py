@@ -61,6 +61,13 @@ class StateValidityChecker(Protocol):
 
     ``states`` is ``(K, n_config)`` (``x, y, yaw`` for the cars here); the result is
     ``bool[K]``.  :class:`nhplan.CollisionChecker` satisfies it.
+
+    Examples
+    --------
+    >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+    >>> isinstance(CollisionChecker(World(Bounds(0, 0, 9, 9), ()), vehicle("car")),
+    ...            StateValidityChecker)
+    True
     """
 
     def is_valid(self, states: FloatArray) -> NDArray[np.bool_]: ...
@@ -86,6 +93,13 @@ class Propagation:
     states
         ``(S + 1, N, n)`` with every step's state, NaN after a control stopped (only with
         ``record=True``, else ``None``).
+
+    Examples
+    --------
+    >>> p = Propagation(np.array([3]), np.zeros((1, 3)), np.array([0.3]), np.array([False]),
+    ...                 np.array([10]))
+    >>> bool(p.completed[0]), p.states is None
+    (False, True)
     """
 
     last_valid: NDArray[np.int64]
@@ -169,6 +183,18 @@ def propagate_while_valid(
     -------
     Propagation
         Last valid step, final states and times, completion flags.
+
+    Examples
+    --------
+    >>> from nhplan.dynamics import KinematicCar
+    >>> class FreeBelowX3:
+    ...     def is_valid(self, states):
+    ...         return states[:, 0] < 3.0
+    >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=2.0)
+    >>> out = propagate_while_valid(car, [0.0, 0.0, 0.0], [[1.0, 0.0], [2.0, 0.0]],
+    ...                             durations=2.0, dt=0.5, method="exact", checker=FreeBelowX3())
+    >>> out.last_valid.tolist(), out.completed.tolist(), out.final_states[:, 0].tolist()
+    ([4, 2], [True, False], [2.0, 2.0])
     """
     step_fn = get_integrator(method)
     h = check_dt(dt)
