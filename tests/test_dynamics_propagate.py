@@ -131,20 +131,23 @@ def test_second_order_car_and_per_control_durations(maze: tuple[World, Car]) -> 
             assert not checker.is_valid(alone.states[k + 1, :3])[0]
 
 
+@pytest.mark.parametrize("method", ["rk4", "exact"])
 @pytest.mark.parametrize("chunk", [1, 3, 50, 1000])
-def test_chunk_size_never_changes_the_answer(maze: tuple[World, Car], chunk: int) -> None:
+def test_chunk_size_never_changes_the_answer(
+    maze: tuple[World, Car], chunk: int, method: str
+) -> None:
     world, car = maze
     checker = CollisionChecker(world, car)
     model = KinematicCar.for_car(car, v_max=3.0, reverse=True)
     u = random_controls(model, 40, 4)
     start = np.asarray(world.start.as_array())
-    ref = propagate_while_valid(model, start, u, 10.0, 0.1, "rk4", checker)
-    out = propagate_while_valid(model, start, u, 10.0, 0.1, "rk4", checker, chunk=chunk)
+    ref = propagate_while_valid(model, start, u, 10.0, 0.1, method, checker)
+    out = propagate_while_valid(model, start, u, 10.0, 0.1, method, checker, chunk=chunk)
     np.testing.assert_array_equal(out.last_valid, ref.last_valid)
-    np.testing.assert_array_equal(out.final_states, ref.final_states)
+    np.testing.assert_allclose(out.final_states, ref.final_states, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(out.completed, ref.completed)
     singles = [
-        propagate_while_valid(model, start, u[i : i + 1], 10.0, 0.1, "rk4", checker)
+        propagate_while_valid(model, start, u[i : i + 1], 10.0, 0.1, method, checker)
         for i in range(0, 40, 7)
     ]
     for j, i in enumerate(range(0, 40, 7)):
@@ -157,8 +160,10 @@ def test_invalid_start_states_report_minus_one(maze: tuple[World, Car]) -> None:
     checker = CollisionChecker(world, car)
     model = KinematicCar.for_car(car)
     x0 = np.array([[4.0, 8.0, 0.0], [*world.start.as_array()]])  # the first sits on a wall
-    out = propagate_while_valid(model, x0, [[1.0, 0.0], [1.0, 0.0]], 1.0, 0.1, "exact", checker)
+    out = propagate_while_valid(model, x0, [[1.0, 0.0], [1.0, 0.0]], 1.0, 0.1, "exact", checker,
+                                record=True)
     assert out.last_valid.tolist()[0] == -1 and not out.completed[0]
+    assert out.states is not None and np.all(np.isnan(out.states[:, 0]))
     np.testing.assert_array_equal(out.final_states[0], x0[0])
     assert out.final_times[0] == 0.0 and out.completed[1]
 

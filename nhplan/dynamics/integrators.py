@@ -43,6 +43,7 @@ __all__ = [
     "Trajectory",
     "euler_step",
     "exact_arc",
+    "exact_flow",
     "exact_step",
     "get_integrator",
     "integrate",
@@ -228,13 +229,31 @@ def exact_step(
     >>> exact_step(car, np.zeros(3), np.array([2.0, 0.0]), 0.25).tolist()
     [0.5, 0.0, 0.0]
     """
+    return exact_flow(model, x, u, dt)
+
+
+def exact_flow(
+    model: DynamicsModel, x: FloatArray, u: FloatArray, t: float | FloatArray
+) -> FloatArray:
+    """The kinematic car's exact states after times ``t`` from ``x`` under constant ``u``.
+
+    ``t`` broadcasts against the batch axes of ``x``/``u`` (not the state axis), so one call
+    gives a whole trajectory: ``t (K, 1)`` against ``x (N, 3)`` gives the ``(K, N, 3)``
+    states at those times, without stepping (yaw not wrapped).
+
+    Examples
+    --------
+    >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=2.0)
+    >>> exact_flow(car, np.zeros(3), np.array([2.0, 0.0]), np.array([0.5, 1.0])).tolist()
+    [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]
+    """
     if not isinstance(model, KinematicCar):
         raise InputError(
             f"'exact' is the arc of a KinematicCar (constant v and steer), not of "
             f"{type(model).__name__}; use 'rk4' or 'verlet'",
             field="method",
         )
-    return exact_arc(x, u[..., 0], u[..., 1], model.wheelbase, dt)
+    return exact_arc(x, u[..., 0], u[..., 1], model.wheelbase, t)
 
 
 #: Integrators by name (read-only).  ``symplectic_euler`` and ``velocity_verlet`` are aliases.

@@ -192,12 +192,6 @@ def _speed_range(v_min: object, v_max: object) -> tuple[float, float]:
     return lo, hi
 
 
-def _bicycle_rates(
-    yaw: FloatArray, v: FloatArray, steer: FloatArray, wheelbase: float
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    return v * np.cos(yaw), v * np.sin(yaw), v / wheelbase * np.tan(steer)
-
-
 # --- the kinematic car -------------------------------------------------------------------------
 @dataclass(frozen=True)
 class KinematicCar:
@@ -304,8 +298,12 @@ class KinematicCar:
         """``xdot (..., 3)`` for states ``x (..., 3)`` and controls ``u (..., 2)``."""
         s = np.asarray(x, dtype=float)
         c = np.asarray(u, dtype=float)
-        rates = _bicycle_rates(s[..., 2], c[..., 0], c[..., 1], self.wheelbase)
-        return np.stack(np.broadcast_arrays(*rates), axis=-1)
+        out = np.empty((*np.broadcast_shapes(s.shape[:-1], c.shape[:-1]), 3))
+        yaw, v = s[..., 2], c[..., 0]
+        out[..., 0] = v * np.cos(yaw)
+        out[..., 1] = v * np.sin(yaw)
+        out[..., 2] = v * np.tan(c[..., 1]) / self.wheelbase
+        return out
 
     def saturate(self, x: FloatArray) -> FloatArray:
         """The state itself: the kinematic car has no state limits."""
@@ -459,11 +457,13 @@ class SecondOrderCar:
         """``xdot (..., 5)`` for states ``x (..., 5)`` and controls ``u (..., 2)``."""
         s = np.asarray(x, dtype=float)
         c = np.asarray(u, dtype=float)
-        shape = np.broadcast_shapes(s.shape[:-1], c.shape[:-1])
-        dx, dy, dyaw = _bicycle_rates(s[..., 2], s[..., 3], s[..., 4], self.wheelbase)
-        a = np.broadcast_to(c[..., 0], shape)
-        r = np.broadcast_to(c[..., 1], shape)
-        return np.stack(np.broadcast_arrays(dx, dy, dyaw, a, r), axis=-1)
+        out = np.empty((*np.broadcast_shapes(s.shape[:-1], c.shape[:-1]), 5))
+        yaw, v = s[..., 2], s[..., 3]
+        out[..., 0] = v * np.cos(yaw)
+        out[..., 1] = v * np.sin(yaw)
+        out[..., 2] = v * np.tan(s[..., 4]) / self.wheelbase
+        out[..., 3:] = c
+        return out
 
     def saturate(self, x: FloatArray) -> FloatArray:
         """``x`` with ``v`` and ``steer`` clipped to their limits (a new array)."""

@@ -41,6 +41,8 @@ from numpy.typing import ArrayLike, NDArray
 from nhplan.dynamics.integrators import (
     MAX_STEPS,
     check_dt,
+    exact_flow,
+    exact_step,
     get_integrator,
     wrap_yaw,
 )
@@ -176,8 +178,9 @@ def propagate_while_valid(
         Keep every step's state in :attr:`Propagation.states`.
     chunk
         Steps integrated before each checker call (default: enough for about 1024 states).
-        It changes speed only, never the answer: states after a control's first invalid step
-        are integrated but discarded.
+        It changes speed, and states only by rounding (~1e-14: yaw is wrapped, and the exact
+        arc restarted, once per chunk); states after a control's first invalid step are
+        integrated but discarded.
 
     Returns
     -------
@@ -223,33 +226,46 @@ def propagate_while_valid(
     nc = model.n_config
     cur = wrap_yaw(model, np.array(x, dtype=float))
 
-    ok0 = np.asarray(checker.is_valid(cur[:, :nc]), dtype=bool)
-    last_valid = np.where(ok0, 0, -1).astype(np.int64)
+    last_valid = np.zeros(n, dtype=np.int64)
     final = cur.copy()
     rec: FloatArray | None = None
     if record:
         rec = np.full((int(steps.max()) + 1, n, x.shape[1]), np.nan)
-        rec[0] = cur
-    active = np.flatnonzero(ok0)
+    active = np.arange(n)
     k = 0  # steps done by every active row
     while active.size:
         remaining = int(steps[active].max()) - k
         c = chunk if chunk is not None else max(1, -(-_BATCH_STATES // active.size))
         c = min(max(1, int(c)), remaining)
-        xa, ua, sa = cur[active], u[active], steps[active]
-        block = np.empty((c, active.size, x.shape[1]))
-        for j in range(c):
-            kk = k + j  # step kk -> kk + 1
-            hh = np.clip(d[active] - kk * h, 0.0, h)  # 0 once a row is past its duration
-            xa = wrap_yaw(model, model.saturate(step_fn(model, xa, ua, hh)))
-            block[j] = xa
-        idx = np.arange(1, c + 1)[:, None] + k  # step index of block[j]
-        live = idx <= sa[None, :]  # steps that exist for the row
+        xa, ua, sa, da = cur[active], u[active], steps[active], d[active]
+        if step_fn is exact_step:  # closed form: the whole chunk in one call, no stepping
+            t = np.minimum(np.arange(1, c + 1)[:, None] * h, np.maximum(da - k * h, 0.0))
+            block = exact_flow(model, xa, ua, t)
+        else:
+            block = np.empty((c, active.size, x.shape[1]))
+            for j in range(c):
+                left = da - (k + j) * h  # step k + j -> k + j + 1
+                # a full step for every row is the common case: a scalar dt is cheaper
+                hh: float | FloatArray = h if left.min() >= h else np.clip(left, 0.0, h)
+                xa = model.saturate(step_fn(model, xa, ua, hh))
+                block[j] = xa
+        wrap_yaw(model, block)
+        xa = block[-1]
+        live = (np.arange(1, c + 1)[:, None] + k) <= sa[None, :]  # steps the rows have
         ok = np.ones((c, active.size), dtype=bool)
-        ok[live] = np.asarray(checker.is_valid(block[live][:, :nc]), dtype=bool)
+        query = block[live][:, :nc]
+        if k == 0:  # the start states go into the first call too (one call fewer)
+            both = np.asarray(checker.is_valid(np.concatenate([cur[:, :nc], query])), bool)
+            start_ok, ok[live] = both[:n], both[n:]
+            last_valid[~start_ok] = -1
+            if rec is not None:
+                rec[0, start_ok] = cur[start_ok]
+        else:
+            start_ok = np.ones(active.size, dtype=bool)
+            ok[live] = np.asarray(checker.is_valid(query), dtype=bool)
         bad = ~ok & live
         first_bad = np.where(bad.any(axis=0), bad.argmax(axis=0), c)  # first invalid j
-        good_end = np.minimum(first_bad, sa - k)  # steps in this block that are valid and live
+        good_end = np.where(start_ok, np.minimum(first_bad, sa - k), 0)  # valid, live steps
         has = good_end > 0
         last_valid[active[has]] = k + good_end[has]
         final[active[has]] = block[good_end[has] - 1, np.flatnonzero(has)]
@@ -258,11 +274,8 @@ def propagate_while_valid(
                 keep = j < good_end
                 rec[k + 1 + j, active[keep]] = block[j, keep]
         cur[active] = xa
-        go = (first_bad == c) & (sa > k + c)
-        active = active[go]
+        active = active[start_ok & (first_bad == c) & (sa > k + c)]
         k += c
     completed = last_valid == steps
-    times = np.where(
-        last_valid < 0, 0.0, np.minimum(np.maximum(last_valid, 0) * h, d)
-    )
+    times = np.where(last_valid < 0, 0.0, np.minimum(np.maximum(last_valid, 0) * h, d))
     return Propagation(last_valid, final, times, completed, steps, rec)

@@ -1,0 +1,189 @@
+"""Propagation + validity rate of ``propagate_while_valid`` against a per-state Python loop.
+
+Problem
+    ``maps/maze.yaml`` with its car; the kinematic car with reverse, ``|v| <= 3`` m/s; ``dt``
+    0.1 s; ``--batch`` controls (default 64) drawn uniformly within the control bounds, each
+    from its own start state (uniform free states of the maze, as tree nodes would be), for
+    ``--duration`` seconds (default 3 s, 30 steps).  The footprint is inflated by
+    ``rectangle_motion_margin`` for steps of ``v_max * dt`` so the checks prove the motion
+    between steps (both methods use the same inflation).
+nhplan
+    One ``propagate_while_valid`` call with RK4 (the headline) and with the exact arc.
+Baseline (what an OMPL-Python user writes)
+    Per control, per step: a plain-Python RK4 step of the bicycle (``math``), then a shapely
+    footprint polygon for that state tested against the prepared obstacle union and the
+    bounds box; stop at the first invalid step.
+Figure
+    States per second, counting for both methods the same states: each valid step plus the
+    first invalid one (nhplan's chunking integrates a few states past a collision and drops
+    them; they are not counted).  Each figure is the best of ``--repeats`` interleaved rounds
+    (the machine is shared); medians are given beside.  The two methods' last valid steps are
+    compared (they differ only where FCL and shapely disagree about touching, or rounding).
+
+Run: ``.venv/bin/python benchmarks/propagation.py [--quick]``; the last stdout line is JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+import nhplan
+from nhplan import Car, CollisionChecker, World
+from nhplan.collision import rectangle_motion_margin
+from nhplan.dynamics import KinematicCar, max_step_length, propagate_while_valid
+
+MAP = Path(__file__).resolve().parents[1] / "maps" / "maze.yaml"
+
+
+def free_starts(
+    world: World, checker: CollisionChecker, n: int, rng: np.random.Generator
+) -> NDArray[np.float64]:
+    b = world.bounds
+    out: list[NDArray[np.float64]] = []
+    while sum(len(o) for o in out) < n:
+        s = np.column_stack([rng.uniform(b.xmin, b.xmax, 4 * n), rng.uniform(b.ymin, b.ymax, 4 * n),
+                             rng.uniform(-np.pi, np.pi, 4 * n)])
+        out.append(s[checker.is_valid(s)])
+    return np.concatenate(out)[:n]
+
+
+class NaiveLoop:
+    """The per-state baseline: Python RK4 of the bicycle plus a shapely footprint test."""
+
+    def __init__(self, world: World, car: Car, margin: float, wheelbase: float) -> None:
+        fp = car.footprint
+        self.corners = [(fp.xmin - margin, fp.ymin - margin), (fp.xmax + margin, fp.ymin - margin),
+                        (fp.xmax + margin, fp.ymax + margin), (fp.xmin - margin, fp.ymax + margin)]
+        self.obstacles = shapely.union_all(np.array(world.obstacles, dtype=object))
+        shapely.prepare(self.obstacles)
+        b = world.bounds
+        self.inside = shapely.box(b.xmin, b.ymin, b.xmax, b.ymax)
+        shapely.prepare(self.inside)
+        self.L = wheelbase
+
+    def f(self, x: float, y: float, yaw: float, v: float, steer: float) -> tuple[float, ...]:
+        return v * math.cos(yaw), v * math.sin(yaw), v / self.L * math.tan(steer)
+
+    def rk4(self, s: tuple[float, float, float], v: float, steer: float, h: float
+            ) -> tuple[float, float, float]:
+        x, y, yaw = s
+        k1 = self.f(x, y, yaw, v, steer)
+        k2 = self.f(x + h / 2 * k1[0], y + h / 2 * k1[1], yaw + h / 2 * k1[2], v, steer)
+        k3 = self.f(x + h / 2 * k2[0], y + h / 2 * k2[1], yaw + h / 2 * k2[2], v, steer)
+        k4 = self.f(x + h * k3[0], y + h * k3[1], yaw + h * k3[2], v, steer)
+        return (x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
+                y + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]),
+                yaw + h / 6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2]))
+
+    def valid(self, s: tuple[float, float, float]) -> bool:
+        c, sn = math.cos(s[2]), math.sin(s[2])
+        poly = shapely.Polygon([(s[0] + c * a - sn * b, s[1] + sn * a + c * b)
+                                for a, b in self.corners])
+        return bool(self.inside.covers(poly)) and not self.obstacles.intersects(poly)
+
+    def run(self, starts: NDArray[np.float64], controls: NDArray[np.float64], steps: int,
+            dt: float) -> tuple[list[int], int]:
+        last, checked = [], 0
+        for s0, (v, steer) in zip(starts, controls, strict=True):
+            s = (float(s0[0]), float(s0[1]), float(s0[2]))
+            checked += 1
+            if not self.valid(s):
+                last.append(-1)
+                continue
+            k = 0
+            while k < steps:
+                s = self.rk4(s, float(v), float(steer), dt)
+                checked += 1
+                if not self.valid(s):
+                    break
+                k += 1
+            last.append(k)
+        return last, checked
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--duration", type=float, default=3.0)
+    ap.add_argument("--dt", type=float, default=0.1)
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--quick", action="store_true", help="3 repeats")
+    args = ap.parse_args()
+    repeats = 3 if args.quick else args.repeats
+
+    world = nhplan.load_world(MAP)
+    car = world.vehicle
+    assert isinstance(car, Car)
+    model = KinematicCar.for_car(car, v_max=3.0, reverse=True)
+    step = max_step_length(model, args.dt)
+    margin = rectangle_motion_margin(car.footprint, model.min_turning_radius, step)
+    checker = CollisionChecker(world, car, margin=margin)
+    rng = np.random.default_rng(7)
+    n = args.batch
+    starts = free_starts(world, checker, n, rng)
+    controls = rng.uniform(model.low, model.high, (n, 2))
+    steps = math.ceil(args.duration / args.dt - 1e-9)
+    naive = NaiveLoop(world, car, margin, model.wheelbase)
+
+    def ours(method: str) -> tuple[float, Any]:
+        t0 = time.perf_counter()
+        out = propagate_while_valid(model, starts, controls, args.duration, args.dt, method,
+                                    checker, max_step=step)
+        return time.perf_counter() - t0, out
+
+    ours("rk4")  # warm-up (first FCL calls, caches)
+    rates: dict[str, list[float]] = {"rk4": [], "exact": [], "baseline": []}
+    counted = 0
+    last_naive: list[int] = []
+    out_rk4: Any = None
+    for _ in range(repeats):
+        for method in ("rk4", "exact"):
+            t, out = ours(method)
+            useful = int(np.sum(out.last_valid + 1) + np.sum(~out.completed))
+            rates[method].append(useful / t)
+            if method == "rk4":
+                counted, out_rk4 = useful, out
+        t0 = time.perf_counter()
+        last_naive, checked = naive.run(starts, controls, steps, args.dt)
+        rates["baseline"].append(checked / (time.perf_counter() - t0))
+    agree = int(np.sum(np.asarray(last_naive) == out_rk4.last_valid))
+    best = {k: max(v) for k, v in rates.items()}
+    report: dict[str, Any] = {
+        "benchmark": "propagation",
+        "map": "maze",
+        "model": "KinematicCar(reverse, |v| <= 3 m/s)",
+        "controls": n,
+        "dt": args.dt,
+        "duration": args.duration,
+        "margin_m": round(margin, 4),
+        "states_counted": counted,
+        "completed_fraction": round(float(np.mean(out_rk4.completed)), 3),
+        "states_per_s": int(best["rk4"]),
+        "states_per_s_median": int(statistics.median(rates["rk4"])),
+        "exact_states_per_s": int(best["exact"]),
+        "baseline_states_per_s": int(best["baseline"]),
+        "baseline_states_per_s_median": int(statistics.median(rates["baseline"])),
+        "ratio_vs_baseline": round(best["rk4"] / best["baseline"], 1),
+        "exact_ratio_vs_baseline": round(best["exact"] / best["baseline"], 1),
+        "last_valid_agreement": f"{agree}/{n}",
+        "repeats": repeats,
+    }
+    print(f"nhplan rk4   {report['states_per_s']:>10,d} states/s")
+    print(f"nhplan exact {report['exact_states_per_s']:>10,d} states/s")
+    print(f"baseline     {report['baseline_states_per_s']:>10,d} states/s  "
+          f"(x{report['ratio_vs_baseline']} rk4, x{report['exact_ratio_vs_baseline']} exact)")
+    print(json.dumps(report, sort_keys=True))
+
+
+if __name__ == "__main__":
+    main()
