@@ -20,6 +20,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 # so that neither the demo's planning clock nor two parallel test workers pay for it.
 warm: $(STAMP)
 	$(BIN)/python -m nhplan.metrics.warmup
+	$(BIN)/python -m nhplan.dynamics.warmup
 
 demo: warm
 	mkdir -p demo
@@ -36,6 +37,7 @@ lint: $(STAMP)
 bench: warm
 	$(BIN)/python benchmarks/collision.py
 	$(BIN)/python benchmarks/metrics.py
+	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/tpcap.py
 

@@ -8,7 +8,10 @@ Problem
     ``rectangle_motion_margin`` for steps of ``v_max * dt`` so the checks prove the motion
     between steps (both methods use the same inflation).
 nhplan
-    One ``propagate_while_valid`` call with RK4 (the headline) and with the exact arc.
+    One ``propagate_while_valid`` call: RK4 through the compiled chunk kernel (the headline,
+    like for like with the baseline's RK4), RK4 with numpy stepping (``compiled=False``), and
+    the exact arc (closed form, no stepping).  Also the second-order car with velocity Verlet
+    (its own controls and starts; no baseline).
 Baseline (what an OMPL-Python user writes)
     Per control, per step: a plain-Python RK4 step of the bicycle (``math``), then a shapely
     footprint polygon for that state tested against the prepared obstacle union and the
@@ -40,7 +43,7 @@ from numpy.typing import NDArray
 import nhplan
 from nhplan import Car, CollisionChecker, World
 from nhplan.collision import rectangle_motion_margin
-from nhplan.dynamics import KinematicCar, max_step_length, propagate_while_valid
+from nhplan.dynamics import KinematicCar, SecondOrderCar, max_step_length, propagate_while_valid
 
 MAP = Path(__file__).resolve().parents[1] / "maps" / "maze.yaml"
 
@@ -135,23 +138,34 @@ def main() -> None:
     steps = math.ceil(args.duration / args.dt - 1e-9)
     naive = NaiveLoop(world, car, margin, model.wheelbase)
 
-    def ours(method: str) -> tuple[float, Any]:
+    sec = SecondOrderCar.for_car(car, max_accel=2.0, max_steer_rate=0.6, v_max=3.0,
+                                 reverse=True)
+    sec_starts = np.column_stack([starts, rng.uniform(-3.0, 3.0, n),
+                                  rng.uniform(-sec.max_steer, sec.max_steer, n)])
+    sec_controls = rng.uniform(sec.low, sec.high, (n, 2))
+
+    def ours(variant: str) -> tuple[float, Any]:
+        m: KinematicCar | SecondOrderCar = sec if variant == "verlet" else model
+        x0, u = (sec_starts, sec_controls) if variant == "verlet" else (starts, controls)
+        method = "rk4" if variant.startswith("rk4") else variant
         t0 = time.perf_counter()
-        out = propagate_while_valid(model, starts, controls, args.duration, args.dt, method,
-                                    checker, max_step=step)
+        out = propagate_while_valid(m, x0, u, args.duration, args.dt, method, checker,
+                                    max_step=step, compiled=variant != "rk4_numpy")
         return time.perf_counter() - t0, out
 
-    ours("rk4")  # warm-up (first FCL calls, caches)
-    rates: dict[str, list[float]] = {"rk4": [], "exact": [], "baseline": []}
+    variants = ("rk4", "rk4_numpy", "exact", "verlet")
+    for v in variants:
+        ours(v)  # warm-up (kernels from the disk cache, first FCL calls)
+    rates: dict[str, list[float]] = {v: [] for v in (*variants, "baseline")}
     counted = 0
     last_naive: list[int] = []
     out_rk4: Any = None
     for _ in range(repeats):
-        for method in ("rk4", "exact"):
-            t, out = ours(method)
+        for v in variants:
+            t, out = ours(v)
             useful = int(np.sum(out.last_valid + 1) + np.sum(~out.completed))
-            rates[method].append(useful / t)
-            if method == "rk4":
+            rates[v].append(useful / t)
+            if v == "rk4":
                 counted, out_rk4 = useful, out
         t0 = time.perf_counter()
         last_naive, checked = naive.run(starts, controls, steps, args.dt)
@@ -170,18 +184,23 @@ def main() -> None:
         "completed_fraction": round(float(np.mean(out_rk4.completed)), 3),
         "states_per_s": int(best["rk4"]),
         "states_per_s_median": int(statistics.median(rates["rk4"])),
+        "rk4_numpy_states_per_s": int(best["rk4_numpy"]),
         "exact_states_per_s": int(best["exact"]),
+        "second_order_verlet_states_per_s": int(best["verlet"]),
         "baseline_states_per_s": int(best["baseline"]),
         "baseline_states_per_s_median": int(statistics.median(rates["baseline"])),
         "ratio_vs_baseline": round(best["rk4"] / best["baseline"], 1),
+        "rk4_numpy_ratio_vs_baseline": round(best["rk4_numpy"] / best["baseline"], 1),
         "exact_ratio_vs_baseline": round(best["exact"] / best["baseline"], 1),
         "last_valid_agreement": f"{agree}/{n}",
         "repeats": repeats,
     }
-    print(f"nhplan rk4   {report['states_per_s']:>10,d} states/s")
-    print(f"nhplan exact {report['exact_states_per_s']:>10,d} states/s")
-    print(f"baseline     {report['baseline_states_per_s']:>10,d} states/s  "
-          f"(x{report['ratio_vs_baseline']} rk4, x{report['exact_ratio_vs_baseline']} exact)")
+    for label, key in (("rk4 (compiled)", "states_per_s"),
+                       ("rk4 (numpy)", "rk4_numpy_states_per_s"),
+                       ("exact arc", "exact_states_per_s"),
+                       ("2nd-order verlet", "second_order_verlet_states_per_s"),
+                       ("baseline", "baseline_states_per_s")):
+        print(f"{label:18s} {report[key]:>10,d} states/s  x{report[key] / best['baseline']:.1f}")
     print(json.dumps(report, sort_keys=True))
 
 

@@ -13,6 +13,7 @@ MODULES = [
     "nhplan.dynamics.integrators",
     "nhplan.dynamics.propagate",
     "nhplan.dynamics.linearize",
+    "nhplan.dynamics.warmup",
 ]
 
 

@@ -217,3 +217,36 @@ def test_bad_input_names_the_field(kwargs: dict[str, object], field: str) -> Non
     with pytest.raises(InputError) as e:
         propagate_while_valid(model, **args)  # type: ignore[arg-type]
     assert e.value.field == field
+
+
+@pytest.mark.parametrize(
+    ("kind", "method"),
+    [("kinematic", "euler"), ("kinematic", "rk4"), ("second_order", "euler"),
+     ("second_order", "rk4"), ("second_order", "semi_implicit_euler"),
+     ("second_order", "verlet")],
+)
+def test_compiled_kernels_agree_with_the_numpy_integrators(
+    maze: tuple[World, Car], kind: str, method: str
+) -> None:
+    world, car = maze
+    checker = CollisionChecker(world, car)
+    model: KinematicCar | SecondOrderCar
+    if kind == "kinematic":
+        model = KinematicCar.for_car(car, v_max=3.0, reverse=True)
+        x0 = np.asarray(world.start.as_array())
+    else:  # limits low enough that many controls saturate speed or steer
+        model = SecondOrderCar.for_car(car, max_accel=2.0, max_steer_rate=0.6, v_max=2.0,
+                                       reverse=True)
+        x0 = np.array([*world.start.as_array(), 1.5, 0.3])
+    u = random_controls(model, 48, 5)
+    durations = np.random.default_rng(6).uniform(0.5, 12.0, 48)
+    fast = propagate_while_valid(model, x0, u, durations, 0.1, method, checker, record=True)
+    slow = propagate_while_valid(model, x0, u, durations, 0.1, method, checker, record=True,
+                                 compiled=False)
+    np.testing.assert_array_equal(fast.last_valid, slow.last_valid)
+    np.testing.assert_array_equal(fast.completed, slow.completed)
+    np.testing.assert_allclose(fast.final_states, slow.final_states, rtol=0, atol=1e-12)
+    assert fast.states is not None and slow.states is not None
+    np.testing.assert_allclose(fast.states, slow.states, rtol=0, atol=1e-12)
+    if kind == "second_order":
+        assert np.any(np.abs(slow.states[..., 3]) == 2.0)  # saturation was exercised

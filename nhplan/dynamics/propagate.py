@@ -150,6 +150,7 @@ def propagate_while_valid(
     max_step: float | None = None,
     record: bool = False,
     chunk: int | None = None,
+    compiled: bool = True,
 ) -> Propagation:
     """Integrate ``N`` constant controls and stop each at its first invalid step.
 
@@ -181,6 +182,11 @@ def propagate_while_valid(
         It changes speed, and states only by rounding (~1e-14: yaw is wrapped, and the exact
         arc restarted, once per chunk); states after a control's first invalid step are
         integrated but discarded.
+    compiled
+        Use the compiled (numba) chunk integrators for :class:`~nhplan.dynamics.KinematicCar`
+        (``euler``, ``rk4``) and :class:`~nhplan.dynamics.SecondOrderCar` (all but ``exact``);
+        they agree with the numpy integrators to rounding and are ~30x faster per chunk.
+        ``False`` always steps with the numpy integrators.
 
     Returns
     -------
@@ -226,6 +232,11 @@ def propagate_while_valid(
     nc = model.n_config
     cur = wrap_yaw(model, np.array(x, dtype=float))
 
+    kernel = None
+    if compiled and step_fn is not exact_step:
+        from nhplan.dynamics._kernels import chunk_kernel  # loads numba on first use only
+
+        kernel = chunk_kernel(model, step_fn)
     last_valid = np.zeros(n, dtype=np.int64)
     final = cur.copy()
     rec: FloatArray | None = None
@@ -241,6 +252,8 @@ def propagate_while_valid(
         if step_fn is exact_step:  # closed form: the whole chunk in one call, no stepping
             t = np.minimum(np.arange(1, c + 1)[:, None] * h, np.maximum(da - k * h, 0.0))
             block = exact_flow(model, xa, ua, t)
+        elif kernel is not None:
+            block = kernel(xa, ua, da - k * h, h, c)
         else:
             block = np.empty((c, active.size, x.shape[1]))
             for j in range(c):
