@@ -20,8 +20,10 @@ Figure
     States per second, counting for both methods the same states: each valid step plus the
     first invalid one (nhplan's chunking integrates a few states past a collision and drops
     them; they are not counted).  Each figure is the best of ``--repeats`` interleaved rounds
-    (the machine is shared); medians are given beside.  The two methods' last valid steps are
-    compared (they differ only where FCL and shapely disagree about touching, or rounding).
+    (the machine is shared); medians are given beside.  A round times ``--inner`` (10)
+    consecutive nhplan calls (each is only ~1-3 ms) and one baseline run (~30-50 ms).  The
+    two methods' last valid steps are compared (they differ only where FCL and shapely
+    disagree about touching, or by rounding).
 
 Run: ``.venv/bin/python benchmarks/propagation.py [--quick]``; the last stdout line is JSON.
 """
@@ -120,6 +122,8 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=3.0)
     ap.add_argument("--dt", type=float, default=0.1)
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--inner", type=int, default=10,
+                    help="consecutive calls per timing (a planner calls it back to back)")
     ap.add_argument("--quick", action="store_true", help="3 repeats")
     args = ap.parse_args()
     repeats = 3 if args.quick else args.repeats
@@ -149,9 +153,10 @@ def main() -> None:
         x0, u = (sec_starts, sec_controls) if variant == "verlet" else (starts, controls)
         method = "rk4" if variant.startswith("rk4") else variant
         t0 = time.perf_counter()
-        out = propagate_while_valid(m, x0, u, args.duration, args.dt, method, checker,
-                                    max_step=step, compiled=variant != "rk4_numpy")
-        return time.perf_counter() - t0, out
+        for _ in range(args.inner):
+            out = propagate_while_valid(m, x0, u, args.duration, args.dt, method, checker,
+                                        max_step=step, compiled=variant != "rk4_numpy")
+        return (time.perf_counter() - t0) / args.inner, out
 
     variants = ("rk4", "rk4_numpy", "exact", "verlet")
     for v in variants:
@@ -194,6 +199,7 @@ def main() -> None:
         "exact_ratio_vs_baseline": round(best["exact"] / best["baseline"], 1),
         "last_valid_agreement": f"{agree}/{n}",
         "repeats": repeats,
+        "inner": args.inner,
     }
     for label, key in (("rk4 (compiled)", "states_per_s"),
                        ("rk4 (numpy)", "rk4_numpy_states_per_s"),

@@ -53,8 +53,9 @@ from nhplan.geometry import finite_float
 __all__ = ["Propagation", "StateValidityChecker", "max_step_length", "propagate_while_valid"]
 
 FloatArray = NDArray[np.float64]
-#: Aim for at least this many states per checker call (batches amortise its call overhead).
-_BATCH_STATES = 1024
+#: Aim for about this many states per checker call (measured on the maze: calls cost ~0.2 ms
+#: fixed, and larger chunks waste more states past collisions).
+_BATCH_STATES = 2048
 
 
 @runtime_checkable
@@ -178,7 +179,7 @@ def propagate_while_valid(
     record
         Keep every step's state in :attr:`Propagation.states`.
     chunk
-        Steps integrated before each checker call (default: enough for about 1024 states).
+        Steps integrated before each checker call (default: enough for about 2048 states).
         It changes speed, and states only by rounding (~1e-14: yaw is wrapped, and the exact
         arc restarted, once per chunk); states after a control's first invalid step are
         integrated but discarded.
