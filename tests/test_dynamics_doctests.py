@@ -9,6 +9,7 @@ import pytest
 
 MODULES = [
     "nhplan.dynamics",
+    "nhplan.dynamics.base",
     "nhplan.dynamics.models",
     "nhplan.dynamics.integrators",
     "nhplan.dynamics.propagate",

@@ -7,20 +7,22 @@ are the vehicle's configuration, what a collision checker sees (``x, y, yaw`` fo
 rear-axle centre); any further states are rates driven by the controls (``v, steer`` for the
 second-order car).
 
-Both models here satisfy :class:`DynamicsModel` (and :class:`DifferentiableModel`: they give
-analytic Jacobians).  Parameters are frozen dataclasses checked on construction: a bad value
-raises :class:`~nhplan.errors.InputError` whose message names the field.
+Both models here satisfy :class:`~nhplan.dynamics.base.DynamicsModel` (and
+:class:`~nhplan.dynamics.base.DifferentiableModel`: they give analytic Jacobians; both
+protocols and the input checks live in :mod:`nhplan.dynamics.base` and are re-exported here).
+Parameters are frozen dataclasses checked on construction: a bad value raises
+:class:`~nhplan.errors.InputError` whose message names the field.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nhplan.dynamics.base import DifferentiableModel, DynamicsModel, check_controls, check_states
 from nhplan.errors import InputError
 from nhplan.geometry import finite_float
 from nhplan.vehicles import Car
@@ -35,137 +37,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-
-
-@runtime_checkable
-class DynamicsModel(Protocol):
-    """What integrators, propagation and linearization need from a model.
-
-    ``low``/``high`` bound the controls (``(m,)`` each, ``low < high``); ``state_low`` /
-    ``state_high`` bound the states (``-inf``/``inf`` where unbounded).  ``saturate`` maps a
-    state onto those limits (the propagators apply it after every step).  ``max_speed`` and
-    ``min_turning_radius`` bound the motion of the reference point: at most ``max_speed`` m/s
-    along a path of curvature at most ``1 / min_turning_radius``.
-
-    Examples
-    --------
-    >>> isinstance(KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=1.0),
-    ...            DynamicsModel)
-    True
-    """
-
-    @property
-    def state_names(self) -> tuple[str, ...]: ...
-
-    @property
-    def control_names(self) -> tuple[str, ...]: ...
-
-    @property
-    def n_config(self) -> int: ...
-
-    @property
-    def low(self) -> FloatArray: ...
-
-    @property
-    def high(self) -> FloatArray: ...
-
-    @property
-    def state_low(self) -> FloatArray: ...
-
-    @property
-    def state_high(self) -> FloatArray: ...
-
-    @property
-    def max_speed(self) -> float: ...
-
-    @property
-    def min_turning_radius(self) -> float: ...
-
-    def __call__(self, x: ArrayLike, u: ArrayLike) -> FloatArray: ...
-
-    def saturate(self, x: FloatArray) -> FloatArray: ...
-
-
-@runtime_checkable
-class DifferentiableModel(DynamicsModel, Protocol):
-    """A model with analytic Jacobians ``A = df/dx (..., n, n)`` and ``B = df/du (..., n, m)``.
-
-    Examples
-    --------
-    >>> car = SecondOrderCar(2.0, 0.5, 0.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
-    >>> isinstance(car, DifferentiableModel)
-    True
-    """
-
-    def jacobians(self, x: ArrayLike, u: ArrayLike) -> tuple[FloatArray, FloatArray]: ...
-
-
-# --- input checks shared by every model -------------------------------------------------------
-def _as_array(value: ArrayLike, width: int, names: tuple[str, ...], field: str) -> FloatArray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"must be numbers, got {value!r}", field=field) from None
-    if arr.ndim == 0 or arr.shape[-1] != width:
-        raise InputError(
-            f"expected shape (..., {width}) for {names}, got {arr.shape}", field=field
-        )
-    if arr.size == 0:
-        raise InputError("is empty", field=field)
-    if not np.all(np.isfinite(arr)):
-        raise InputError("contains NaN or infinite values", field=field)
-    return arr
-
-
-def check_states(model: DynamicsModel, x: ArrayLike, field: str = "x0") -> FloatArray:
-    """``x`` as a float array ``(..., n)`` within the model's state limits.
-
-    Raises :class:`~nhplan.errors.InputError` naming ``field`` for a wrong shape, non-finite
-    values or a state outside ``[state_low, state_high]``.
-
-    Examples
-    --------
-    >>> car = KinematicCar(wheelbase=2.5, max_steer=0.6, v_min=0.0, v_max=2.0)
-    >>> check_states(car, [0.0, 1.0, 0.5]).tolist()
-    [0.0, 1.0, 0.5]
-    """
-    arr = _as_array(x, len(model.state_names), model.state_names, field)
-    bad = (arr < model.state_low) | (arr > model.state_high)
-    if np.any(bad):
-        k = int(np.flatnonzero(np.any(bad.reshape(-1, arr.shape[-1]), axis=0))[0])
-        raise InputError(
-            f"state '{model.state_names[k]}' outside "
-            f"[{model.state_low[k]:g}, {model.state_high[k]:g}]",
-            field=field,
-        )
-    return arr
-
-
-def check_controls(model: DynamicsModel, u: ArrayLike, field: str = "u") -> FloatArray:
-    """``u`` as a float array ``(..., m)`` within ``[low, high]``.
-
-    Raises :class:`~nhplan.errors.InputError` naming ``field`` otherwise.
-
-    Examples
-    --------
-    >>> car = KinematicCar(wheelbase=2.5, max_steer=0.6, v_min=0.0, v_max=2.0)
-    >>> check_controls(car, [[1.0, 0.1], [2.0, -0.6]]).shape
-    (2, 2)
-    >>> check_controls(car, [3.0, 0.0])
-    Traceback (most recent call last):
-    ...
-    nhplan.errors.InputError: field 'u': control 'v' outside [0, 2]
-    """
-    arr = _as_array(u, len(model.control_names), model.control_names, field)
-    bad = (arr < model.low) | (arr > model.high)
-    if np.any(bad):
-        k = int(np.flatnonzero(np.any(bad.reshape(-1, arr.shape[-1]), axis=0))[0])
-        raise InputError(
-            f"control '{model.control_names[k]}' outside "
-            f"[{model.low[k]:g}, {model.high[k]:g}]",
-            field=field,
-        )
-    return arr
 
 
 def _positive(name: str, value: object) -> float:
