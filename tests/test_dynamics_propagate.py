@@ -250,3 +250,18 @@ def test_compiled_kernels_agree_with_the_numpy_integrators(
     np.testing.assert_allclose(fast.states, slow.states, rtol=0, atol=1e-12)
     if kind == "second_order":
         assert np.any(np.abs(slow.states[..., 3]) == 2.0)  # saturation was exercised
+
+
+class ScalarChecker:
+    """Answers one bool for the whole batch: a broken checker."""
+
+    def is_valid(self, states: np.ndarray) -> np.ndarray:
+        return np.asarray(True)
+
+
+def test_a_checker_answering_the_wrong_shape_is_reported() -> None:
+    model = KinematicCar(2.0, 0.5, 0.0, 2.0)
+    with pytest.raises(InputError) as e:
+        propagate_while_valid(model, [0.0, 0.0, 0.0], [[1.0, 0.0]], 1.0, 0.1, "exact",
+                              ScalarChecker())
+    assert e.value.field == "checker"

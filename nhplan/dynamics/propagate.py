@@ -139,6 +139,16 @@ def _durations(durations: ArrayLike, n: int) -> FloatArray:
     return np.broadcast_to(d, (n,)).astype(float)
 
 
+def _ask(checker: StateValidityChecker, states: FloatArray) -> NDArray[np.bool_]:
+    """``checker.is_valid(states)`` as ``bool[K]``; a wrong answer shape is the caller's error."""
+    ok = np.asarray(checker.is_valid(states))
+    if ok.shape != (len(states),):
+        raise InputError(
+            f"is_valid returned shape {ok.shape} for {len(states)} states", field="checker"
+        )
+    return ok.astype(bool, copy=False)
+
+
 def propagate_while_valid(
     model: DynamicsModel,
     x0: ArrayLike,
@@ -269,14 +279,14 @@ def propagate_while_valid(
         ok = np.ones((c, active.size), dtype=bool)
         query = block[live][:, :nc]
         if k == 0:  # the start states go into the first call too (one call fewer)
-            both = np.asarray(checker.is_valid(np.concatenate([cur[:, :nc], query])), bool)
+            both = _ask(checker, np.concatenate([cur[:, :nc], query]))
             start_ok, ok[live] = both[:n], both[n:]
             last_valid[~start_ok] = -1
             if rec is not None:
                 rec[0, start_ok] = cur[start_ok]
         else:
             start_ok = np.ones(active.size, dtype=bool)
-            ok[live] = np.asarray(checker.is_valid(query), dtype=bool)
+            ok[live] = _ask(checker, query)
         bad = ~ok & live
         first_bad = np.where(bad.any(axis=0), bad.argmax(axis=0), c)  # first invalid j
         good_end = np.where(start_ok, np.minimum(first_bad, sa - k), 0)  # valid, live steps
