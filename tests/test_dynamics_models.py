@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -154,3 +156,12 @@ def test_second_order_car_has_no_sideways_slip(
     assert math.hypot(dx, dy) == pytest.approx(abs(v), abs=1e-12)
     assert dx * math.sin(yaw) - dy * math.cos(yaw) == pytest.approx(0.0, abs=1e-12)
     assert (dv, dsteer) == (a, r)
+
+
+def test_importing_dynamics_loads_no_compiler_or_adapter() -> None:
+    code = (
+        "import sys, nhplan.dynamics; "
+        "print(','.join(m for m in ('numba', 'ompl', 'fcl', 'matplotlib') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

@@ -265,3 +265,11 @@ def test_a_checker_answering_the_wrong_shape_is_reported() -> None:
         propagate_while_valid(model, [0.0, 0.0, 0.0], [[1.0, 0.0]], 1.0, 0.1, "exact",
                               ScalarChecker())
     assert e.value.field == "checker"
+
+
+def test_exact_is_refused_for_the_second_order_car() -> None:
+    model = SecondOrderCar(2.0, 0.5, 0.0, 2.0, max_accel=1.0, max_steer_rate=1.0)
+    with pytest.raises(InputError) as e:
+        propagate_while_valid(model, [0.0, 0.0, 0.0, 1.0, 0.0], [[0.5, 0.0]], 1.0, 0.1,
+                              "exact", CountingChecker())
+    assert e.value.field == "method"
