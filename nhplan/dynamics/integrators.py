@@ -17,9 +17,11 @@ name                    order  what
 ``exact``               exact  the kinematic car's arc for constant ``(v, steer)``
 ======================  =====  =====================================================
 
-Numba was not used: over batches of 64 states a step is a handful of numpy operations on
-``(64, n)`` arrays, dominated by call overhead that a compiled kernel called from Python per
-step would also pay (``benchmarks/propagation.py`` measures the whole loop).
+These numpy steps are the reference implementation, generic over any model.  Their cost at
+``N = 64`` is call overhead (~50-100 us per RK4 step), so
+:func:`~nhplan.dynamics.propagate_while_valid` integrates whole chunks of steps either in
+closed form (``exact``) or with the numba kernels of :mod:`nhplan.dynamics._kernels` for the
+two shipped cars; tests hold both to these results.
 """
 
 from __future__ import annotations
