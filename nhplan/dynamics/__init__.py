@@ -18,7 +18,7 @@ Examples
 from nhplan.dynamics.integrators import (
     INTEGRATORS,
     Integrator,
-    Trajectory,
+    Integration,
     euler_step,
     exact_arc,
     exact_flow,
@@ -54,7 +54,7 @@ __all__ = [
     "Propagation",
     "SecondOrderCar",
     "StateValidityChecker",
-    "Trajectory",
+    "Integration",
     "check_controls",
     "check_states",
     "discretize",

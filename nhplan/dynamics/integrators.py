@@ -42,7 +42,7 @@ from nhplan.geometry import finite_float, wrap_angle
 __all__ = [
     "INTEGRATORS",
     "Integrator",
-    "Trajectory",
+    "Integration",
     "euler_step",
     "exact_arc",
     "exact_flow",
@@ -321,8 +321,8 @@ def wrap_yaw(model: DynamicsModel, x: FloatArray) -> FloatArray:
 
 
 @dataclass(frozen=True)
-class Trajectory:
-    """A dense integrated trajectory.
+class Integration:
+    """The states of a batch of integrated motions (one per start state and control).
 
     Attributes
     ----------
@@ -375,7 +375,7 @@ def integrate(
     duration: float,
     dt: float,
     method: str = "rk4",
-) -> Trajectory:
+) -> Integration:
     """Integrate constant controls ``u`` from ``x0`` for ``duration`` seconds in steps of ``dt``.
 
     Parameters
@@ -393,7 +393,7 @@ def integrate(
 
     Returns
     -------
-    Trajectory
+    Integration
         Times ``(K + 1,)`` and states ``(K + 1, ..., n)`` (yaw wrapped, limits saturated).
 
     Examples
@@ -422,4 +422,4 @@ def integrate(
     for k in range(1, len(times)):
         cur = wrap_yaw(model, model.saturate(step(model, cur, c, times[k] - times[k - 1])))
         states[k] = cur
-    return Trajectory(times, states, model.state_names)
+    return Integration(times, states, model.state_names)
