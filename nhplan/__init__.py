@@ -29,7 +29,15 @@ from nhplan.planning import (
     plan,
 )
 from nhplan.trajectory import Trajectory
-from nhplan.vehicles import PRESETS, Body, Car, VehicleModel, load_vehicle, vehicle
+from nhplan.vehicles import (
+    PRESETS,
+    Body,
+    Car,
+    RigidVehicle,
+    VehicleModel,
+    load_vehicle,
+    vehicle,
+)
 from nhplan.verify import Verification, verify
 from nhplan.world import Bounds, OccupancyGrid, Scenario, World, load_scenarios, load_world
 
@@ -56,6 +64,7 @@ __all__ = [
     "Rectangle",
     "ReedsSheppMetric",
     "Result",
+    "RigidVehicle",
     "Scenario",
     "Status",
     "SteeringPath",

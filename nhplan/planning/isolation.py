@@ -73,7 +73,7 @@ def _failed(message: str) -> Outcome:
     return Outcome("error", Trajectory.empty(), 0.0, {"error": message})
 
 
-def run_isolated(work: Callable[[], Outcome], deadline: float) -> Outcome:
+def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GRACE) -> Outcome:
     """Run ``work()`` in a forked child and return its outcome.
 
     Parameters
@@ -82,8 +82,9 @@ def run_isolated(work: Callable[[], Outcome], deadline: float) -> Outcome:
         The backend call (a closure over the problem, checkers and configuration, which the
         child inherits through the fork: nothing is pickled on the way in).
     deadline
-        ``time.perf_counter()`` time by which the backend stops itself; the child is killed
-        :data:`GRACE` seconds after it.
+        ``time.perf_counter()`` time by which the backend stops itself.
+    grace
+        Seconds past ``deadline`` after which the child is killed (default :data:`GRACE`).
 
     Returns
     -------
@@ -110,7 +111,7 @@ def run_isolated(work: Callable[[], Outcome], deadline: float) -> Outcome:
     killed = False
     try:
         while True:
-            wait = deadline + GRACE - time.perf_counter()
+            wait = deadline + grace - time.perf_counter()
             if wait <= 0:
                 os.kill(pid, signal.SIGKILL)
                 killed = True
@@ -130,7 +131,7 @@ def run_isolated(work: Callable[[], Outcome], deadline: float) -> Outcome:
         os.close(read_fd)
     _, status = os.waitpid(pid, 0)
     if killed:
-        out = _failed(f"the planning process overran its time limit by {GRACE:.0f} s and was "
+        out = _failed(f"the planning process overran its time limit by {grace:g} s and was "
                       "killed")
         out.status = "timeout"
         return out

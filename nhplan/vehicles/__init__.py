@@ -2,5 +2,6 @@
 
 from nhplan.vehicles.car import Body, Car, VehicleModel
 from nhplan.vehicles.presets import PRESETS, load_vehicle, vehicle
+from nhplan.vehicles.rigid import RigidVehicle
 
-__all__ = ["PRESETS", "Body", "Car", "VehicleModel", "load_vehicle", "vehicle"]
+__all__ = ["PRESETS", "Body", "Car", "RigidVehicle", "VehicleModel", "load_vehicle", "vehicle"]

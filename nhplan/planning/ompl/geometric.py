@@ -164,19 +164,22 @@ class _BatchMotionValidator(ob.MotionValidator):
 
 
 def _make_planner(name: str, options: dict[str, Any], si: Any) -> Any:
-    planner = _PLANNERS[name](si)
-    for key, value in options.items():
+    cls = _PLANNERS[name]
+    for key in options:  # on the class: an AORRTC destroyed before its set-up segfaults
         setter = "set" + "".join(part.capitalize() for part in key.split("_"))
-        if not hasattr(planner, setter):
+        if not hasattr(cls, setter):
             known = sorted(
                 "_".join(p.lower() for p in _split_camel(a[3:]))
-                for a in dir(planner)
+                for a in dir(cls)
                 if a.startswith("set") and len(a) > 3 and a[3].isupper()
             )
             raise InputError(
                 f"{name} has no option '{key}' (known: {', '.join(known)})",
                 field=f"planner_options.{key}",
             )
+    planner = cls(si)
+    for key, value in options.items():
+        setter = "set" + "".join(part.capitalize() for part in key.split("_"))
         try:
             getattr(planner, setter)(value)
         except (TypeError, ValueError) as err:
