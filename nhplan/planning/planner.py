@@ -273,6 +273,7 @@ class Planner:
         for name in ("setup_time", "search_time", "first_solution_time", "polish_time"):
             stats.setdefault(name, None)
         stats.setdefault("stopped_by", "planner")
+        stats.setdefault("checker_calls", 0)
         verification = None
         t_verify = time.perf_counter()
         if len(traj):
