@@ -258,10 +258,24 @@ def verify(
             axis=1,
         )
         if not obstacles.is_empty:
-            polys = shapely.polygons(corners)
-            if margin > 0:
-                polys = shapely.buffer(polys, float(margin), quad_segs=4)
-            hit |= shapely.intersects(polys, obstacles)
+            # Only footprints whose enclosing disc (centre of the corners, radius to the
+            # farthest corner, plus the margin) reaches an obstacle can touch one: the exact
+            # polygon test runs for those alone.
+            # One disc per path state covers the discs of all its densified poses.
+            centre = corners.mean(axis=1)
+            radius = float(np.max(np.hypot(*(corners - centre[:, None, :]).transpose(2, 0, 1))))
+            first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+            anchor = centre[first][np.repeat(np.arange(len(first)), np.diff(np.r_[first,
+                                                                                   len(owner)]))]
+            spread = np.maximum.reduceat(np.hypot(*(centre - anchor).T), first)
+            reach = radius * (1 + 1e-9) + 1e-9 + float(margin) + spread
+            near_state = shapely.dwithin(shapely.points(centre[first]), obstacles, reach)
+            rows = np.flatnonzero(np.repeat(near_state, np.diff(np.r_[first, len(owner)])))
+            if len(rows):
+                polys = shapely.polygons(corners[rows])
+                if margin > 0:
+                    polys = shapely.buffer(polys, float(margin), quad_segs=4)
+                hit[rows] |= shapely.intersects(polys, obstacles)
     idx["collision"] = np.unique(owner[hit])
     idx["out_of_bounds"] = np.unique(owner[out])
 

@@ -16,6 +16,7 @@ unavailable the call runs inline and ``stats["isolated"]`` is False.
 from __future__ import annotations
 
 import ctypes
+import gc
 import multiprocessing as mp
 import os
 import pickle
@@ -98,6 +99,7 @@ def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GR
     """
     if mp.current_process().daemon or not hasattr(os, "fork"):
         out = work()
+        gc.collect()  # OMPL objects in reference cycles would be reported as leaked at exit
         out.stats["isolated"] = False
         return out
     read_fd, write_fd = os.pipe()

@@ -24,7 +24,6 @@ batch) or by ``max_checks``.
 
 from __future__ import annotations
 
-import gc
 import itertools
 import math
 import time
@@ -401,9 +400,9 @@ class OmplGeometric:
             "margin": checker.margin,
             "resolution": resolution,
         }
-        # Drop every OMPL reference before returning (nanobind reports leaks at exit otherwise).
+        # Drop every OMPL reference before returning (nanobind reports leaks at exit otherwise;
+        # an inline run collects the cycles afterwards, a forked child never shuts down).
         del ptc, planner, validator, start, goal, si, ss, space, pdef
-        gc.collect()
         return Outcome(status_value, traj, planning_time, stats, tree)
 
 
