@@ -13,7 +13,8 @@ and its counters.  Every backend reports the same times in ``stats`` (see
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from collections.abc import Callable, Hashable
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -22,6 +23,8 @@ from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
 
 __all__ = ["TIME_STATS", "Backend", "CheckerSource", "Outcome", "ValidityChecker"]
+
+T = TypeVar("T")
 
 #: Times (s) every backend reports in ``Outcome.stats``, all measured from the start of
 #: ``solve``: set-up of the query, the search, the first exact solution (``None`` without
@@ -48,6 +51,11 @@ class CheckerSource(Protocol):
 
     def checker(self, margin: float) -> ValidityChecker:
         """A checker whose footprint is inflated by ``margin`` metres (cached by the owner)."""
+        ...
+
+    def memo(self, key: Hashable, build: Callable[[], T]) -> T:
+        """``build()`` once per ``key`` for this world and vehicle, then the kept value
+        (query-independent set-up such as a clearance raster)."""
         ...
 
 

@@ -102,6 +102,7 @@ def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GR
         gc.collect()  # OMPL objects in reference cycles would be reported as leaked at exit
         out.stats["isolated"] = False
         return out
+    t_fork = time.perf_counter()
     read_fd, write_fd = os.pipe()
     parent = os.getpid()
     pid = os.fork()
@@ -151,4 +152,6 @@ def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GR
         raise PlannerError(f"planning failed: {name}: {message}\n{tb}")
     out = payload
     out.stats["isolated"] = True
+    # Fork, hand-back and reaping: the cost of isolation beyond the backend's own work.
+    out.stats["isolation_time"] = time.perf_counter() - t_fork - out.planning_time
     return out  # type: ignore[no-any-return]

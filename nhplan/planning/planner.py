@@ -17,7 +17,8 @@ import sys
 import threading
 import time
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Hashable
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import numpy as np
 
@@ -36,6 +37,8 @@ if TYPE_CHECKING:  # pragma: no cover - FCL is imported only when a checker is b
     from nhplan.collision import CollisionChecker
 
 __all__ = ["Planner", "vehicle_kind"]
+
+T = TypeVar("T")
 
 #: Smallest check step (m) the start/goal clearance logic shrinks to.
 _MIN_RESOLUTION = 1e-3
@@ -99,6 +102,7 @@ class Planner:
         self._offset = (float(cx), float(cy))
         self._local = world.translated(-cx, -cy)
         self._checkers: dict[float, CollisionChecker] = {}
+        self._memo: dict[Hashable, object] = {}
         self._owner: int | None = None
 
     # --- CheckerSource ---------------------------------------------------------------------
@@ -115,6 +119,13 @@ class Planner:
             hit = CollisionChecker(self._local, self.vehicle, margin=key)
             self._checkers[key] = hit
         return hit
+
+    def memo(self, key: Hashable, build: Callable[[], T]) -> T:
+        """``build()`` once per ``key``, then the value kept by this planner (set-up that does
+        not depend on the query, such as Hybrid A*'s clearance raster)."""
+        if key not in self._memo:
+            self._memo[key] = build()
+        return cast(T, self._memo[key])
 
     # --- planning ----------------------------------------------------------------------------
     def resolved(self, **changes: Any) -> tuple[PlannerSpec, PlannerConfig]:
@@ -177,6 +188,7 @@ class Planner:
             deadline = time.perf_counter() + config.time_limit  # compiling is not planning
         t_ready = time.perf_counter()
         config, invalid = self._clear_ends(backend, local, config)
+        ends_time = time.perf_counter() - t_ready
         if invalid is not None:
             outcome = invalid
         else:
@@ -184,7 +196,7 @@ class Planner:
                 return backend.solve(local, self, config, deadline)
 
             outcome = run_isolated(work, deadline) if spec.isolated else work()
-        outcome.stats["ends_check_time"] = time.perf_counter() - t_ready - outcome.planning_time
+        outcome.stats["ends_check_time"] = ends_time
         requested = str(changes.get("planner", self.config.planner))
         return self._result(outcome, problem, spec, config, t_call, requested)
 

@@ -31,7 +31,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from nhplan.world import World
 
-__all__ = ["DistanceField", "Heuristic", "distance_field"]
+__all__ = ["DistanceField", "Heuristic", "clearance_raster", "distance_field"]
 
 FloatArray = NDArray[np.float64]
 
@@ -95,8 +95,34 @@ class DistanceField:
         return out
 
 
+def clearance_raster(world: World, resolution: float) -> FloatArray:
+    """Distance (m) from every cell centre to the nearest obstacle or bound (0 inside one).
+
+    Independent of the target, so a :class:`~nhplan.Planner` computes it once per world and
+    cell size and every query's :func:`distance_field` reuses it.
+    """
+    b = world.bounds
+    res = float(resolution)
+    cols = max(1, math.ceil(b.width / res))
+    rows = max(1, math.ceil(b.height / res))
+    cx = b.xmin + (np.arange(cols) + 0.5) * res
+    cy = b.ymin + (np.arange(rows) + 0.5) * res
+    X, Y = np.meshgrid(cx, cy)
+    clear = np.minimum(np.minimum(X - b.xmin, b.xmax - X), np.minimum(Y - b.ymin, b.ymax - Y))
+    union = world.obstacle_union
+    if not union.is_empty:
+        d = shapely.distance(shapely.points(X.ravel(), Y.ravel()), union).reshape(X.shape)
+        inside = shapely.contains_xy(union, X, Y)
+        clear = np.minimum(clear, np.where(inside, 0.0, d))
+    return np.asarray(clear, dtype=float)
+
+
 def distance_field(
-    world: World, target: tuple[float, float], clearance: float, resolution: float
+    world: World,
+    target: tuple[float, float],
+    clearance: float,
+    resolution: float,
+    raster: FloatArray | None = None,
 ) -> DistanceField:
     """Dijkstra distances from ``target`` (x, y) over rear-axle positions.
 
@@ -111,6 +137,8 @@ def distance_field(
         in-radius about the rear axle); the grid blocks only cells whose every point is closer.
     resolution
         Cell size (m).
+    raster
+        :func:`clearance_raster` of ``world`` at ``resolution``, when the caller kept one.
     """
     b = world.bounds
     res = float(resolution)
@@ -118,15 +146,9 @@ def distance_field(
     rows = max(1, math.ceil(b.height / res))
     cx = b.xmin + (np.arange(cols) + 0.5) * res
     cy = b.ymin + (np.arange(rows) + 0.5) * res
-    X, Y = np.meshgrid(cx, cy)
     slack = res / math.sqrt(2.0)
     need = clearance - slack
-    clear = np.minimum(np.minimum(X - b.xmin, b.xmax - X), np.minimum(Y - b.ymin, b.ymax - Y))
-    union = world.obstacle_union
-    if not union.is_empty:
-        d = shapely.distance(shapely.points(X.ravel(), Y.ravel()), union).reshape(X.shape)
-        inside = shapely.contains_xy(union, X, Y)
-        clear = np.minimum(clear, np.where(inside, 0.0, d))
+    clear = clearance_raster(world, res) if raster is None else raster
     free = clear > max(need, 0.0)
     ti = min(max(int((target[1] - b.ymin) // res), 0), rows - 1)
     tj = min(max(int((target[0] - b.xmin) // res), 0), cols - 1)

@@ -84,7 +84,7 @@ from nhplan.collision.margin import motion_margin
 from nhplan.errors import InputError
 from nhplan.planning.backend import CheckerSource, Outcome
 from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, TIGHT, HybridAStarConfig
-from nhplan.planning.hybrid.heuristics import Heuristic, distance_field
+from nhplan.planning.hybrid.heuristics import Heuristic, clearance_raster, distance_field
 from nhplan.planning.hybrid.path import random_shortcut, shortcut
 from nhplan.planning.hybrid.search import OUTPUT_STEP, Motions, Search, search_path
 from nhplan.planning.problem import PlannerConfig, Problem
@@ -204,7 +204,10 @@ class HybridAStar:
         area = local.bounds.width * local.bounds.height
         res0 = max(portfolio[0].field_resolution, math.sqrt(area / 250_000.0))
         stats["field_resolution"] = res0
-        field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0)
+        raster = checkers.memo(("hybrid-clearance", res0),
+                               lambda: clearance_raster(local, res0))
+        field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0,
+                               raster)
         heur = Heuristic(field, target, r_min, reeds_shepp_distance)
         motions = Motions(
             local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, fine
