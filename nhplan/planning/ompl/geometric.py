@@ -347,7 +347,9 @@ class OmplGeometric:
             remaining = deadline - time.perf_counter()
             if simplify and exact and remaining > 0:
                 simplifier = og.PathSimplifier(si)
-                simplifier.simplify(path, remaining)
+                # simplifyMax is a fixed amount of work (deterministic); simplify(path, t)
+                # keeps trying random shortcuts until the clock runs out.
+                simplifier.simplifyMax(path)
                 del simplifier
                 if time.perf_counter() >= deadline:
                     stopped[0] = "time"
