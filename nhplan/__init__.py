@@ -7,6 +7,7 @@ through FCL, readers for the map formats users already have, and a command-line 
 from nhplan.collision import CheckerStats, CollisionChecker
 from nhplan.errors import InputError, MapFormatError, NhplanError, PlannerError
 from nhplan.geometry import Pose, Rectangle, wrap_angle
+from nhplan.limits import Limits
 from nhplan.metrics import (
     DubinsMetric,
     ReedsSheppMetric,
@@ -35,6 +36,7 @@ __all__ = [
     "CollisionChecker",
     "DubinsMetric",
     "InputError",
+    "Limits",
     "MapFormatError",
     "NhplanError",
     "OccupancyGrid",

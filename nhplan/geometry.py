@@ -53,7 +53,11 @@ def finite_float(value: object, field: str) -> float:
     try:
         f = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise InputError(f"must be a number, got {value!r}", field=field) from None
+        text = repr(value)
+        text = text if len(text) <= 40 else text[:37] + "..."
+        raise InputError(f"must be a number, got {text}", field=field) from None
+    except OverflowError:
+        raise InputError("must be finite, got a number too large", field=field) from None
     if not math.isfinite(f):
         raise InputError(f"must be finite, got {f}", field=field)
     return f

@@ -306,13 +306,16 @@ def test_ros_truncated_image(tmp_path: Path) -> None:
 def test_ros_truncated_real_png(tmp_path: Path) -> None:
     src = ROS / "karlkurzer-path_planner" / "map_demo.png"
     write(tmp_path, "m.png", src.read_bytes()[: src.stat().st_size // 2])
-    rejected(ros_yaml(tmp_path, image="m.png", resolution="1"), match="cannot read image")
+    err = rejected(ros_yaml(tmp_path, image="m.png", resolution="1"), field="image", line=1,
+                   match=r"map\.yaml:1: field 'image' \(.*m\.png\): truncated image")
+    assert err.referenced is not None and err.referenced.endswith("m.png")
 
 
 def test_ros_image_not_an_image(tmp_path: Path) -> None:
     write(tmp_path, "m.pgm", "this is not an image\n")
-    err = rejected(ros_yaml(tmp_path), match="not a readable image")
-    assert err.source is not None and err.source.endswith("m.pgm")
+    err = rejected(ros_yaml(tmp_path), field="image", match="not a readable image")
+    assert err.source is not None and err.source.endswith("map.yaml")
+    assert err.referenced is not None and err.referenced.endswith("m.pgm")
 
 
 def test_ros_empty_image(tmp_path: Path) -> None:

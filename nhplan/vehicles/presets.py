@@ -7,12 +7,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from nhplan._input import YamlDoc, check_number, describe, read_yaml
 from nhplan.errors import InputError
+from nhplan.limits import Limits, resolve
 from nhplan.vehicles.car import Car
 
-__all__ = ["PRESETS", "load_vehicle", "vehicle"]
+__all__ = ["KEYS", "PRESETS", "load_vehicle", "vehicle"]
 
 #: Preset vehicles by name.
 PRESETS: dict[str, Car] = {
@@ -37,6 +37,9 @@ PRESETS: dict[str, Car] = {
 }
 
 _FIELDS = ("wheelbase", "length", "width", "rear_overhang", "max_steer", "min_turning_radius")
+_NUMBERS = (*_FIELDS, "max_steer_deg", "max_speed")
+#: Every key a vehicle mapping accepts.
+KEYS = ("preset", "name", *_FIELDS, "max_steer_deg", "max_speed")
 
 
 def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -> Car:
@@ -70,9 +73,28 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
             field="vehicle",
         )
     params: dict[str, Any] = dict(spec)
+    unknown = sorted(str(k) for k in params if k not in KEYS)
+    if unknown:
+        raise InputError(
+            f"unknown vehicle field(s) {', '.join(unknown)} (known: {', '.join(KEYS)})",
+            source=source,
+            field=f"vehicle.{unknown[0]}",
+        )
+    for key in _NUMBERS:
+        if key in params:
+            params[key] = check_number(
+                params[key], lambda m, k=key: _fail(m, f"vehicle.{k}", source)
+            )
+    if "name" in params and (
+        not isinstance(params["name"], (str, int, float)) or isinstance(params["name"], bool)
+    ):
+        _fail(f"must be text, got {describe(params['name'])}", "vehicle.name", source)
     base: dict[str, Any] = {}
     if "preset" in params:
-        preset = vehicle(str(params.pop("preset")), source=source)
+        preset_name = params.pop("preset")
+        if not isinstance(preset_name, str):
+            _fail(f"must be a preset name, got {describe(preset_name)}", "vehicle.preset", source)
+        preset = vehicle(preset_name, source=source)
         base = {k: getattr(preset, k) for k in ("wheelbase", "length", "width", "rear_overhang")}
         base["name"] = preset.name
         if "max_steer" not in params and "min_turning_radius" not in params and (
@@ -80,21 +102,11 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
         ):
             base["max_steer"] = preset.max_steer
     if "max_steer_deg" in params:
-        deg = params.pop("max_steer_deg")
-        try:
-            params["max_steer"] = math.radians(float(deg))
-        except (TypeError, ValueError):
-            raise InputError(
-                f"must be a number, got {deg!r}", source=source, field="vehicle.max_steer_deg"
-            ) from None
-    allowed = {*_FIELDS, "name", "max_speed"}
-    unknown = sorted(set(params) - allowed)
-    if unknown:
-        raise InputError(
-            f"unknown vehicle field(s) {', '.join(unknown)} (known: {', '.join(sorted(allowed))})",
-            source=source,
-            field="vehicle",
-        )
+        if "max_steer" in params:
+            _fail("give max_steer or max_steer_deg, not both", "vehicle.max_steer_deg", source)
+        params["max_steer"] = math.radians(params.pop("max_steer_deg"))
+    if "name" in params:
+        params["name"] = str(params["name"])
     merged = {**base, **params}
     missing = [k for k in ("wheelbase", "length", "width", "rear_overhang") if k not in merged]
     if missing:
@@ -107,29 +119,53 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
     except InputError as err:
         field = f"vehicle.{err.field}" if err.field else "vehicle"
         raise InputError(err.message, source=source, field=field) from None
+    except (OverflowError, ValueError, ArithmeticError) as err:  # e.g. huge sizes multiplied
+        raise InputError(f"invalid vehicle: {err}", source=source, field="vehicle") from None
 
 
-def load_vehicle(spec: str | Path) -> Car:
-    """A vehicle from a preset name or a YAML file holding the :class:`Car` fields."""
+def _fail(message: str, field: str, source: str | None) -> Any:
+    raise InputError(message, source=source, field=field)
+
+
+def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
+    """A vehicle from a preset name or a YAML file holding the :class:`Car` fields.
+
+    The file is a mapping of the keys in :data:`KEYS` (``preset``, ``name``, ``wheelbase``,
+    ``length``, ``width``, ``rear_overhang``, ``max_steer`` or ``max_steer_deg`` or
+    ``min_turning_radius``, ``max_speed``), optionally under one top-level ``vehicle:`` key.
+
+    Raises
+    ------
+    InputError
+        Unknown preset, or a missing or invalid file; the message names the file, the field
+        and its line.
+    """
     text_spec = str(spec)
     if text_spec in PRESETS:
         return PRESETS[text_spec]
     path = Path(text_spec)
-    if path.suffix.lower() not in (".yaml", ".yml") and not path.exists():
-        return vehicle(text_spec)  # raises the 'unknown preset' error
-    if not path.is_file():
-        raise InputError("file not found", source=text_spec)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError("not a text file", source=text_spec) from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(err, "problem", None) or "invalid YAML"
-        raise InputError(f"YAML syntax error: {problem}", source=text_spec, line=line) from None
+        exists = path.exists()
+    except (OSError, ValueError):
+        exists = False
+    if path.suffix.lower() not in (".yaml", ".yml") and not exists:
+        return vehicle(text_spec)  # raises the 'unknown preset' error
+    doc = read_yaml(path, limits=resolve(limits), error=InputError)
+    data = doc.data
+    prefix: tuple[str, ...] = ()
     if isinstance(data, Mapping) and "vehicle" in data and len(data) == 1:
         data = data["vehicle"]
-    if data is None:
-        raise InputError("file is empty", source=text_spec)
-    return vehicle(data, source=text_spec)
+        prefix = ("vehicle",)
+    if not isinstance(data, Mapping):
+        doc.fail(f"a vehicle file must be a mapping of Car fields, got {describe(data)}", prefix)
+    return _vehicle_from_doc(doc, data, prefix)
+
+
+def _vehicle_from_doc(doc: YamlDoc, data: Mapping[str, Any], prefix: tuple[str, ...]) -> Car:
+    try:
+        return vehicle(data, source=doc.source)
+    except InputError as err:
+        path: tuple[str, ...] = prefix
+        if err.field and err.field.startswith("vehicle."):
+            path = (*prefix, err.field.split(".", 1)[1])
+        doc.fail(err.message, path)

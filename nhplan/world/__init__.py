@@ -1,5 +1,6 @@
 """Worlds: bounds, obstacles and optional problem data, and readers for map file formats."""
 
+from nhplan.limits import Limits
 from nhplan.world.generate import random_world
 from nhplan.world.io.ros_map import load_ros_image
 from nhplan.world.io.scenario import Scenario
@@ -9,6 +10,7 @@ from nhplan.world.model import Bounds, OccupancyGrid, World
 __all__ = [
     "FORMATS",
     "Bounds",
+    "Limits",
     "OccupancyGrid",
     "Scenario",
     "World",

@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from nhplan.errors import InputError, MapFormatError
+from nhplan.limits import Limits, resolve
 from nhplan.world.io._common import check_number, read_bytes, read_text, read_yaml
 from nhplan.world.io.movingai import read_movingai_map, read_movingai_scen
 from nhplan.world.io.nhplan_yaml import read_nhplan_yaml
@@ -37,7 +38,7 @@ _ROS_KEYS = {"resolution", "origin", "negate", "occupied_thresh", "free_thresh",
 _NHPLAN_KEYS = {"obstacles", "start", "goal", "vehicle", "name", "description"}
 
 
-def detect_format(path: str | Path) -> str:
+def detect_format(path: str | Path, *, limits: Limits | None = None) -> str:
     """The format name (a key of :data:`FORMATS`) of a map file, from its name and content.
 
     Raises
@@ -46,16 +47,16 @@ def detect_format(path: str | Path) -> str:
         Missing, empty, or of no known format.
     """
     p = Path(path)
-    return _detect(p)[0]
+    return _detect(p, resolve(limits))[0]
 
 
-def _detect(p: Path) -> tuple[str, object]:
+def _detect(p: Path, limits: Limits) -> tuple[str, object]:
     src = str(p)
     ext = p.suffix.lower()
     if ext in _IMAGE_EXT:
-        read_bytes(p)
+        read_bytes(p, limits)
         return "ros-image", None
-    text = read_text(p)
+    text = read_text(p, limits)
     first = text.lstrip().split("\n", 1)[0].strip().lower()
     if ext == ".map" or (ext not in (".yaml", ".yml", ".csv") and first.startswith("type ")):
         return "movingai", None
@@ -63,7 +64,7 @@ def _detect(p: Path) -> tuple[str, object]:
         return "movingai-scen", None
     if ext == ".csv":
         return "tpcap", None
-    doc = read_yaml(p, text)
+    doc = read_yaml(p, text, limits)
     if isinstance(doc.data, Mapping):
         if "image" in doc.data:
             return "ros", doc
@@ -105,7 +106,9 @@ def _raise(message: str, src: str) -> None:
     raise InputError(message, source=src, field="cell_size")
 
 
-def load_world(path: str | Path, *, cell_size: float | None = None) -> World:
+def load_world(
+    path: str | Path, *, cell_size: float | None = None, limits: Limits | None = None
+) -> World:
     """Read a world from a map file, choosing the reader from the file.
 
     Parameters
@@ -116,6 +119,9 @@ def load_world(path: str | Path, *, cell_size: float | None = None) -> World:
         occupancy image (then ``cell_size`` is required).
     cell_size
         Metres per cell for MovingAI grids (default 1 m) and bare images.
+    limits
+        The largest input accepted (:class:`~nhplan.limits.Limits`); default: its defaults,
+        overridden by the ``NHPLAN_MAX_*`` environment variables.
 
     Returns
     -------
@@ -127,31 +133,35 @@ def load_world(path: str | Path, *, cell_size: float | None = None) -> World:
     MapFormatError
         The file is missing, unreadable or invalid; the message names file, field and line.
     InputError
-        ``cell_size`` is invalid or does not apply to the format.
+        ``cell_size`` is invalid or does not apply to the format, or ``limits`` is invalid.
     """
+    lim = resolve(limits)
     p = Path(path)
-    fmt, doc = _detect(p)
+    fmt, doc = _detect(p, lim)
     cell = _cell_size(cell_size, fmt, str(p))
     if fmt == "nhplan-yaml":
-        return read_nhplan_yaml(p, doc)  # type: ignore[arg-type]
+        return read_nhplan_yaml(p, doc, limits=lim)  # type: ignore[arg-type]
     if fmt == "ros":
-        return read_ros_map(p, doc)  # type: ignore[arg-type]
+        return read_ros_map(p, doc, limits=lim)  # type: ignore[arg-type]
     if fmt == "movingai":
-        return read_movingai_map(p, cell_size=cell or 1.0)
+        return read_movingai_map(p, cell_size=cell or 1.0, limits=lim)
     if fmt == "movingai-scen":
-        return read_movingai_scen(p, cell_size=cell or 1.0)[0].world
+        return read_movingai_scen(p, cell_size=cell or 1.0, limits=lim)[0].world
     if fmt == "tpcap":
-        return read_tpcap(p)
+        return read_tpcap(p, limits=lim)
     if cell is None:
         raise MapFormatError(
             "a bare image has no resolution: load its ROS map YAML, or give cell_size "
             "(metres per pixel)",
             source=str(p),
+            field="cell_size",
         )
-    return load_ros_image(p, cell)
+    return load_ros_image(p, cell, limits=lim)
 
 
-def load_scenarios(path: str | Path, *, cell_size: float | None = None) -> list[Scenario]:
+def load_scenarios(
+    path: str | Path, *, cell_size: float | None = None, limits: Limits | None = None
+) -> list[Scenario]:
     """Read the planning problems of a file.
 
     A MovingAI ``.scen`` gives one :class:`Scenario` per line.  Any other map file that has a
@@ -163,18 +173,21 @@ def load_scenarios(path: str | Path, *, cell_size: float | None = None) -> list[
         The scenario or map file.
     cell_size
         Metres per cell for MovingAI files (default 1 m); it also scales ``optimal_length``.
+    limits
+        As for :func:`load_world`.
 
     Raises
     ------
     MapFormatError
         As :func:`load_world`, or the file holds no start and goal.
     """
+    lim = resolve(limits)
     p = Path(path)
-    fmt, _ = _detect(p)
+    fmt, _ = _detect(p, lim)
     cell = _cell_size(cell_size, fmt, str(p))
     if fmt == "movingai-scen":
-        return read_movingai_scen(p, cell_size=cell or 1.0)
-    world = load_world(p, cell_size=cell_size)
+        return read_movingai_scen(p, cell_size=cell or 1.0, limits=lim)
+    world = load_world(p, cell_size=cell_size, limits=lim)
     if world.start is None or world.goal is None:
         raise MapFormatError(
             "has no start and goal, so no planning problem (give them in the file)",

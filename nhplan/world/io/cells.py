@@ -7,6 +7,8 @@ import shapely
 from numpy.typing import NDArray
 from shapely.geometry.base import BaseGeometry
 
+from nhplan.errors import MapFormatError
+from nhplan.limits import Limits, limit_error
 from nhplan.world.model import OccupancyGrid
 
 __all__ = ["grid_rectangles", "grid_to_boxes"]
@@ -52,11 +54,26 @@ def grid_rectangles(occupied: NDArray[np.bool_]) -> NDArray[np.int64]:
     return out.astype(np.int64)
 
 
-def grid_to_boxes(grid: OccupancyGrid) -> tuple[BaseGeometry, ...]:
-    """The occupied cells of ``grid`` as shapely boxes in world coordinates (merged runs)."""
+def grid_to_boxes(
+    grid: OccupancyGrid, *, limits: Limits | None = None, source: str | None = None
+) -> tuple[BaseGeometry, ...]:
+    """The occupied cells of ``grid`` as shapely boxes in world coordinates (merged runs).
+
+    With ``limits``, more boxes than ``limits.max_obstacles`` is a :class:`MapFormatError`
+    naming ``source`` (checked before any box is built).
+    """
     rects = grid_rectangles(grid.occupied)
     if rects.size == 0:
         return ()
+    if limits is not None and len(rects) > limits.max_obstacles:
+        raise limit_error(
+            "obstacle count (merged rectangles of blocked cells)",
+            len(rects),
+            "max_obstacles",
+            limits,
+            source=source,
+            error=MapFormatError,
+        )
     res = grid.resolution
     ox, oy = grid.origin
     boxes = shapely.box(

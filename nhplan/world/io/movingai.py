@@ -19,6 +19,7 @@ import numpy as np
 
 from nhplan.errors import InputError, MapFormatError
 from nhplan.geometry import Pose
+from nhplan.limits import Limits, limit_error
 from nhplan.world.io._common import read_text
 from nhplan.world.io.cells import grid_to_boxes
 from nhplan.world.io.scenario import Scenario
@@ -57,7 +58,9 @@ def _check_cell(cell_size: float, src: str) -> float:
     return float(cell_size)
 
 
-def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
+def read_movingai_map(
+    path: Path, *, cell_size: float = 1.0, limits: Limits | None = None
+) -> World:
     """Read a MovingAI ``.map`` file.
 
     Parameters
@@ -66,15 +69,18 @@ def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
         The file.
     cell_size
         Side of a cell in metres.
+    limits
+        The largest input accepted (default :class:`~nhplan.limits.Limits`).
 
     Raises
     ------
     MapFormatError
         A bad header, or a grid whose rows or row lengths do not match ``height``/``width``.
     """
+    lim = limits if limits is not None else Limits()
     src = str(path)
     cell_size = _check_cell(cell_size, src)
-    lines = read_text(path).splitlines()
+    lines = read_text(path, lim).splitlines()
     if len(lines) < 4:
         raise MapFormatError(
             "too short for a MovingAI map (needs type, height, width, map lines)", source=src
@@ -89,6 +95,17 @@ def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
         )
     height = _header_int(src, 2, lines[1], "height")
     width = _header_int(src, 3, lines[2], "width")
+    if width * height > lim.max_grid_cells:
+        raise limit_error(
+            f"map size {width} x {height}: cell count",
+            width * height,
+            "max_grid_cells",
+            lim,
+            source=src,
+            field="width",
+            line=3,
+            error=MapFormatError,
+        )
     if lines[3].strip().lower() != "map":
         raise MapFormatError(
             f"expected 'map', got {lines[3].strip()[:40]!r}", source=src, line=4, field="map"
@@ -119,7 +136,7 @@ def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
     grid = OccupancyGrid(np.ascontiguousarray(np.flipud(~free)), float(cell_size), (0.0, 0.0))
     return World(
         bounds=Bounds(0.0, 0.0, width * cell_size, height * cell_size),
-        obstacles=grid_to_boxes(grid),
+        obstacles=grid_to_boxes(grid, limits=lim, source=src),
         grid=grid,
         source=src,
         format="movingai",
@@ -139,18 +156,22 @@ def cell_center(col: int, row: int, height: int, cell_size: float) -> tuple[floa
     return ((col + 0.5) * cell_size, (height - row - 0.5) * cell_size)
 
 
-def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
+def read_movingai_scen(
+    path: Path, *, cell_size: float = 1.0, limits: Limits | None = None
+) -> list[Scenario]:
     """Read a MovingAI ``.scen`` file and the maps it names.
 
     Raises
     ------
     MapFormatError
-        A bad version line, a line without 9 tab-separated fields, a missing map, a size that
-        does not match the map, or a cell outside the map.
+        A bad version line, a line without 9 tab-separated fields, a missing or invalid map
+        (named after the line's ``map`` field: ``x.scen:2: field 'map' (a.map:3, ...): ...``),
+        a size that does not match the map, or a cell outside the map.
     """
+    lim = limits if limits is not None else Limits()
     src = str(path)
     cell_size = _check_cell(cell_size, src)
-    lines = read_text(path).splitlines()
+    lines = read_text(path, lim).splitlines()
     head = lines[0].split()
     if len(head) != 2 or head[0].lower() != "version":
         raise MapFormatError(
@@ -206,12 +227,26 @@ def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
             )
         map_name = parts[1].strip()
         if map_name not in maps:
+            if not map_name or "\x00" in map_name:
+                raise MapFormatError(
+                    f"must be a map file name, got {map_name!r}"[:80],
+                    source=src,
+                    line=lineno,
+                    field="map",
+                )
             map_path = path.parent / map_name
-            if not map_path.is_file():
+            try:
+                found = map_path.is_file()
+            except OSError:
+                found = False
+            if not found:
                 raise MapFormatError(
                     f"map file not found: {map_path}", source=src, line=lineno, field="map"
                 )
-            maps[map_name] = read_movingai_map(map_path, cell_size=cell_size)
+            try:
+                maps[map_name] = read_movingai_map(map_path, cell_size=cell_size, limits=lim)
+            except InputError as err:  # this line's field names the map, the map the problem
+                raise err.referenced_from(src, "map", lineno) from None
         world = maps[map_name]
         w, h = int(world.metadata["width"]), int(world.metadata["height"])  # type: ignore[call-overload]
         if (ints["width"], ints["height"]) != (w, h):

@@ -28,6 +28,7 @@ from shapely.validation import explain_validity
 
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
+from nhplan.limits import Limits, limit_error
 from nhplan.vehicles import Car, load_vehicle, vehicle
 from nhplan.world.io._common import FieldPath, YamlDoc, describe, read_yaml
 from nhplan.world.model import Bounds, World
@@ -42,7 +43,9 @@ _TOP_KEYS = ("name", "description", "bounds", "obstacles", "start", "goal", "veh
 _SHAPES = ("polygon", "rectangle", "circle")
 
 
-def read_nhplan_yaml(path: Path, doc: YamlDoc | None = None) -> World:
+def read_nhplan_yaml(
+    path: Path, doc: YamlDoc | None = None, *, limits: Limits | None = None
+) -> World:
     """Read an nhplan YAML world.
 
     Parameters
@@ -51,14 +54,17 @@ def read_nhplan_yaml(path: Path, doc: YamlDoc | None = None) -> World:
         The file.
     doc
         The already parsed document (the loader parses once to detect the format).
+    limits
+        The largest input accepted (default :class:`~nhplan.limits.Limits`).
 
     Raises
     ------
     MapFormatError
         Any problem, naming the file, the field and its line.
     """
+    lim = limits if limits is not None else Limits()
     if doc is None:
-        doc = read_yaml(path)
+        doc = read_yaml(path, limits=lim)
     data = doc.data
     if not isinstance(data, Mapping):
         doc.fail(f"an nhplan world must be a YAML mapping, got {describe(data)}")
@@ -81,11 +87,26 @@ def read_nhplan_yaml(path: Path, doc: YamlDoc | None = None) -> World:
     if raw_obs is not None:
         if not isinstance(raw_obs, Sequence) or isinstance(raw_obs, str):
             doc.fail(f"must be a list of obstacles, got {describe(raw_obs)}", ("obstacles",))
-        obstacles = [_obstacle(doc, i, item) for i, item in enumerate(raw_obs)]
+        if len(raw_obs) > lim.max_obstacles:
+            raise limit_error(
+                "obstacle count", len(raw_obs), "max_obstacles", lim, source=doc.source,
+                field="obstacles", line=doc.line(("obstacles",)), error=doc.error,
+            )
+        vertices = 0
+        for i, item in enumerate(raw_obs):
+            obstacle = _obstacle(doc, i, item)
+            vertices += len(obstacle.exterior.coords) - 1
+            if vertices > lim.max_vertices:
+                raise limit_error(
+                    "polygon vertex count (all obstacles)", vertices, "max_vertices", lim,
+                    source=doc.source, field=f"obstacles[{i}]",
+                    line=doc.line(("obstacles", i)), error=doc.error,
+                )
+            obstacles.append(obstacle)
 
     start = _pose(doc, "start", bounds) if data.get("start") is not None else None
     goal = _pose(doc, "goal", bounds) if data.get("goal") is not None else None
-    car = _vehicle(doc) if data.get("vehicle") is not None else None
+    car = _vehicle(doc, lim) if data.get("vehicle") is not None else None
 
     name = data.get("name", path.stem)
     if not isinstance(name, (str, int, float)) or isinstance(name, bool):
@@ -174,7 +195,7 @@ def _pose(doc: YamlDoc, key: str, bounds: Bounds) -> Pose:
     return Pose(x, y, yaw)
 
 
-def _vehicle(doc: YamlDoc) -> Car:
+def _vehicle(doc: YamlDoc, limits: Limits) -> Car:
     spec = doc.data["vehicle"]
     if not isinstance(spec, (str, Mapping)):
         doc.fail(f"must be a preset name or a mapping, got {describe(spec)}", ("vehicle",))
@@ -184,7 +205,10 @@ def _vehicle(doc: YamlDoc) -> Car:
             vpath = Path(doc.source).parent / vpath
         if not vpath.is_file():
             doc.fail(f"vehicle file not found: {vpath}", ("vehicle",))
-        return load_vehicle(vpath)  # its errors name the vehicle file
+        try:
+            return load_vehicle(vpath, limits=limits)
+        except InputError as err:  # name this file and field, then the vehicle file's error
+            doc.fail_referenced(err, ("vehicle",))
     try:
         return vehicle(spec, source=doc.source)
     except InputError as err:

@@ -21,12 +21,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from struct import error as struct_error
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from nhplan.errors import InputError, MapFormatError
+from nhplan.limits import Limits, limit_error
 from nhplan.world.io._common import YamlDoc, check_number, describe, read_bytes, read_yaml
 from nhplan.world.io.cells import grid_to_boxes
 from nhplan.world.model import Bounds, OccupancyGrid, World
@@ -37,16 +39,20 @@ MODES = ("trinary", "scale", "raw")
 _KNOWN = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
 
 
-def read_ros_map(path: Path, doc: YamlDoc | None = None) -> World:
+def read_ros_map(
+    path: Path, doc: YamlDoc | None = None, *, limits: Limits | None = None
+) -> World:
     """Read a ROS map_server YAML file and its image.
 
     Raises
     ------
     MapFormatError
-        A missing or invalid field (with its line), or a missing, truncated or unreadable image.
+        A missing or invalid field (with its line), or a missing, truncated or unreadable image
+        (named after the YAML's ``image`` field: ``map.yaml:1: field 'image' (m.pgm): ...``).
     """
+    lim = limits if limits is not None else Limits()
     if doc is None:
-        doc = read_yaml(path)
+        doc = read_yaml(path, limits=lim)
     data = doc.data
     if not isinstance(data, Mapping):
         doc.fail(f"a ROS map YAML must be a mapping, got {describe(data)}")
@@ -73,6 +79,8 @@ def read_ros_map(path: Path, doc: YamlDoc | None = None) -> World:
     mode = data.get("mode", "trinary")
     if mode not in MODES:
         doc.fail(f"unknown mode {describe(mode)} (known: {', '.join(MODES)})", ("mode",))
+    if "\x00" in image:
+        doc.fail("must be an image file name, got text with a NUL character", ("image",))
     image_path = Path(image)
     if not image_path.is_absolute():
         image_path = path.parent / image_path
@@ -86,11 +94,12 @@ def read_ros_map(path: Path, doc: YamlDoc | None = None) -> World:
             free_thresh=free,
             mode=mode,
             name=path.stem,
+            limits=lim,
         )
-    except MapFormatError as err:
+    except InputError as err:
         if err.source == str(image_path) and err.message == "file not found":
             doc.fail(f"image file not found: {image_path}", ("image",))
-        raise
+        doc.fail_referenced(err, ("image",))
     extra = sorted(str(k) for k in data if k not in _KNOWN)
     meta = dict(world.metadata, yaml=str(path), image=str(image_path))
     if extra:
@@ -116,6 +125,7 @@ def load_ros_image(
     free_thresh: float = 0.196,
     mode: str = "trinary",
     name: str | None = None,
+    limits: Limits | None = None,
 ) -> World:
     """A world from an occupancy image with map_server parameters given directly.
 
@@ -131,6 +141,8 @@ def load_ros_image(
         As in the map_server YAML.
     name
         The world's name (default: the image's stem).
+    limits
+        The largest input accepted (default :class:`~nhplan.limits.Limits`).
 
     Returns
     -------
@@ -138,6 +150,7 @@ def load_ros_image(
         Bounds = the image extent; ``grid`` and ``obstacles`` (merged rectangles of the
         occupied and unknown cells); ``metadata`` has ``occupied_cells``, ``unknown_cells``.
     """
+    lim = limits if limits is not None else Limits()
     path = Path(image)
     src = str(path)
     res = check_number(resolution, lambda m: _bad(m, "resolution", src))
@@ -151,7 +164,12 @@ def load_ros_image(
             f"unknown mode {mode!r} (known: {', '.join(MODES)})", source=src, field="mode"
         )
     occupied, unknown = image_occupancy(
-        path, negate=negate, occupied_thresh=occupied_thresh, free_thresh=free_thresh, mode=mode
+        path,
+        negate=negate,
+        occupied_thresh=occupied_thresh,
+        free_thresh=free_thresh,
+        mode=mode,
+        limits=lim,
     )
     blocked = np.flipud(occupied | unknown)  # row 0 = lowest y
     grid = OccupancyGrid(np.ascontiguousarray(blocked), res, (org[0], org[1]))
@@ -168,7 +186,7 @@ def load_ros_image(
         meta["notes"] = notes
     return World(
         bounds=Bounds(ext.xmin, ext.ymin, ext.xmax, ext.ymax),
-        obstacles=grid_to_boxes(grid),
+        obstacles=grid_to_boxes(grid, limits=lim, source=src),
         grid=grid,
         source=src,
         format="ros-image",
@@ -188,9 +206,10 @@ def image_occupancy(
     occupied_thresh: float = 0.65,
     free_thresh: float = 0.196,
     mode: str = "trinary",
+    limits: Limits | None = None,
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
     """``(occupied, unknown)`` boolean arrays in image orientation (row 0 = top row)."""
-    values, alpha = _read_pixels(path)
+    values, alpha = _read_pixels(path, limits if limits is not None else Limits())
     if mode == "raw":
         unknown = values > 100
         p = values / 100.0
@@ -207,24 +226,46 @@ def image_occupancy(
     return occupied, unknown
 
 
-def _read_pixels(path: Path) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+def _read_pixels(
+    path: Path, limits: Limits
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
     """Gray values in [0, 255] (mean of the colour channels; 16-bit scaled) and alpha in [0, 1]."""
+    import warnings
+
     from PIL import Image, UnidentifiedImageError
 
     src = str(path)
-    read_bytes(path)  # missing / empty file -> MapFormatError
+    read_bytes(path, limits)  # missing / empty / too large file -> MapFormatError
     try:
-        with Image.open(path) as im:
-            im.load()
-            img = im.copy()
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            with Image.open(path) as im:
+                width, height = im.size
+                if width * height > limits.max_grid_cells:
+                    raise limit_error(
+                        f"image size {width} x {height}: pixel count",
+                        width * height,
+                        "max_grid_cells",
+                        limits,
+                        source=src,
+                        error=MapFormatError,
+                    )
+                im.load()
+                img = im.copy()
+    except InputError:
+        raise
     except UnidentifiedImageError:
         raise MapFormatError("not a readable image (unknown format)", source=src) from None
-    except Image.DecompressionBombError as err:
-        raise MapFormatError(f"image too large: {err}", source=src) from None
-    except (OSError, ValueError, SyntaxError, EOFError) as err:
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as err:
+        raise MapFormatError(
+            f"image too large for Pillow's decompression-bomb check ({err}); raise "
+            f"PIL.Image.MAX_IMAGE_PIXELS (now {Image.MAX_IMAGE_PIXELS}) to read it",
+            source=src,
+        ) from None
+    except (OSError, ValueError, SyntaxError, EOFError, MemoryError, struct_error) as err:
         msg = str(err) or type(err).__name__
         if "truncated" in msg or isinstance(err, EOFError):
-            msg = f"truncated image ({msg})"
+            raise MapFormatError(f"truncated image ({msg})", source=src) from None
         raise MapFormatError(f"cannot read image: {msg}", source=src) from None
     m = img.mode
     if m == "P":

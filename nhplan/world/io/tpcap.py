@@ -17,6 +17,7 @@ from shapely.validation import explain_validity
 
 from nhplan.errors import MapFormatError
 from nhplan.geometry import Pose
+from nhplan.limits import Limits, limit_error
 from nhplan.vehicles import PRESETS
 from nhplan.world.io._common import read_text
 from nhplan.world.model import Bounds, World
@@ -29,16 +30,19 @@ MARGIN = 8.0
 _POSE_FIELDS = ("x0", "y0", "th0", "xf", "yf", "thf")
 
 
-def read_tpcap(path: Path) -> World:
+def read_tpcap(path: Path, *, limits: Limits | None = None) -> World:
     """Read a TPCAP case.
 
     Raises
     ------
     MapFormatError
-        A non-numeric or non-finite value, a wrong count of values, or an invalid polygon.
+        A non-numeric or non-finite value, a wrong count of values, an invalid polygon, or more
+        obstacles or vertices than ``limits`` allows.
     """
+    lim = limits if limits is not None else Limits()
     src = str(path)
-    rows = [(i, r) for i, r in enumerate(read_text(path).splitlines(), start=1) if r.strip()]
+    text = read_text(path, lim)
+    rows = [(i, r) for i, r in enumerate(text.splitlines(), start=1) if r.strip()]
     if len(rows) != 1:
         raise MapFormatError(f"expected one row of numbers, got {len(rows)} rows", source=src)
     lineno, row = rows[0]
@@ -81,6 +85,9 @@ def read_tpcap(path: Path) -> World:
         return int(v)
 
     n_obs = count(6, "the obstacle count", 0)
+    if n_obs > lim.max_obstacles:
+        raise limit_error("obstacle count", n_obs, "max_obstacles", lim, source=src,
+                          field="N", line=lineno, error=MapFormatError)
     if len(values) < 7 + n_obs:
         raise MapFormatError(
             f"N = {n_obs} obstacles but only {len(values) - 7} vertex counts follow",
@@ -89,6 +96,9 @@ def read_tpcap(path: Path) -> World:
             field="N",
         )
     sizes = [count(7 + k, "a vertex count", 3) for k in range(n_obs)]
+    if sum(sizes) > lim.max_vertices:
+        raise limit_error("polygon vertex count (all obstacles)", sum(sizes), "max_vertices",
+                          lim, source=src, field="n_1..n_N", line=lineno, error=MapFormatError)
     expected = 7 + n_obs + 2 * sum(sizes)
     if len(values) != expected:
         raise MapFormatError(
