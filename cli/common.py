@@ -23,6 +23,7 @@ from nhplan.vehicles import Car, load_vehicle
 __all__ = [
     "CMDLINE",
     "check_output",
+    "for_cli",
     "parse_pose",
     "positive_float",
     "progress",
@@ -74,6 +75,25 @@ def parse_pose(text: str, option: str) -> Pose:
             raise InputError(f"{name} must be finite, got {part!r}", source=CMDLINE, field=option)
         values.append(v)
     return Pose(*values)
+
+
+#: Library keyword arguments -> the command-line options that set them.
+_OPTIONS = {"cell_size": "--cell-size"}
+
+
+def for_cli(err: InputError) -> InputError:
+    """``err`` as the command line should say it: a library argument it names (``cell_size``)
+    becomes the option that sets it (``--cell-size``)."""
+    option = _OPTIONS.get(err.field or "")
+    if option is None:
+        return err
+    return type(err)(
+        err.message.replace(err.field or "", option),
+        source=err.source,
+        field=option,
+        line=err.line,
+        referenced=err.referenced,
+    )
 
 
 def resolve_vehicle(spec: str | None) -> Car | None:

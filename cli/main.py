@@ -18,6 +18,7 @@ from typing import NoReturn
 from nhplan_cli import plan as plan_cmd
 from nhplan_cli import show as show_cmd
 from nhplan_cli import validate as validate_cmd
+from nhplan_cli.common import for_cli
 
 from nhplan import __version__
 from nhplan.errors import InputError, NhplanError
@@ -77,7 +78,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(run(args))
     except InputError as err:
-        print(str(err), file=sys.stderr, flush=True)
+        print(str(for_cli(err)), file=sys.stderr, flush=True)
         return 2
     except NhplanError as err:  # the backend failed: not the user's input, not a planning outcome
         print(f"nhplan: error: {err}", file=sys.stderr, flush=True)

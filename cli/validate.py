@@ -6,9 +6,9 @@ import argparse
 import sys
 
 import numpy as np
-from nhplan_cli.common import positive_float, resolve_vehicle
+from nhplan_cli.common import for_cli, positive_float, resolve_vehicle
 
-from nhplan.errors import NhplanError
+from nhplan.errors import InputError, NhplanError
 from nhplan.vehicles import Car
 from nhplan.world import World
 
@@ -85,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
             world = load_world(path, cell_size=args.cell_size)
             line, free = summary(world, override if override is not None else world.vehicle)
         except NhplanError as err:
-            print(str(err), file=sys.stderr, flush=True)
+            print(str(for_cli(err) if isinstance(err, InputError) else err), file=sys.stderr,
+                  flush=True)
             bad = True
             continue
         print(f"{path}: {line}", flush=True)

@@ -189,7 +189,7 @@ def test_vehicle_file_with_bad_field(good_map: Path, tmp_path: Path) -> None:
     v = write(tmp_path, "veh.yaml", "wheelbase: -1\nlength: 4\nwidth: 2\nrear_overhang: 1\n"
               "max_steer: 0.5\n")
     bad(nhplan("validate", good_map, "--vehicle", v), names=str(v), match="> 0",
-        field="vehicle.wheelbase")
+        field="wheelbase", line=1)
 
 
 @pytest.mark.parametrize(
