@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -114,6 +114,7 @@ class YamlDoc:
     data: Any
     root: yaml.Node | None
     error: type[InputError] = MapFormatError
+    limits: Limits = field(default_factory=Limits)
 
     def line(self, path: FieldPath) -> int | None:
         """1-based line of the node at ``path``, or of its deepest existing ancestor."""
@@ -158,7 +159,19 @@ class YamlDoc:
         """A finite float at ``path`` (``value`` given, or looked up)."""
         if value is None:
             value = self.get(path)
-        return check_number(value, lambda msg: self.fail(msg, path), what=what)
+        f = check_number(value, lambda msg: self.fail(msg, path), what=what)
+        if abs(f) > self.limits.max_coordinate:
+            raise limit_error(
+                "magnitude",
+                abs(f),
+                "max_coordinate",
+                self.limits,
+                source=self.source,
+                field=field_name(path),
+                line=self.line(path),
+                error=self.error,
+            )
+        return f
 
     def numbers(self, path: FieldPath, count: int | tuple[int, ...], what: str) -> list[float]:
         """A list of ``count`` finite numbers at ``path``."""
@@ -349,7 +362,7 @@ def read_yaml(
             loader.dispose()
     if data is None:
         raise error("file is empty (no YAML content)", source=src)
-    return YamlDoc(src, data, node, error)
+    return YamlDoc(src, data, node, error, lim)
 
 
 def _reject_duplicate_keys(

@@ -46,6 +46,10 @@ class Limits:
         200,000.
     max_vertices
         Polygon vertices of one world, summed over its obstacles: 1,000,000.
+    max_coordinate
+        Magnitude of any number in a map or vehicle file, and of the extent of a grid, in
+        metres (radians for angles): 1,000,000,000 (1e9; UTM coordinates are below 1e7).
+        Beyond it, float arithmetic in collision checking loses its precision.
     """
 
     max_file_bytes: int = 100_000_000
@@ -55,6 +59,7 @@ class Limits:
     max_grid_cells: int = 25_000_000
     max_obstacles: int = 200_000
     max_vertices: int = 1_000_000
+    max_coordinate: int = 1_000_000_000
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -101,7 +106,7 @@ def resolve(limits: Limits | None) -> Limits:
 
 def limit_error(
     what: str,
-    value: int,
+    value: float,
     name: str,
     limits: Limits,
     *,
@@ -112,8 +117,9 @@ def limit_error(
 ) -> InputError:
     """The error for ``value`` (of ``what``) above the limit ``name``: says how to raise it."""
     limit = getattr(limits, name)
+    shown = f"{value:,}" if isinstance(value, int) else f"{value:g}"
     return error(
-        f"{what} {value:,} is over the limit {name} = {limit:,} (raise it with "
+        f"{what} {shown} is over the limit {name} = {limit:,} (raise it with "
         f"Limits({name}=...) or the environment variable {ENV_PREFIX}{name.upper()})",
         source=source,
         field=field,

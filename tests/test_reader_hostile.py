@@ -299,3 +299,25 @@ def test_vehicle_file_errors_have_lines_and_every_known_key(tmp_path: Path) -> N
     v.write_text("preset: car\nmax_steer: 0.5\nmax_steer_deg: 30\n")
     with pytest.raises(InputError, match=r"van\.yaml:3: field 'max_steer_deg'"):
         nhplan.load_vehicle(v)
+
+
+def test_limit_coordinates(tmp_path: Path) -> None:
+    # bounds of 1e300 m used to reach the collision checker and fail there with a traceback
+    p = tmp_path / "w.yaml"
+    p.write_text("bounds: [0, 0, 1.0e+300, 1.0e+300]\nstart: [2, 10, 0]\ngoal: [25, 10, 0]\n"
+                 "vehicle: car\n")
+    err = refused(p, r"w\.yaml:1: field 'bounds\[2\]': magnitude 1e\+300")
+    _names_limit(err, "max_coordinate")
+    one_line_exit_2(cli("validate", p), "w.yaml:1", "max_coordinate")
+    p.write_text("bounds: [0, 0, 30, 20]\nvehicle: {preset: car, width: 1.0e+200}\n")
+    refused(p, r"w\.yaml:2: field 'vehicle\.width': magnitude")
+    c = tmp_path / "Case1.csv"
+    c.write_text("1e12," + CASE1.read_text().split(",", 1)[1])
+    _names_limit(refused(c, "magnitude"), "max_coordinate")
+    m = tmp_path / "r.map"
+    shutil.copy(RANDOM_MAP, m)
+    refused(m, r"field 'cell_size': map extent", cell_size=1e8)
+    shutil.copy(TEN, tmp_path / "m.pgm")
+    y = tmp_path / "map.yaml"
+    y.write_text("image: m.pgm\nresolution: 1.0e+9\norigin: [0, 0, 0]\n")
+    refused(y, r"map\.yaml:1: field 'image' \(.*m\.pgm, field 'resolution'\): map extent")

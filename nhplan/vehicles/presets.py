@@ -12,7 +12,7 @@ from nhplan.errors import InputError
 from nhplan.limits import Limits, resolve
 from nhplan.vehicles.car import Car
 
-__all__ = ["KEYS", "PRESETS", "load_vehicle", "vehicle"]
+__all__ = ["KEYS", "NUMBER_KEYS", "PRESETS", "load_vehicle", "vehicle"]
 
 #: Preset vehicles by name.
 PRESETS: dict[str, Car] = {
@@ -37,7 +37,8 @@ PRESETS: dict[str, Car] = {
 }
 
 _FIELDS = ("wheelbase", "length", "width", "rear_overhang", "max_steer", "min_turning_radius")
-_NUMBERS = (*_FIELDS, "max_steer_deg", "max_speed")
+#: The keys of a vehicle mapping that hold numbers.
+NUMBER_KEYS = (*_FIELDS, "max_steer_deg", "max_speed")
 #: Every key a vehicle mapping accepts.
 KEYS = ("preset", "name", *_FIELDS, "max_steer_deg", "max_speed")
 
@@ -80,7 +81,7 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
             source=source,
             field=f"vehicle.{unknown[0]}",
         )
-    for key in _NUMBERS:
+    for key in NUMBER_KEYS:
         if key in params:
             params[key] = check_number(
                 params[key], lambda m, k=key: _fail(m, f"vehicle.{k}", source)
@@ -162,6 +163,9 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
 
 
 def _vehicle_from_doc(doc: YamlDoc, data: Mapping[str, Any], prefix: tuple[str, ...]) -> Car:
+    for key in NUMBER_KEYS:  # type and magnitude, with the line of the field
+        if key in data:
+            doc.number((*prefix, key))
     try:
         return vehicle(data, source=doc.source)
     except InputError as err:

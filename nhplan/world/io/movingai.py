@@ -106,6 +106,11 @@ def read_movingai_map(
             line=3,
             error=MapFormatError,
         )
+    if max(width, height) * cell_size > lim.max_coordinate:
+        raise limit_error(
+            "map extent (cells x cell_size, metres)", max(width, height) * cell_size,
+            "max_coordinate", lim, source=src, field="cell_size", error=MapFormatError,
+        )
     if lines[3].strip().lower() != "map":
         raise MapFormatError(
             f"expected 'map', got {lines[3].strip()[:40]!r}", source=src, line=4, field="map"

@@ -30,6 +30,7 @@ from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.limits import Limits, limit_error
 from nhplan.vehicles import Car, load_vehicle, vehicle
+from nhplan.vehicles.presets import NUMBER_KEYS
 from nhplan.world.io._common import FieldPath, YamlDoc, describe, read_yaml
 from nhplan.world.model import Bounds, World
 
@@ -209,6 +210,10 @@ def _vehicle(doc: YamlDoc, limits: Limits) -> Car:
             return load_vehicle(vpath, limits=limits)
         except InputError as err:  # name this file and field, then the vehicle file's error
             doc.fail_referenced(err, ("vehicle",))
+    if isinstance(spec, Mapping):
+        for key in NUMBER_KEYS:  # type and magnitude, with the line of the field
+            if key in spec:
+                doc.number(("vehicle", key))
     try:
         return vehicle(spec, source=doc.source)
     except InputError as err:

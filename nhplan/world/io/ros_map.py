@@ -174,6 +174,12 @@ def load_ros_image(
     blocked = np.flipud(occupied | unknown)  # row 0 = lowest y
     grid = OccupancyGrid(np.ascontiguousarray(blocked), res, (org[0], org[1]))
     ext = grid.extent
+    reach = max(abs(ext.xmin), abs(ext.ymin), abs(ext.xmax), abs(ext.ymax))
+    if not reach <= lim.max_coordinate:
+        raise limit_error(
+            "map extent (origin + resolution x pixels, magnitude)", reach, "max_coordinate",
+            lim, source=src, field="resolution", error=MapFormatError,
+        )
     notes: list[str] = []
     if len(org) == 3 and org[2] != 0.0:
         notes.append(f"origin yaw {org[2]:g} rad ignored (map kept axis-aligned)")

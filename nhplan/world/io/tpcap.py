@@ -63,8 +63,11 @@ def read_tpcap(path: Path, *, limits: Limits | None = None) -> World:
             ) from None
         if not math.isfinite(v):
             raise MapFormatError(
-                f"must be finite, got {tok!r}", source=src, line=lineno, field=name(i)
+                f"must be finite, got {tok[:30]!r}", source=src, line=lineno, field=name(i)
             )
+        if abs(v) > lim.max_coordinate:
+            raise limit_error("magnitude", abs(v), "max_coordinate", lim, source=src,
+                              field=name(i), line=lineno, error=MapFormatError)
         values.append(v)
     if len(values) < 7:
         raise MapFormatError(
