@@ -229,6 +229,11 @@ class _BoundedLoader(yaml.SafeLoader):
         self._depth = 0
         self._nodes = 0
         self._sizes: dict[int, int] = {}
+        self.node_line: int | None = None  # of the node being constructed, for errors
+
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        self.node_line = node.start_mark.line + 1
+        return super().construct_object(node, deep)
 
     def _flow_start(self) -> None:
         # PyYAML's scanner looks ahead over unclosed brackets in quadratic time: stop early
@@ -317,6 +322,25 @@ def _reader_error(
     )
 
 
+def _construct(
+    loader: _BoundedLoader, node: yaml.Node, src: str, error: type[InputError]
+) -> Any:
+    """Build the Python values of a composed document.  PyYAML's constructors have bugs on
+    hostile scalars (``!!timestamp x`` raises AttributeError): any failure here is bad input."""
+    try:
+        return loader.construct_document(node)
+    except (InputError, yaml.YAMLError, RecursionError):
+        raise
+    except Exception as err:
+        where = loader.node_line
+        msg = " ".join(str(err).split())[:60]
+        raise error(
+            f"YAML value error: a value cannot be read ({type(err).__name__}: {msg})",
+            source=src,
+            line=where,
+        ) from None
+
+
 def read_yaml(
     path: Path,
     text: str | None = None,
@@ -339,7 +363,7 @@ def read_yaml(
         node = loader.get_single_node()
         if node is not None:
             _reject_duplicate_keys(node, src, error)
-        data = loader.construct_document(node) if node is not None else None
+        data = _construct(loader, node, src, error) if node is not None else None
     except InputError:
         raise
     except yaml.reader.ReaderError as err:

@@ -321,3 +321,11 @@ def test_limit_coordinates(tmp_path: Path) -> None:
     y = tmp_path / "map.yaml"
     y.write_text("image: m.pgm\nresolution: 1.0e+9\norigin: [0, 0, 0]\n")
     refused(y, r"map\.yaml:1: field 'image' \(.*m\.pgm, field 'resolution'\): map extent")
+
+
+def test_pyyaml_constructor_bug_is_an_input_error(tmp_path: Path) -> None:
+    # found by the fuzzer: PyYAML's timestamp constructor raises AttributeError on this
+    p = tmp_path / "w.yaml"
+    p.write_text("bounds: [0, 0, 10, 10]\nname: !!timestamp x\n")
+    refused(p, r"w\.yaml:2: YAML value error")
+    one_line_exit_2(cli("validate", p), "w.yaml:2")
