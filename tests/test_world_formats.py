@@ -1,4 +1,5 @@
-"""Every real map in data/ (copied from the shared external set, with its MANIFEST) loads, with values checked against independent reads."""
+"""Every real map in data/ (copied from the shared external set, with its MANIFEST) loads,
+with values checked against independent reads."""
 
 from __future__ import annotations
 
