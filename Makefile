@@ -1,12 +1,12 @@
 # nhplan: two commands do everything on a fresh machine.
 #   make demo   plan over a shipped map, write demo/parking.png and demo/parking.json
-#   make test   run the whole test suite
+#   make test   run the test suite (without the tests marked slow; make test-slow runs those)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test warm lint bench clean
+.PHONY: demo test test-slow warm lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -27,7 +27,11 @@ demo: warm
 		--out demo/parking.json --image demo/parking.png
 
 test: warm
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 tests
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 -m "not slow" tests
+
+# Long-running tests: a 30 s planning case and 2,000-example fuzzing per reader.
+test-slow: warm
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 -m slow tests
 
 lint: $(STAMP)
 	$(BIN)/ruff check nhplan cli tests benchmarks
