@@ -31,7 +31,8 @@ class Limits:
     max_file_bytes
         Size of any map, image or scenario file: 100 MB.
     max_yaml_bytes
-        Size of a YAML file (world, ROS map, vehicle): 10 MB (pure-Python YAML parsing is slow).
+        Size of a YAML file (world, ROS map, vehicle): 2 MB.  PyYAML parses about 0.1 MB/s on
+        a busy 2-core machine, so this bounds the parse to about 20 s (shipped worlds are 2 kB).
     max_yaml_depth
         Nesting depth of YAML collections: 50 (a world needs 5).
     max_yaml_nodes
@@ -53,7 +54,7 @@ class Limits:
     """
 
     max_file_bytes: int = 100_000_000
-    max_yaml_bytes: int = 10_000_000
+    max_yaml_bytes: int = 2_000_000
     max_yaml_depth: int = 50
     max_yaml_nodes: int = 1_000_000
     max_grid_cells: int = 25_000_000
