@@ -11,6 +11,7 @@ every file is bounded by :class:`~nhplan.limits.Limits`.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -203,7 +204,7 @@ def describe(value: Any) -> str:
 
 def check_number(value: Any, fail: Any, *, what: str = "a number") -> float:
     """``float(value)`` if it is a finite real number, else call ``fail(message)``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):  # numpy scalars too
         fail(f"must be {what}, got {describe(value)}")
     try:
         f = float(value)

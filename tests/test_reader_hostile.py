@@ -329,3 +329,11 @@ def test_pyyaml_constructor_bug_is_an_input_error(tmp_path: Path) -> None:
     p.write_text("bounds: [0, 0, 10, 10]\nname: !!timestamp x\n")
     refused(p, r"w\.yaml:2: YAML value error")
     one_line_exit_2(cli("validate", p), "w.yaml:2")
+
+
+def test_vehicle_mapping_accepts_numpy_numbers_but_not_text() -> None:
+    import numpy as np
+
+    assert nhplan.vehicle({"preset": "car", "wheelbase": np.int64(3)}).wheelbase == 3.0
+    with pytest.raises(InputError, match=r"field 'vehicle\.width': must be a number"):
+        nhplan.vehicle({"preset": "car", "width": "2"})
