@@ -20,7 +20,7 @@ from typing import Any, NoReturn
 import yaml
 
 from nhplan.errors import InputError, MapFormatError
-from nhplan.limits import Limits, limit_error
+from nhplan.limits import Limits, limit_error, resolve
 
 __all__ = [
     "FieldPath",
@@ -56,7 +56,7 @@ def read_bytes(
     error: type[InputError] = MapFormatError,
 ) -> bytes:
     """The bytes of ``path``; a missing, unreadable, empty or too large file is an ``error``."""
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     src = str(path)
     try:
         if not path.exists():
@@ -350,7 +350,7 @@ def read_yaml(
     error: type[InputError] = MapFormatError,
 ) -> YamlDoc:
     """Parse a YAML file within ``limits``, keeping the node tree for line numbers."""
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     src = str(path)
     if text is None:
         text = read_text(path, lim, max_name="max_yaml_bytes", error=error)

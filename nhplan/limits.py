@@ -26,6 +26,9 @@ ENV_PREFIX = "NHPLAN_"
 class Limits:
     """The largest input the readers accept (all positive whole numbers).
 
+    A reader given no ``limits`` uses :meth:`from_env`: these defaults, each overridden by
+    its ``NHPLAN_<NAME>`` environment variable.
+
     Attributes
     ----------
     max_file_bytes

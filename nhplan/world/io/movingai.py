@@ -19,7 +19,7 @@ import numpy as np
 
 from nhplan.errors import InputError, MapFormatError
 from nhplan.geometry import Pose
-from nhplan.limits import Limits, limit_error
+from nhplan.limits import Limits, limit_error, resolve
 from nhplan.world.io._common import read_text
 from nhplan.world.io.cells import grid_to_boxes
 from nhplan.world.io.scenario import Scenario
@@ -77,7 +77,7 @@ def read_movingai_map(
     MapFormatError
         A bad header, or a grid whose rows or row lengths do not match ``height``/``width``.
     """
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     src = str(path)
     cell_size = _check_cell(cell_size, src)
     lines = read_text(path, lim).splitlines()
@@ -173,7 +173,7 @@ def read_movingai_scen(
         (named after the line's ``map`` field: ``x.scen:2: field 'map' (a.map:3, ...): ...``),
         a size that does not match the map, or a cell outside the map.
     """
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     src = str(path)
     cell_size = _check_cell(cell_size, src)
     lines = read_text(path, lim).splitlines()

@@ -28,7 +28,7 @@ from shapely.validation import explain_validity
 
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
-from nhplan.limits import Limits, limit_error
+from nhplan.limits import Limits, limit_error, resolve
 from nhplan.vehicles import Car, load_vehicle, vehicle
 from nhplan.vehicles.presets import NUMBER_KEYS
 from nhplan.world.io._common import FieldPath, YamlDoc, describe, read_yaml
@@ -63,7 +63,7 @@ def read_nhplan_yaml(
     MapFormatError
         Any problem, naming the file, the field and its line.
     """
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     if doc is None:
         doc = read_yaml(path, limits=lim)
     data = doc.data

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nhplan.errors import InputError, MapFormatError
-from nhplan.limits import Limits, limit_error
+from nhplan.limits import Limits, limit_error, resolve
 from nhplan.world.io._common import YamlDoc, check_number, describe, read_bytes, read_yaml
 from nhplan.world.io.cells import grid_to_boxes
 from nhplan.world.model import Bounds, OccupancyGrid, World
@@ -50,7 +50,7 @@ def read_ros_map(
         A missing or invalid field (with its line), or a missing, truncated or unreadable image
         (named after the YAML's ``image`` field: ``map.yaml:1: field 'image' (m.pgm): ...``).
     """
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     if doc is None:
         doc = read_yaml(path, limits=lim)
     data = doc.data
@@ -150,7 +150,7 @@ def load_ros_image(
         Bounds = the image extent; ``grid`` and ``obstacles`` (merged rectangles of the
         occupied and unknown cells); ``metadata`` has ``occupied_cells``, ``unknown_cells``.
     """
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     path = Path(image)
     src = str(path)
     res = check_number(resolution, lambda m: _bad(m, "resolution", src))
@@ -215,7 +215,7 @@ def image_occupancy(
     limits: Limits | None = None,
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
     """``(occupied, unknown)`` boolean arrays in image orientation (row 0 = top row)."""
-    values, alpha = _read_pixels(path, limits if limits is not None else Limits())
+    values, alpha = _read_pixels(path, resolve(limits))
     if mode == "raw":
         unknown = values > 100
         p = values / 100.0

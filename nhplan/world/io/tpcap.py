@@ -17,7 +17,7 @@ from shapely.validation import explain_validity
 
 from nhplan.errors import MapFormatError
 from nhplan.geometry import Pose
-from nhplan.limits import Limits, limit_error
+from nhplan.limits import Limits, limit_error, resolve
 from nhplan.vehicles import PRESETS
 from nhplan.world.io._common import read_text
 from nhplan.world.model import Bounds, World
@@ -39,7 +39,7 @@ def read_tpcap(path: Path, *, limits: Limits | None = None) -> World:
         A non-numeric or non-finite value, a wrong count of values, an invalid polygon, or more
         obstacles or vertices than ``limits`` allows.
     """
-    lim = limits if limits is not None else Limits()
+    lim = resolve(limits)
     src = str(path)
     text = read_text(path, lim)
     rows = [(i, r) for i, r in enumerate(text.splitlines(), start=1) if r.strip()]
