@@ -11,7 +11,17 @@ __all__ = ["InputError", "MapFormatError", "NhplanError", "PlannerError"]
 
 
 class NhplanError(Exception):
-    """Root of every exception nhplan raises on purpose."""
+    """Root of every exception nhplan raises on purpose.
+
+    Examples
+    --------
+    >>> from nhplan.geometry import Pose
+    >>> try:
+    ...     Pose(0.0, float("nan"))
+    ... except NhplanError as err:
+    ...     print(type(err).__name__, err)
+    InputError field 'y': must be finite, got nan
+    """
 
 
 class InputError(NhplanError, ValueError):
@@ -27,6 +37,17 @@ class InputError(NhplanError, ValueError):
         The field, key or argument name that holds the bad value, if known.
     line
         1-based line number in ``source``, if known.
+
+    Examples
+    --------
+    ``str(err)`` is the one-line message the CLI prints:
+
+    >>> err = InputError("radius must be > 0, got -1", source="maps/bad.yaml",
+    ...                  field="obstacles[2].circle.radius", line=7)
+    >>> print(err)
+    maps/bad.yaml:7: field 'obstacles[2].circle.radius': radius must be > 0, got -1
+    >>> isinstance(err, ValueError)
+    True
     """
 
     def __init__(
@@ -54,15 +75,42 @@ class InputError(NhplanError, ValueError):
         return (": ".join(where) + ": " if where else "") + self.message
 
     def with_source(self, source: str) -> InputError:
-        """Return a copy of this error that names ``source`` (if it named none)."""
+        """Return a copy of this error that names ``source`` (if it named none).
+
+        Examples
+        --------
+        >>> print(InputError("must be finite", field="x").with_source("start.yaml"))
+        start.yaml: field 'x': must be finite
+        >>> print(InputError("bad", source="a.yaml").with_source("b.yaml"))
+        a.yaml: bad
+        """
         if self.source is not None:
             return self
         return type(self)(self.message, source=source, field=self.field, line=self.line)
 
 
 class MapFormatError(InputError):
-    """A map or scenario file cannot be read or its content is invalid."""
+    """A map or scenario file cannot be read or its content is invalid.
+
+    Examples
+    --------
+    >>> from nhplan.world import load_world
+    >>> try:
+    ...     load_world("maps/no_such_map.yaml")
+    ... except MapFormatError as err:
+    ...     print(err)
+    maps/no_such_map.yaml: file not found
+    """
 
 
 class PlannerError(NhplanError, RuntimeError):
-    """The planning backend failed in a way that is not a planning outcome (a bug or misuse)."""
+    """The planning backend failed in a way that is not a planning outcome (a bug or misuse).
+
+    Examples
+    --------
+    Unlike :class:`InputError`, it is a :class:`RuntimeError` (the CLI exits with status 3):
+
+    >>> err = PlannerError("the planning child died with signal 11")
+    >>> isinstance(err, RuntimeError), isinstance(err, ValueError)
+    (True, False)
+    """

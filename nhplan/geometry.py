@@ -49,7 +49,17 @@ def wrap_angle(angle: ArrayLike) -> Any:
 
 
 def finite_float(value: object, field: str) -> float:
-    """``value`` as a finite float, else :class:`~nhplan.errors.InputError` naming ``field``."""
+    """``value`` as a finite float, else :class:`~nhplan.errors.InputError` naming ``field``.
+
+    Examples
+    --------
+    >>> finite_float("2.5", "radius")
+    2.5
+    >>> finite_float("inf", "radius")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'radius': must be finite, got inf
+    """
     try:
         f = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -65,6 +75,15 @@ class Pose:
 
     ``yaw`` is wrapped to ``[-pi, pi)`` on construction.  Non-finite values raise
     :class:`~nhplan.errors.InputError`.
+
+    Examples
+    --------
+    >>> p = Pose(1.0, 2.0, 3 * math.pi / 2)
+    >>> p
+    Pose(x=1.0, y=2.0, yaw=-1.5707963267948966)
+    >>> x, y, yaw = p
+    >>> x, y
+    (1.0, 2.0)
     """
 
     x: float
@@ -78,7 +97,17 @@ class Pose:
 
     @classmethod
     def of(cls, value: Pose | Sequence[float] | ArrayLike) -> Pose:
-        """Build a pose from a ``Pose`` or a sequence ``(x, y, yaw)``."""
+        """Build a pose from a ``Pose`` or a sequence ``(x, y, yaw)``.
+
+        Examples
+        --------
+        >>> Pose.of([0, 1, 0.5])
+        Pose(x=0.0, y=1.0, yaw=0.5)
+        >>> Pose.of((0, 1))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.InputError: a pose needs 3 numbers (x, y, yaw), got 2
+        """
         if isinstance(value, Pose):
             return value
         arr = np.asarray(value, dtype=float).reshape(-1)
@@ -87,7 +116,13 @@ class Pose:
         return cls(float(arr[0]), float(arr[1]), float(arr[2]))
 
     def as_array(self) -> FloatArray:
-        """The pose as a ``(3,)`` float array."""
+        """The pose as a ``(3,)`` float array.
+
+        Examples
+        --------
+        >>> Pose(1, 2, 0.5).as_array()
+        array([1. , 2. , 0.5])
+        """
         return np.array([self.x, self.y, self.yaw])
 
     def __iter__(self) -> Iterator[float]:
@@ -101,6 +136,15 @@ def as_poses(states: ArrayLike, *, name: str = "states") -> FloatArray:
 
     A single pose of shape ``(3,)`` becomes ``(1, 3)``.  Raises
     :class:`~nhplan.errors.InputError` on a wrong shape or non-finite values.
+
+    Examples
+    --------
+    >>> as_poses([1, 2, 0])
+    array([[1., 2., 0.]])
+    >>> as_poses([[1, 2]], name="start")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'start': expected an array of shape (N, 3), got (1, 2)
     """
     arr = np.asarray(states, dtype=float)
     if arr.ndim == 1:
@@ -126,6 +170,13 @@ def to_world(poses: ArrayLike, local_points: ArrayLike) -> FloatArray:
     -------
     ndarray
         ``(N, M, 2)`` world coordinates.
+
+    Examples
+    --------
+    A point 1 m ahead of a car at ``(2, 0)`` facing +y:
+
+    >>> to_world([[2.0, 0.0, math.pi / 2]], [[1.0, 0.0]]).round(12)
+    array([[[2., 1.]]])
     """
     p = np.asarray(poses, dtype=float).reshape(-1, 3)
     pts = np.asarray(local_points, dtype=float).reshape(-1, 2)
@@ -137,7 +188,15 @@ def to_world(poses: ArrayLike, local_points: ArrayLike) -> FloatArray:
 
 
 def to_local(pose: ArrayLike, world_points: ArrayLike) -> FloatArray:
-    """Express world points ``(M, 2)`` in the frame of a single ``pose``."""
+    """Express world points ``(M, 2)`` in the frame of a single ``pose``.
+
+    The inverse of :func:`to_world` for one pose.
+
+    Examples
+    --------
+    >>> to_local([2.0, 0.0, math.pi / 2], [[2.0, 1.0]]).round(12)
+    array([[1., 0.]])
+    """
     x, y, yaw = np.asarray(pose, dtype=float).reshape(3)
     pts = np.asarray(world_points, dtype=float).reshape(-1, 2) - (x, y)
     c, s = math.cos(yaw), math.sin(yaw)
@@ -146,7 +205,20 @@ def to_local(pose: ArrayLike, world_points: ArrayLike) -> FloatArray:
 
 @dataclass(frozen=True, slots=True)
 class Rectangle:
-    """An axis-aligned rectangle in a body's own frame: ``[xmin, xmax] x [ymin, ymax]``."""
+    """An axis-aligned rectangle in a body's own frame: ``[xmin, xmax] x [ymin, ymax]``.
+
+    Examples
+    --------
+    A 4 m x 2 m car body whose rear axle is 1 m ahead of its rear bumper:
+
+    >>> r = Rectangle(-1.0, -1.0, 3.0, 1.0)
+    >>> r.length, r.width, r.center
+    (4.0, 2.0, (1.0, 0.0))
+    >>> Rectangle(0.0, 0.0, 0.0, 1.0)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: rectangle must have positive size, got (0.0, 0.0, 0.0, 1.0)
+    """
 
     xmin: float
     ymin: float
@@ -162,18 +234,48 @@ class Rectangle:
 
     @property
     def length(self) -> float:
+        """Extent along the body's x axis, ``xmax - xmin``.
+
+        Examples
+        --------
+        >>> Rectangle(-1.0, -1.0, 3.0, 1.0).length
+        4.0
+        """
         return self.xmax - self.xmin
 
     @property
     def width(self) -> float:
+        """Extent along the body's y axis, ``ymax - ymin``.
+
+        Examples
+        --------
+        >>> Rectangle(-1.0, -1.0, 3.0, 1.0).width
+        2.0
+        """
         return self.ymax - self.ymin
 
     @property
     def center(self) -> tuple[float, float]:
+        """The rectangle's centre ``(x, y)`` in the body frame.
+
+        Examples
+        --------
+        >>> Rectangle(-1.0, -1.0, 3.0, 1.0).center
+        (1.0, 0.0)
+        """
         return (0.5 * (self.xmin + self.xmax), 0.5 * (self.ymin + self.ymax))
 
     def corners(self) -> FloatArray:
-        """The four corners ``(4, 2)``, counter-clockwise, starting at ``(xmin, ymin)``."""
+        """The four corners ``(4, 2)``, counter-clockwise, starting at ``(xmin, ymin)``.
+
+        Examples
+        --------
+        >>> Rectangle(-1.0, -1.0, 3.0, 1.0).corners()
+        array([[-1., -1.],
+               [ 3., -1.],
+               [ 3.,  1.],
+               [-1.,  1.]])
+        """
         return np.array(
             [
                 [self.xmin, self.ymin],
@@ -184,19 +286,49 @@ class Rectangle:
         )
 
     def circumradius(self) -> float:
-        """Largest distance from the body's reference point to any point of the rectangle."""
+        """Largest distance from the body's reference point to any point of the rectangle.
+
+        Examples
+        --------
+        >>> Rectangle(-1.0, -1.0, 3.0, 1.0).circumradius() == math.hypot(3.0, 1.0)
+        True
+        """
         return float(np.max(np.hypot(self.corners()[:, 0], self.corners()[:, 1])))
 
     def inradius(self) -> float:
         """Radius of the largest disc around the reference point inside the rectangle
-        (0 when the reference point is outside or on the boundary)."""
+        (0 when the reference point is outside or on the boundary).
+
+        Examples
+        --------
+        >>> Rectangle(-1.0, -1.0, 3.0, 1.0).inradius()
+        1.0
+        >>> Rectangle(1.0, -1.0, 3.0, 1.0).inradius()
+        0.0
+        """
         d = min(-self.xmin, self.xmax, -self.ymin, self.ymax)
         return max(0.0, d)
 
     def as_list(self) -> list[float]:
+        """``[xmin, ymin, xmax, ymax]``, the form nhplan writes to YAML and JSON.
+
+        Examples
+        --------
+        >>> Rectangle(-1.0, -1.0, 3.0, 1.0).as_list()
+        [-1.0, -1.0, 3.0, 1.0]
+        """
         return [self.xmin, self.ymin, self.xmax, self.ymax]
 
 
 def rectangle_corners(poses: ArrayLike, rect: Rectangle) -> FloatArray:
-    """World corners ``(N, 4, 2)`` of ``rect`` placed at each of ``poses``."""
+    """World corners ``(N, 4, 2)`` of ``rect`` placed at each of ``poses``.
+
+    Examples
+    --------
+    >>> rectangle_corners([[10.0, 5.0, 0.0]], Rectangle(-1.0, -1.0, 3.0, 1.0))
+    array([[[ 9.,  4.],
+            [13.,  4.],
+            [13.,  6.],
+            [ 9.,  6.]]])
+    """
     return to_world(poses, rect.corners())

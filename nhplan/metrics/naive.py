@@ -35,7 +35,7 @@ def so2_distance(a: ArrayLike, b: ArrayLike) -> Any:
     """Angular distance ``min(|a - b|, 2 pi - |a - b|)`` (radians, in ``[0, pi]``), broadcast.
 
     >>> round(so2_distance(3.0, -3.0), 12)
-    0.283185307180
+    0.28318530718
     """
     d = np.mod(np.abs(_finite(a, "a") - _finite(b, "b")), 2.0 * math.pi)
     return _out(np.minimum(d, 2.0 * math.pi - d))
