@@ -66,8 +66,15 @@ def dubins_path(
         ``None`` only when the requested ``word`` cannot connect the poses.  The word always has
         three segments (a zero-length one is kept, so ``kinds`` is the word).
 
-    >>> round(dubins_path((0, 0, 0), (4, 0, 0), 1.0).length, 12)
-    4.0
+    Examples
+    --------
+    >>> import math
+    >>> p = dubins_path((0, 0, 0), (4, 0, 0), 1.0)
+    >>> p.word, p.segments, p.length
+    ('LSL', (0.0, 4.0, 0.0), 4.0)
+    >>> p = dubins_path((0, 0, 0), (4, 0, 0), 1.0, word="RLR")
+    >>> p.word, round(p.length, 6)
+    ('RLR', 6.283185)
     """
     a = wrapped(check_pose(q0, "q0"))
     b = wrapped(check_pose(q1, "q1"))
@@ -110,6 +117,16 @@ def dubins_distance(
     -------
     float or ndarray
         A float for two single poses, else an array ``(N,)``.  Not symmetric in general.
+
+    Examples
+    --------
+    A car cannot drive straight back to a pose 1 m behind it, it must loop around:
+
+    >>> import math
+    >>> round(dubins_distance((0, 0, 0), (-1, 0, 0), 1.0), 6)
+    7.283185
+    >>> dubins_distance((0, 0, 0), [[4, 0, 0], [0, 2, math.pi]], 1.0)
+    array([4.        , 3.14159265])
     """
     if single_pose(Q0) and single_pose(Q1):  # scalar fast path, no array machinery
         a0 = check_pose(Q0, "q0")
@@ -132,7 +149,18 @@ def dubins_distance(
 
 @dataclass(frozen=True)
 class DubinsMetric:
-    """The Dubins distance and steering function for one turning radius (not symmetric)."""
+    """The Dubins distance and steering function for one turning radius (not symmetric).
+
+    Examples
+    --------
+    >>> import math
+    >>> m = DubinsMetric(1.0)
+    >>> m
+    DubinsMetric(radius=1.0, name='dubins', is_symmetric=False)
+    >>> a, b = (0, 0, 0), (2, 1, math.pi / 2)
+    >>> round(m.distance(a, b), 6), round(m.distance(b, a), 6)
+    (2.570796, 5.712389)
+    """
 
     radius: float
     name: str = "dubins"
@@ -142,11 +170,25 @@ class DubinsMetric:
         object.__setattr__(self, "radius", check_radius(self.radius))
 
     def distance(self, a: ArrayLike, b: ArrayLike) -> Any:
-        """Length of the shortest path from ``a`` to ``b`` (see :func:`dubins_distance`)."""
+        """Length of the shortest path from ``a`` to ``b`` (see :func:`dubins_distance`).
+
+        Examples
+        --------
+        >>> DubinsMetric(2.0).distance((0, 0, 0), (5, 0, 0))
+        5.0
+        """
         return dubins_distance(a, b, self.radius)
 
     def path(self, a: ArrayLike, b: ArrayLike) -> SteeringPath:
-        """The shortest path from ``a`` to ``b``."""
+        """The shortest path from ``a`` to ``b``.
+
+        Examples
+        --------
+        >>> import math
+        >>> p = DubinsMetric(1.0).path((0, 0, 0), (0, 2, math.pi))
+        >>> p.word, p.gears, round(p.length, 6)
+        ('LSL', (1, 1, 1), 3.141593)
+        """
         p = dubins_path(a, b, self.radius)
         assert p is not None  # the shortest path always exists
         return p

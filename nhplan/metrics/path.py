@@ -61,6 +61,16 @@ class SteeringPath:
         Signed segment lengths in metres (negative = driven in reverse).
     length
         Total length, the sum of ``|segments|``, metres.
+
+    Examples
+    --------
+    Paths come from :func:`~nhplan.metrics.dubins_path` and
+    :func:`~nhplan.metrics.reeds_shepp_path`:
+
+    >>> from nhplan.metrics import reeds_shepp_path
+    >>> reeds_shepp_path((0, 0, 0), (-1, 0, 0), 1.0)
+    SteeringPath(q0=(0.0, 0.0, 0.0), q1=(-1.0, 0.0, 0.0), radius=1.0, word='S-', kinds=('S',),
+                 segments=(-1.0,), length=1.0)
     """
 
     q0: tuple[float, float, float]
@@ -85,7 +95,17 @@ class SteeringPath:
         kinds: tuple[str, ...],
         segments: tuple[float, ...],
     ) -> SteeringPath:
-        """Assemble a path and precompute (closed form) the pose at the start of each segment."""
+        """Assemble a path and precompute (closed form) the pose at the start of each segment.
+
+        ``segments`` must take ``q0`` to ``q1``; this is not checked (the metrics call it with
+        the segments they solved for).
+
+        Examples
+        --------
+        >>> p = SteeringPath.build((0, 0, 0), (2, 0, 0), 1.0, "S+", ("S",), (2.0,))
+        >>> p.length, p.end
+        (2.0, (2.0, 0.0, 0.0))
+        """
         codes = np.array([_KIND_CODE[k] for k in kinds], dtype=float)
         segs = np.array(segments, dtype=float)
         starts, x, y, th = _path_kernel().starts(codes, segs, q0[0], q0[1], q0[2], radius)
@@ -95,12 +115,27 @@ class SteeringPath:
     # ---- derived properties
     @property
     def gears(self) -> tuple[int, ...]:
-        """+1 (forward) or -1 (reverse) for each segment (zero-length counts as forward)."""
+        """+1 (forward) or -1 (reverse) for each segment (zero-length counts as forward).
+
+        Examples
+        --------
+        >>> from nhplan.metrics import reeds_shepp_path
+        >>> reeds_shepp_path((0, 0, 0), (1, 1, 0), 1.0).gears
+        (-1, 1, 1, -1)
+        """
         return tuple(-1 if d < 0.0 else 1 for d in self.segments)
 
     @property
     def cusps(self) -> tuple[float, ...]:
-        """Arc lengths (metres from q0) where the gear changes, between non-empty segments."""
+        """Arc lengths (metres from q0) where the gear changes, between non-empty segments.
+
+        Examples
+        --------
+        >>> from nhplan.metrics import reeds_shepp_path
+        >>> p = reeds_shepp_path((0, 0, 0), (1, 1, 0), 1.0)
+        >>> p.word, [round(s, 6) for s in p.cusps]
+        ('R-L+R+L-', [0.194601, 1.98593])
+        """
         out: list[float] = []
         s = 0.0
         prev = 0
@@ -115,7 +150,15 @@ class SteeringPath:
 
     @property
     def end(self) -> tuple[float, float, float]:
-        """The pose the segments actually reach (closed form), yaw wrapped; equals ``q1``."""
+        """The pose the segments actually reach (closed form), yaw wrapped; equals ``q1``.
+
+        Examples
+        --------
+        >>> from nhplan.metrics import reeds_shepp_path
+        >>> p = reeds_shepp_path((0, 0, 0), (1, 1, 0), 1.0)
+        >>> [round(v, 9) for v in p.end]
+        [1.0, 1.0, 0.0]
+        """
         x, y, th = self._end
         return x, y, _wrap(th)
 
@@ -125,6 +168,20 @@ class SteeringPath:
 
         A scalar ``s`` gives shape ``(3,)``.  At a segment boundary the later segment is used (the
         pose is the same).  Values outside ``[0, length]`` raise :class:`InputError`.
+
+        Examples
+        --------
+        >>> from nhplan.metrics import reeds_shepp_path
+        >>> p = reeds_shepp_path((0, 0, 0), (-1, 0, 0), 1.0)
+        >>> p.interpolate(0.5)
+        array([-0.5,  0. ,  0. ])
+        >>> p.interpolate([0.0, 1.0])
+        array([[ 0.,  0.,  0.],
+               [-1.,  0.,  0.]])
+        >>> p.interpolate(2.0)
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.InputError: field 's': arc lengths must lie in [0, 1.0]
         """
         arr = np.asarray(s, dtype=float)
         scalar = arr.ndim == 0
@@ -155,6 +212,13 @@ class SteeringPath:
         change) the cusp pose appears twice: first with the old gear, then with the new one, so
         the gear sequence is unambiguous: ``gears[i]`` is the gear of the segment pose ``i``
         belongs to.  A zero-length path gives the single pose ``q0`` with gear ``[+1]``.
+
+        Examples
+        --------
+        >>> from nhplan.metrics import reeds_shepp_path
+        >>> poses, gears = reeds_shepp_path((0, 0, 0), (-1, 0, 0), 1.0).sample(0.4)
+        >>> poses[:, 0].round(6), gears
+        (array([ 0.      , -0.333333, -0.666667, -1.      ]), array([-1, -1, -1, -1], dtype=int8))
         """
         try:
             step = float(step)
@@ -170,7 +234,15 @@ class SteeringPath:
         return poses, gears
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready description (word, kinds, signed segments, length, cusps)."""
+        """A JSON-ready description (word, kinds, signed segments, length, cusps).
+
+        Examples
+        --------
+        >>> from nhplan.metrics import reeds_shepp_path
+        >>> reeds_shepp_path((0, 0, 0), (-1, 0, 0), 1.0).to_dict()
+        {'q0': [0.0, 0.0, 0.0], 'q1': [-1.0, 0.0, 0.0], 'radius': 1.0, 'word': 'S-', 'kinds': ['S'],
+         'segments': [-1.0], 'length': 1.0, 'cusps': []}
+        """
         return {
             "q0": list(self.q0),
             "q1": list(self.q1),

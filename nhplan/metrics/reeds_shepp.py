@@ -125,9 +125,21 @@ def reeds_shepp_path(
     SteeringPath or None
         ``None`` only when no candidate has the requested ``word``.
 
+    Examples
+    --------
+    Backing up 1 m is the shortest way to a pose 1 m behind:
+
     >>> p = reeds_shepp_path((0, 0, 0), (-1, 0, 0), 1.0)
     >>> p.word, round(p.length, 12)
     ('S-', 1.0)
+
+    A sideways shift of 1 m needs gear changes (``cusps`` are metres from the start):
+
+    >>> p = reeds_shepp_path((0, 0, 0), (1, 1, 0), 1.0)
+    >>> p.word, [round(c, 6) for c in p.cusps]
+    ('R-L+R+L-', [0.194601, 1.98593])
+    >>> reeds_shepp_path((0, 0, 0), (2, 0, 0), 1.0, word="S-") is None
+    True
     """
     a = wrapped(check_pose(q0, "q0"))
     b = wrapped(check_pose(q1, "q1"))
@@ -177,6 +189,13 @@ def reeds_shepp_distance(
     -------
     float or ndarray
         A float for two single poses, else an array ``(N,)``.  Symmetric: d(a, b) = d(b, a).
+
+    Examples
+    --------
+    >>> reeds_shepp_distance((0, 0, 0), (-1, 0, 0), 1.0)
+    1.0
+    >>> reeds_shepp_distance((0, 0, 0), [[-1, 0, 0], [4, 0, 0]], 1.0)
+    array([1., 4.])
     """
     if single_pose(Q0) and single_pose(Q1):  # scalar fast path, no array machinery
         a0 = check_pose(Q0, "q0")
@@ -199,7 +218,16 @@ def reeds_shepp_distance(
 
 @dataclass(frozen=True)
 class ReedsSheppMetric:
-    """The Reeds-Shepp distance and steering function for one turning radius (symmetric)."""
+    """The Reeds-Shepp distance and steering function for one turning radius (symmetric).
+
+    Examples
+    --------
+    >>> m = ReedsSheppMetric(1.0)
+    >>> m
+    ReedsSheppMetric(radius=1.0, name='reeds_shepp', is_symmetric=True)
+    >>> m.distance((0, 0, 0), (1, 1, 0)) == m.distance((1, 1, 0), (0, 0, 0))
+    True
+    """
 
     radius: float
     name: str = "reeds_shepp"
@@ -209,11 +237,24 @@ class ReedsSheppMetric:
         object.__setattr__(self, "radius", check_radius(self.radius))
 
     def distance(self, a: ArrayLike, b: ArrayLike) -> Any:
-        """Length of the shortest path between ``a`` and ``b`` (:func:`reeds_shepp_distance`)."""
+        """Length of the shortest path between ``a`` and ``b`` (:func:`reeds_shepp_distance`).
+
+        Examples
+        --------
+        >>> ReedsSheppMetric(2.0).distance((0, 0, 0), (-3, 0, 0))
+        3.0
+        """
         return reeds_shepp_distance(a, b, self.radius)
 
     def path(self, a: ArrayLike, b: ArrayLike) -> SteeringPath:
-        """The shortest path from ``a`` to ``b``."""
+        """The shortest path from ``a`` to ``b``.
+
+        Examples
+        --------
+        >>> p = ReedsSheppMetric(1.0).path((0, 0, 0), (1, 1, 0))
+        >>> p.word, p.gears
+        ('R-L+R+L-', (-1, 1, 1, -1))
+        """
         p = reeds_shepp_path(a, b, self.radius)
         assert p is not None  # the shortest path always exists
         return p

@@ -25,6 +25,14 @@ def warm_up(kinds: tuple[str, ...] = ("dubins", "reeds_shepp")) -> float:
     ----------
     kinds
         Any of ``"dubins"`` and ``"reeds_shepp"``; each is warmed once per process.
+
+    Examples
+    --------
+    A kind that is already warm costs nothing the second time:
+
+    >>> seconds = warm_up(("dubins",))
+    >>> warm_up(("dubins",)) < 0.01
+    True
     """
     from nhplan.metrics.dubins import dubins_distance, dubins_path
     from nhplan.metrics.reeds_shepp import reeds_shepp_distance, reeds_shepp_path
