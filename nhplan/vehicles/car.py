@@ -31,6 +31,12 @@ class Body:
 
     The body frame's origin is the body's reference point (for a car, the rear-axle centre),
     with +x pointing forward.
+
+    Examples
+    --------
+    >>> from nhplan.geometry import Rectangle
+    >>> Body("car", Rectangle(-0.5, -1.0, 3.5, 1.0))
+    Body(name='car', rectangle=Rectangle(xmin=-0.5, ymin=-1.0, xmax=3.5, ymax=1.0))
     """
 
     name: str
@@ -39,22 +45,74 @@ class Body:
 
 @runtime_checkable
 class VehicleModel(Protocol):
-    """What planners, collision checking and rendering need to know about a vehicle."""
+    """What planners, collision checking and rendering need to know about a vehicle.
+
+    Examples
+    --------
+    :class:`Car` is one (the protocol is checked at run time by attribute names only):
+
+    >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5, min_turning_radius=5.0)
+    >>> isinstance(car, VehicleModel)
+    True
+    """
 
     @property
-    def name(self) -> str: ...  # read-only, so frozen dataclasses such as Car satisfy it
+    def name(self) -> str:  # read-only, so frozen dataclasses such as Car satisfy it
+        """A label used in outputs.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import PRESETS
+        >>> PRESETS["tpcap"].name
+        'tpcap'
+        """
+        ...
 
     @property
-    def state_names(self) -> tuple[str, ...]: ...
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the state's columns; the first three are the pose ``x, y, yaw``.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import PRESETS
+        >>> PRESETS["car"].state_names
+        ('x', 'y', 'yaw')
+        """
+        ...
 
     @property
-    def bodies(self) -> tuple[Body, ...]: ...
+    def bodies(self) -> tuple[Body, ...]:
+        """The rigid bodies to draw and check, in the order of :meth:`body_poses`.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import PRESETS
+        >>> [body.name for body in PRESETS["car"].bodies]
+        ['car']
+        """
+        ...
 
     @property
-    def min_turning_radius(self) -> float: ...
+    def min_turning_radius(self) -> float:
+        """Smallest turning radius of the reference point (m).
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import PRESETS
+        >>> round(PRESETS["tpcap"].min_turning_radius, 4)
+        3.0056
+        """
+        ...
 
     def body_poses(self, states: ArrayLike) -> NDArray[np.float64]:
-        """World poses ``(N, n_bodies, 3)`` of every body for states ``(N, len(state_names))``."""
+        """World poses ``(N, n_bodies, 3)`` of every body for states ``(N, len(state_names))``.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import PRESETS
+        >>> PRESETS["car"].body_poses([[1.0, 2.0, 0.5]]).shape
+        (1, 1, 3)
+        """
         ...
 
 
@@ -88,6 +146,18 @@ class Car:
         A label used in outputs.
     max_speed
         Speed bound (m/s) for kinodynamic planning and tracking.
+
+    Examples
+    --------
+    >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5, min_turning_radius=5.0)
+    >>> round(car.max_steer, 6)
+    0.463648
+    >>> car.footprint
+    Rectangle(xmin=-0.5, ymin=-1.0, xmax=3.5, ymax=1.0)
+    >>> Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'max_steer': give max_steer or min_turning_radius
     """
 
     wheelbase: float
@@ -141,38 +211,110 @@ class Car:
     # --- geometry -------------------------------------------------------------------------
     @property
     def front_overhang(self) -> float:
-        """Front axle to front bumper (m); negative if the front axle lies outside the body."""
+        """Front axle to front bumper (m); negative if the front axle lies outside the body.
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.front_overhang
+        1.0
+        """
         return self.length - self.rear_overhang - self.wheelbase
 
     @property
     def footprint(self) -> Rectangle:
-        """The footprint rectangle in the rear-axle frame."""
+        """The footprint rectangle in the rear-axle frame.
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.footprint.as_list()
+        [-0.5, -1.0, 3.5, 1.0]
+        """
         return self._footprint
 
     @property
     def state_names(self) -> tuple[str, ...]:
+        """The state columns: the pose of the rear-axle centre.
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.state_names
+        ('x', 'y', 'yaw')
+        """
         return ("x", "y", "yaw")
 
     @property
     def control_names(self) -> tuple[str, ...]:
+        """The controls of :meth:`derivative`: speed (m/s) and steering angle (rad).
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.control_names
+        ('v', 'steer')
+        """
         return ("v", "steer")
 
     @property
     def bodies(self) -> tuple[Body, ...]:
+        """One body, ``"car"``, whose rectangle is :attr:`footprint`.
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.bodies[0].name, car.bodies[0].rectangle == car.footprint
+        ('car', True)
+        """
         return (Body("car", self._footprint),)
 
     @property
     def max_curvature(self) -> float:
+        """``1 / min_turning_radius`` (1/m).
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.max_curvature
+        0.2
+        """
         return 1.0 / self.min_turning_radius
 
     def body_poses(self, states: ArrayLike) -> NDArray[np.float64]:
-        """World poses ``(N, 1, 3)`` of the single body: the states themselves."""
+        """World poses ``(N, 1, 3)`` of the single body: the states themselves.
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.body_poses([[1.0, 2.0, 0.5], [0.0, 0.0, 0.0]])
+        array([[[1. , 2. , 0.5]],
+        <BLANKLINE>
+               [[0. , 0. , 0. ]]])
+        """
         s = np.asarray(states, dtype=float).reshape(-1, 3)
         return s[:, None, :].copy()
 
     # --- kinematics -----------------------------------------------------------------------
     def derivative(self, state: ArrayLike, control: ArrayLike) -> NDArray[np.float64]:
-        """Time derivative of ``state`` (..., 3) under ``control`` (..., 2) = ``(v, steer)``."""
+        """Time derivative of ``state`` (..., 3) under ``control`` (..., 2) = ``(v, steer)``.
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.derivative([0.0, 0.0, 0.0], [2.0, 0.0])
+        array([2., 0., 0.])
+        >>> car.derivative([[0.0, 0.0, 0.0]], [[1.0, car.max_steer]]).round(6)
+        array([[1. , 0. , 0.2]])
+        """
         s = np.asarray(state, dtype=float)
         u = np.asarray(control, dtype=float)
         v, steer = u[..., 0], u[..., 1]
@@ -182,7 +324,16 @@ class Car:
         )
 
     def to_dict(self) -> dict[str, object]:
-        """Plain parameters, as written to JSON outputs."""
+        """Plain parameters, as written to JSON outputs.
+
+        Examples
+        --------
+        >>> car = Car(wheelbase=2.5, length=4.0, width=2.0, rear_overhang=0.5,
+        ...           min_turning_radius=5.0)
+        >>> car.to_dict()
+        {'name': 'custom', 'wheelbase': 2.5, 'length': 4.0, 'width': 2.0, 'rear_overhang': 0.5,
+         'max_steer': 0.4636476090008061, 'min_turning_radius': 5.0}
+        """
         return {
             "name": self.name,
             "wheelbase": self.wheelbase,

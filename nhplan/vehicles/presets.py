@@ -45,8 +45,16 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
     A mapping may name a ``preset`` and override some of its fields, or give all fields.
     ``max_steer_deg`` is accepted in place of ``max_steer``.
 
+    Examples
+    --------
     >>> vehicle("tpcap").min_turning_radius
     3.005...
+    >>> vehicle({"preset": "car", "width": 2.0}).footprint
+    Rectangle(xmin=-0.85, ymin=-1.0, xmax=3.65, ymax=1.0)
+    >>> vehicle("bus")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'vehicle': unknown vehicle preset 'bus' (known: car, robot, tpcap)
 
     Raises
     ------
@@ -110,7 +118,22 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
 
 
 def load_vehicle(spec: str | Path) -> Car:
-    """A vehicle from a preset name or a YAML file holding the :class:`Car` fields."""
+    """A vehicle from a preset name or a YAML file holding the :class:`Car` fields.
+
+    The file holds the fields at its top level or under a single ``vehicle`` key.
+
+    Examples
+    --------
+    >>> load_vehicle("robot").wheelbase
+    0.33
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp, "van.yaml")
+    ...     _ = path.write_text("vehicle: {preset: car, length: 5.2, max_steer_deg: 30}")
+    ...     van = load_vehicle(path)
+    >>> van.name, van.length, round(van.min_turning_radius, 3)
+    ('car', 5.2, 4.677)
+    """
     text_spec = str(spec)
     if text_spec in PRESETS:
         return PRESETS[text_spec]
