@@ -54,7 +54,8 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
     >>> vehicle("bus")
     Traceback (most recent call last):
     ...
-    nhplan.errors.InputError: field 'vehicle': unknown vehicle preset 'bus' (known: car, robot, tpcap)
+    nhplan.errors.InputError: field 'vehicle': unknown vehicle preset 'bus'
+    (known: car, robot, tpcap)
 
     Raises
     ------

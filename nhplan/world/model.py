@@ -20,7 +20,18 @@ __all__ = ["Bounds", "OccupancyGrid", "World"]
 
 @dataclass(frozen=True, slots=True)
 class Bounds:
-    """An axis-aligned box ``[xmin, xmax] x [ymin, ymax]`` in metres."""
+    """An axis-aligned box ``[xmin, xmax] x [ymin, ymax]`` in metres.
+
+    Examples
+    --------
+    >>> Bounds(0, 0, 20, 10)
+    Bounds(xmin=0.0, ymin=0.0, xmax=20.0, ymax=10.0)
+    >>> Bounds(0, 0, -1, 10)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'bounds': bounds are inverted or empty
+    (need xmin < xmax and ymin < ymax), got [0, 0, -1, 10]
+    """
 
     xmin: float
     ymin: float
@@ -42,18 +53,51 @@ class Bounds:
 
     @property
     def width(self) -> float:
+        """Extent along x, ``xmax - xmin`` (m).
+
+        Examples
+        --------
+        >>> b = Bounds(0, 0, 20, 10)
+        >>> b.width
+        20.0
+        """
         return self.xmax - self.xmin
 
     @property
     def height(self) -> float:
+        """Extent along y, ``ymax - ymin`` (m).
+
+        Examples
+        --------
+        >>> b = Bounds(0, 0, 20, 10)
+        >>> b.height
+        10.0
+        """
         return self.ymax - self.ymin
 
     @property
     def center(self) -> tuple[float, float]:
+        """The box's centre ``(x, y)``.
+
+        Examples
+        --------
+        >>> b = Bounds(0, 0, 20, 10)
+        >>> b.center
+        (10.0, 5.0)
+        """
         return (0.5 * (self.xmin + self.xmax), 0.5 * (self.ymin + self.ymax))
 
     def contains(self, points: ArrayLike) -> NDArray[np.bool_]:
-        """Whether each point ``(N, 2)`` (or pose ``(N, 3)``) lies inside the closed box."""
+        """Whether each point ``(N, 2)`` (or pose ``(N, 3)``) lies inside the closed box.
+
+        Examples
+        --------
+        >>> b = Bounds(0, 0, 20, 10)
+        >>> b.contains([[0, 0], [20, 10.5]])
+        array([ True, False])
+        >>> b.contains([5, 5, 3.0])
+        array([ True])
+        """
         p = np.asarray(points, dtype=float).reshape(-1, np.shape(points)[-1])
         return (
             (p[:, 0] >= self.xmin)
@@ -63,9 +107,25 @@ class Bounds:
         )
 
     def as_list(self) -> list[float]:
+        """``[xmin, ymin, xmax, ymax]``, as map files and JSON outputs write bounds.
+
+        Examples
+        --------
+        >>> b = Bounds(0, 0, 20, 10)
+        >>> b.as_list()
+        [0.0, 0.0, 20.0, 10.0]
+        """
         return [self.xmin, self.ymin, self.xmax, self.ymax]
 
     def translated(self, dx: float, dy: float) -> Bounds:
+        """The same box moved by ``(dx, dy)``.
+
+        Examples
+        --------
+        >>> b = Bounds(0, 0, 20, 10)
+        >>> b.translated(-10, -5).as_list()
+        [-10.0, -5.0, 10.0, 5.0]
+        """
         return Bounds(self.xmin + dx, self.ymin + dy, self.xmax + dx, self.ymax + dy)
 
 
@@ -76,6 +136,16 @@ class OccupancyGrid:
     ``occupied[i, j]`` is the cell whose lower-left corner is
     ``(origin[0] + j * resolution, origin[1] + i * resolution)``: row 0 is the *lowest* y
     (image files are flipped on reading so that this holds).  Unknown cells count as occupied.
+
+    Examples
+    --------
+    Two rows of three 0.5 m cells; the occupied one is in the lowest row, the middle column:
+
+    >>> import numpy as np
+    >>> cells = np.array([[False, True, False], [False, False, False]])
+    >>> grid = OccupancyGrid(cells, 0.5, origin=(1.0, 2.0))
+    >>> grid.shape, grid.extent.as_list()
+    ((2, 3), [1.0, 2.0, 2.5, 3.0])
     """
 
     occupied: NDArray[np.bool_]
@@ -84,15 +154,45 @@ class OccupancyGrid:
 
     @property
     def shape(self) -> tuple[int, int]:
+        """``(rows, columns)`` of the grid.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> cells = np.array([[False, True, False], [False, False, False]])
+        >>> grid = OccupancyGrid(cells, 0.5, origin=(1.0, 2.0))
+        >>> grid.shape
+        (2, 3)
+        """
         return (int(self.occupied.shape[0]), int(self.occupied.shape[1]))
 
     @property
     def extent(self) -> Bounds:
+        """The box the cells cover, in metres.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> cells = np.array([[False, True, False], [False, False, False]])
+        >>> grid = OccupancyGrid(cells, 0.5, origin=(1.0, 2.0))
+        >>> grid.extent
+        Bounds(xmin=1.0, ymin=2.0, xmax=2.5, ymax=3.0)
+        """
         rows, cols = self.shape
         ox, oy = self.origin
         return Bounds(ox, oy, ox + cols * self.resolution, oy + rows * self.resolution)
 
     def translated(self, dx: float, dy: float) -> OccupancyGrid:
+        """The same cells with the origin moved by ``(dx, dy)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> cells = np.array([[False, True, False], [False, False, False]])
+        >>> grid = OccupancyGrid(cells, 0.5, origin=(1.0, 2.0))
+        >>> grid.translated(-1.0, -2.0).origin
+        (0.0, 0.0)
+        """
         return OccupancyGrid(
             self.occupied, self.resolution, (self.origin[0] + dx, self.origin[1] + dy)
         )
@@ -121,6 +221,20 @@ class World:
         Name of the reader that produced the world (``"nhplan-yaml"``, ``"ros"``, ...).
     name
         A short label (the file stem by default).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),), start=Pose(2, 2))
+    World(name='world', format='python', bounds=[0.0, 0.0, 20.0, 10.0], obstacles=<1>,
+          start=Pose(x=2.0, y=2.0, yaw=0.0), goal=None, vehicle=None, grid=None, source=None)
+
+    Map files give worlds too (see :func:`~nhplan.world.load_world`):
+
+    >>> from nhplan.world import load_world
+    >>> world = load_world("maps/parallel_parking.yaml")
+    >>> world.format, world.vehicle.name, world.bounds.as_list()
+    ('nhplan-yaml', ...)
     """
 
     bounds: Bounds
@@ -146,13 +260,34 @@ class World:
 
     @cached_property
     def obstacle_union(self) -> BaseGeometry:
-        """All obstacles as one (prepared) geometry."""
+        """All obstacles as one (prepared) geometry.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> world.obstacle_union.area
+        8.0
+        >>> world.obstacle_union.contains(shapely.Point(10, 1))
+        True
+        """
         union = shapely.union_all(list(self.obstacles)) if self.obstacles else shapely.Polygon()
         shapely.prepare(union)
         return union
 
     def with_problem(self, start: Pose | None = None, goal: Pose | None = None) -> World:
-        """A copy with other start and/or goal poses."""
+        """A copy with other start and/or goal poses (``None`` keeps the current one).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> world = world.with_problem(Pose(2, 2), Pose(18, 2))
+        >>> world.start, world.goal
+        (Pose(x=2.0, y=2.0, yaw=0.0), Pose(x=18.0, y=2.0, yaw=0.0))
+        >>> world.with_problem(goal=Pose(18, 8)).start
+        Pose(x=2.0, y=2.0, yaw=0.0)
+        """
         return replace(
             self,
             start=start if start is not None else self.start,
@@ -160,7 +295,16 @@ class World:
         )
 
     def translated(self, dx: float, dy: float) -> World:
-        """The same world moved by ``(dx, dy)`` (obstacles, bounds, grid, start and goal)."""
+        """The same world moved by ``(dx, dy)`` (obstacles, bounds, grid, start and goal).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> moved = world.with_problem(start=Pose(2, 2)).translated(-10, -5)
+        >>> moved.bounds.as_list(), moved.obstacles[0].bounds, moved.start
+        ([-10.0, -5.0, 10.0, 5.0], (-1.0, -5.0, 1.0, -1.0), Pose(x=-8.0, y=-3.0, yaw=0.0))
+        """
 
         def move(p: Pose | None) -> Pose | None:
             return None if p is None else Pose(p.x + dx, p.y + dy, p.yaw)
