@@ -18,6 +18,11 @@ def random_world(n: int = 100, seed: int = 0, size: float = 100.0) -> World:
     0.5-3 m radius (16-gons), and convex hulls of 7 points within 3 m of a centre.  Obstacles
     may overlap each other and the bounds.
 
+    Examples
+    --------
+    >>> world = random_world(10, seed=1, size=50.0)
+    >>> world.name, world.bounds.as_list()
+    ('random10-1', [0.0, 0.0, 50.0, 50.0])
     >>> len(random_world(10, seed=1).obstacles)
     10
     """

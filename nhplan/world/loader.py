@@ -44,6 +44,17 @@ def detect_format(path: str | Path) -> str:
     ------
     MapFormatError
         Missing, empty, or of no known format.
+
+    Examples
+    --------
+    >>> detect_format("maps/maze.yaml"), detect_format("data/maps/ros/nav2/TenByTen.yaml")
+    ('nhplan-yaml', 'ros')
+    >>> detect_format("data/scenarios/tpcap/Case1.csv")
+    'tpcap'
+    >>> detect_format("maps/missing.yaml")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: maps/missing.yaml: file not found
     """
     p = Path(path)
     return _detect(p)[0]
@@ -128,6 +139,23 @@ def load_world(path: str | Path, *, cell_size: float | None = None) -> World:
         The file is missing, unreadable or invalid; the message names file, field and line.
     InputError
         ``cell_size`` is invalid or does not apply to the format.
+
+    Examples
+    --------
+    >>> world = load_world("maps/parallel_parking.yaml")
+    >>> world
+    World(name='parallel_parking', format='nhplan-yaml', bounds=[0.0, 0.0, 32.0, 12.0],
+          obstacles=<7>, start=Pose(x=2.5, y=5.5, yaw=0.0), goal=Pose(x=11.6, y=1.75, yaw=0.0),
+          vehicle='car', grid=None, source='maps/parallel_parking.yaml')
+    >>> grid = load_world("data/maps/movingai/Kei18-pypibt/random-32-32-10.map", cell_size=0.5)
+    >>> grid.format, grid.bounds.as_list(), grid.grid.shape
+    ('movingai', [0.0, 0.0, 16.0, 16.0], (32, 32))
+    >>> load_world("maps/maze.yaml", cell_size=0.5)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: maps/maze.yaml: field 'cell_size': applies only to MovingAI
+    .map/.scen files and bare images, not to nhplan YAML world (bounds, obstacles, start, goal,
+    vehicle)
     """
     p = Path(path)
     fmt, doc = _detect(p)
@@ -168,6 +196,16 @@ def load_scenarios(path: str | Path, *, cell_size: float | None = None) -> list[
     ------
     MapFormatError
         As :func:`load_world`, or the file holds no start and goal.
+
+    Examples
+    --------
+    >>> scens = load_scenarios("data/maps/movingai/Kei18-pypibt/random-32-32-10-random-1.scen")
+    >>> len(scens), scens[0]
+    (461, Scenario(index=0, bucket=3, world='random-32-32-10', start=Pose(x=11.5, y=25.5,
+    yaw=-1.892546881191539), goal=Pose(x=7.5, y=13.5, yaw=-1.892546881191539),
+    optimal_length=13.65685425))
+    >>> [s.world.name for s in load_scenarios("maps/parallel_parking.yaml")]
+    ['parallel_parking']
     """
     p = Path(path)
     fmt, _ = _detect(p)

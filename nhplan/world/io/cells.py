@@ -28,6 +28,8 @@ def grid_rectangles(occupied: NDArray[np.bool_]) -> NDArray[np.int64]:
     ndarray
         ``int[K, 4]`` of ``(row0, col0, row1, col1)`` with exclusive ``row1``, ``col1``.
 
+    Examples
+    --------
     >>> grid_rectangles(np.array([[1, 1, 0], [1, 1, 0]], bool)).tolist()
     [[0, 0, 2, 2]]
     """
@@ -53,7 +55,14 @@ def grid_rectangles(occupied: NDArray[np.bool_]) -> NDArray[np.int64]:
 
 
 def grid_to_boxes(grid: OccupancyGrid) -> tuple[BaseGeometry, ...]:
-    """The occupied cells of ``grid`` as shapely boxes in world coordinates (merged runs)."""
+    """The occupied cells of ``grid`` as shapely boxes in world coordinates (merged runs).
+
+    Examples
+    --------
+    >>> cells = np.array([[1, 1, 0], [1, 1, 0], [0, 0, 1]], bool)
+    >>> [box.bounds for box in grid_to_boxes(OccupancyGrid(cells, 0.5, (10.0, 0.0)))]
+    [(10.0, 0.0, 11.0, 1.0), (11.0, 1.0, 11.5, 1.5)]
+    """
     rects = grid_rectangles(grid.occupied)
     if rects.size == 0:
         return ()

@@ -71,6 +71,13 @@ def read_movingai_map(path: Path, *, cell_size: float = 1.0) -> World:
     ------
     MapFormatError
         A bad header, or a grid whose rows or row lengths do not match ``height``/``width``.
+
+    Examples
+    --------
+    >>> world = read_movingai_map(Path("data/maps/movingai/Kei18-pypibt/random-32-32-10.map"),
+    ...                           cell_size=0.5)
+    >>> world.bounds.as_list(), world.grid.shape, world.metadata["occupied_cells"]
+    ([0.0, 0.0, 16.0, 16.0], (32, 32), 102)
     """
     src = str(path)
     cell_size = _check_cell(cell_size, src)
@@ -147,6 +154,15 @@ def read_movingai_scen(path: Path, *, cell_size: float = 1.0) -> list[Scenario]:
     MapFormatError
         A bad version line, a line without 9 tab-separated fields, a missing map, a size that
         does not match the map, or a cell outside the map.
+
+    Examples
+    --------
+    >>> scens = read_movingai_scen(
+    ...     Path("data/maps/movingai/Kei18-pypibt/random-32-32-10-random-1.scen"), cell_size=0.5)
+    >>> len(scens), scens[1].bucket, scens[1].optimal_length
+    (461, 7, 15.449747465)
+    >>> scens[1].world.start
+    Pose(x=14.75, y=11.25, yaw=-2.896613990462929)
     """
     src = str(path)
     cell_size = _check_cell(cell_size, src)

@@ -56,6 +56,12 @@ def read_nhplan_yaml(path: Path, doc: YamlDoc | None = None) -> World:
     ------
     MapFormatError
         Any problem, naming the file, the field and its line.
+
+    Examples
+    --------
+    >>> world = read_nhplan_yaml(Path("maps/maze.yaml"))
+    >>> world.name, len(world.obstacles), world.start, world.vehicle.name
+    ('maze', 16, Pose(x=2.6, y=4.0, yaw=0.0), 'car')
     """
     if doc is None:
         doc = read_yaml(path)

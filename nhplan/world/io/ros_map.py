@@ -44,6 +44,14 @@ def read_ros_map(path: Path, doc: YamlDoc | None = None) -> World:
     ------
     MapFormatError
         A missing or invalid field (with its line), or a missing, truncated or unreadable image.
+
+    Examples
+    --------
+    >>> world = read_ros_map(Path("data/maps/ros/nav2/TenByTen.yaml"))
+    >>> world.format, world.bounds.as_list(), world.grid.shape, world.grid.resolution
+    ('ros', [0.0, 0.0, 10.0, 10.0], (10, 10), 1.0)
+    >>> world.metadata["occupied_cells"], world.metadata["unknown_cells"]
+    (20, 2)
     """
     if doc is None:
         doc = read_yaml(path)
@@ -137,6 +145,19 @@ def load_ros_image(
     World
         Bounds = the image extent; ``grid`` and ``obstacles`` (merged rectangles of the
         occupied and unknown cells); ``metadata`` has ``occupied_cells``, ``unknown_cells``.
+
+    Examples
+    --------
+    The image of ``TenByTen.yaml`` at 0.5 m per pixel instead of the 1 m its YAML gives:
+
+    >>> world = load_ros_image("data/maps/ros/nav2/TenByTen.pgm", 0.5, origin=(-2.5, -2.5))
+    >>> world.format, world.bounds.as_list(), len(world.obstacles)
+    ('ros-image', [-2.5, -2.5, 2.5, 2.5], 5)
+    >>> load_ros_image("data/maps/ros/nav2/TenByTen.pgm", 0.0)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: data/maps/ros/nav2/TenByTen.pgm: field 'resolution': must be > 0,
+    got 0
     """
     path = Path(image)
     src = str(path)
@@ -189,7 +210,16 @@ def image_occupancy(
     free_thresh: float = 0.196,
     mode: str = "trinary",
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    """``(occupied, unknown)`` boolean arrays in image orientation (row 0 = top row)."""
+    """``(occupied, unknown)`` boolean arrays in image orientation (row 0 = top row).
+
+    Examples
+    --------
+    >>> occupied, unknown = image_occupancy(Path("data/maps/ros/nav2/TenByTen.pgm"))
+    >>> occupied.shape, int(occupied.sum()), int(unknown.sum())
+    ((10, 10), 20, 2)
+    >>> occupied[-1].nonzero()[0]
+    array([7, 8, 9])
+    """
     values, alpha = _read_pixels(path)
     if mode == "raw":
         unknown = values > 100

@@ -26,6 +26,13 @@ class Scenario:
         moves, scaled by the cell size; it ignores the vehicle), ``None`` if the file gives none.
     source
         The scenario file.
+
+    Examples
+    --------
+    >>> from nhplan.world import load_scenarios
+    >>> scen = load_scenarios("data/scenarios/tpcap/Case1.csv")[0]
+    >>> scen.index, scen.bucket, scen.optimal_length, scen.world.vehicle.name
+    (0, 0, None, 'tpcap')
     """
 
     world: World

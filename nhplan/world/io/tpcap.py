@@ -36,6 +36,14 @@ def read_tpcap(path: Path) -> World:
     ------
     MapFormatError
         A non-numeric or non-finite value, a wrong count of values, or an invalid polygon.
+
+    Examples
+    --------
+    >>> world = read_tpcap(Path("data/scenarios/tpcap/Case1.csv"))
+    >>> world.vehicle.name, len(world.obstacles), world.metadata
+    ('tpcap', 3, {'bounds_margin': 8.0})
+    >>> world.start
+    Pose(x=-16.0199004975124, y=-13.5074626865672, yaw=0.2003985538258779)
     """
     src = str(path)
     rows = [(i, r) for i, r in enumerate(read_text(path).splitlines(), start=1) if r.strip()]
