@@ -19,12 +19,21 @@ from nhplan.errors import MapFormatError
 
 __all__ = ["FieldPath", "YamlDoc", "field_name", "read_bytes", "read_text", "read_yaml"]
 
-#: A path to a value inside a document: mapping keys and sequence indices.
+#: A path to a value inside a document: mapping keys and sequence indices, e.g.
+#: ``("obstacles", 2, "circle", "radius")`` (see :func:`field_name`).
 FieldPath = tuple[str | int, ...]
 
 
 def field_name(path: FieldPath) -> str | None:
-    """Render ``("obstacles", 2, "circle")`` as ``"obstacles[2].circle"``."""
+    """Render ``("obstacles", 2, "circle")`` as ``"obstacles[2].circle"``.
+
+    Examples
+    --------
+    >>> field_name(("obstacles", 2, "circle", "radius"))
+    'obstacles[2].circle.radius'
+    >>> field_name(()) is None
+    True
+    """
     out = ""
     for part in path:
         if isinstance(part, int):
@@ -35,7 +44,17 @@ def field_name(path: FieldPath) -> str | None:
 
 
 def read_bytes(path: Path) -> bytes:
-    """The bytes of ``path``; a missing, unreadable or empty file is a :class:`MapFormatError`."""
+    """The bytes of ``path``; a missing, unreadable or empty file is a :class:`MapFormatError`.
+
+    Examples
+    --------
+    >>> read_bytes(Path("data/maps/ros/nav2/TenByTen.pgm"))[:2]
+    b'P5'
+    >>> read_bytes(Path("maps"))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: maps: is a directory, not a file
+    """
     src = str(path)
     if not path.exists():
         raise MapFormatError("file not found", source=src)
@@ -51,7 +70,17 @@ def read_bytes(path: Path) -> bytes:
 
 
 def read_text(path: Path) -> str:
-    """The UTF-8 text of ``path``; binary content is a :class:`MapFormatError`."""
+    """The UTF-8 text of ``path``; binary content is a :class:`MapFormatError`.
+
+    Examples
+    --------
+    >>> read_text(Path("maps/maze.yaml")).splitlines()[3]
+    'name: maze'
+    >>> read_text(Path("data/maps/ros/nav2/TenByTen.pgm"))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: data/maps/ros/nav2/TenByTen.pgm: ...
+    """
     data = read_bytes(path)
     if b"\x00" in data[:65536]:
         raise MapFormatError("binary file, expected text", source=str(path))
@@ -65,14 +94,28 @@ def read_text(path: Path) -> str:
 
 @dataclass(frozen=True, eq=False)
 class YamlDoc:
-    """A parsed YAML document together with its node tree, to report lines of fields."""
+    """A parsed YAML document together with its node tree, to report lines of fields.
+
+    Examples
+    --------
+    >>> doc = read_yaml(Path("maps/maze.yaml"))
+    >>> doc.source, doc.data["name"], doc.line(("name",))
+    ('maps/maze.yaml', 'maze', 4)
+    """
 
     source: str
     data: Any
     root: yaml.Node | None
 
     def line(self, path: FieldPath) -> int | None:
-        """1-based line of the node at ``path``, or of its deepest existing ancestor."""
+        """1-based line of the node at ``path``, or of its deepest existing ancestor.
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("maps/maze.yaml"))
+        >>> doc.line(("obstacles", 2)), doc.line(("obstacles", 2, "no_such_key"))
+        (12, 12)
+        """
         node = self.root
         if node is None:
             return None
@@ -95,27 +138,67 @@ class YamlDoc:
         return int(node.start_mark.line) + 1
 
     def fail(self, message: str, path: FieldPath = ()) -> NoReturn:
-        """Raise a :class:`MapFormatError` for the field at ``path``."""
+        """Raise a :class:`MapFormatError` for the field at ``path``.
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("maps/maze.yaml"))
+        >>> doc.fail("must be a square", ("bounds",))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: maps/maze.yaml:7: field 'bounds': must be a square
+        """
         raise MapFormatError(
             message, source=self.source, field=field_name(path), line=self.line(path)
         )
 
     # --- checked getters ------------------------------------------------------------------
     def get(self, path: FieldPath) -> Any:
-        """The value at ``path`` (every step must exist; callers check presence first)."""
+        """The value at ``path`` (every step must exist; callers check presence first).
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("maps/maze.yaml"))
+        >>> doc.get(("obstacles", 2, "rectangle"))
+        {'center': [8, 28], 'size': [0.5, 8.5]}
+        """
         value = self.data
         for part in path:
             value = value[part]
         return value
 
     def number(self, path: FieldPath, value: Any = None, *, what: str = "a number") -> float:
-        """A finite float at ``path`` (``value`` given, or looked up)."""
+        """A finite float at ``path`` (``value`` given, or looked up).
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("maps/maze.yaml"))
+        >>> doc.number(("bounds", 2))
+        40.0
+        >>> doc.number(("name",))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: maps/maze.yaml:4: field 'name': must be a number, got the
+        text 'maze'
+        """
         if value is None:
             value = self.get(path)
         return check_number(value, lambda msg: self.fail(msg, path), what=what)
 
     def numbers(self, path: FieldPath, count: int | tuple[int, ...], what: str) -> list[float]:
-        """A list of ``count`` finite numbers at ``path``."""
+        """A list of ``count`` finite numbers at ``path``.
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("maps/maze.yaml"))
+        >>> doc.numbers(("start",), (2, 3), "(x, y[, yaw])")
+        [2.6, 4.0, 0.0]
+        >>> doc.numbers(("bounds",), 3, "(x, y, yaw)")
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: maps/maze.yaml:7: field 'bounds': must be a list of 3 numbers
+        (x, y, yaw), got 4 items
+        """
         value = self.get(path)
         counts = (count,) if isinstance(count, int) else count
         if not isinstance(value, Sequence) or isinstance(value, str):
@@ -155,7 +238,17 @@ def check_number(value: Any, fail: Any, *, what: str = "a number") -> float:
 
 
 def read_yaml(path: Path, text: str | None = None) -> YamlDoc:
-    """Parse a YAML file, keeping the node tree for line numbers."""
+    """Parse a YAML file, keeping the node tree for line numbers.
+
+    A syntax error, an empty document or a key repeated in one mapping is a
+    :class:`MapFormatError` with the line.
+
+    Examples
+    --------
+    >>> doc = read_yaml(Path("maps/maze.yaml"))
+    >>> doc.data["bounds"], doc.line(("bounds",))
+    ([0, 0, 40, 40], 7)
+    """
     src = str(path)
     if text is None:
         text = read_text(path)
