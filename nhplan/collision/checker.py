@@ -147,7 +147,19 @@ class CollisionChecker:
 
     @property
     def field(self) -> ClearanceField | None:
-        """The prefilter's clearance field (``None`` with ``prefilter=False``)."""
+        """The prefilter's clearance field (``None`` with ``prefilter=False``).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> cc = CollisionChecker(world, vehicle("car"))
+        >>> cc.field.cell == cc.cell_size
+        True
+        >>> CollisionChecker(world, vehicle("car"), prefilter=False).field is None
+        True
+        """
         return None if self.prefilter is None else self.prefilter.field
 
     # --- construction helpers ------------------------------------------------------------
@@ -244,6 +256,18 @@ class CollisionChecker:
         ------
         InputError
             Wrong shape or non-finite values.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> cc = CollisionChecker(world, vehicle("car"))
+
+        Free; through the obstacle; sticking out of the left edge of the bounds:
+
+        >>> cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0], [0.5, 5.0, 0.0]])
+        array([ True, False, False])
         """
         arr = self._states(states)
         n = len(arr)
@@ -328,6 +352,15 @@ class CollisionChecker:
 
         Same answer as ``is_valid(state)[0]``.  The first cover of the prefilter runs in plain
         Python (a few microseconds); the rest, for the few bodies it leaves open, in numpy.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> cc = CollisionChecker(world, vehicle("car"))
+        >>> cc.is_state_valid((2.0, 5.0, 0.0)), cc.is_state_valid((8.0, 2.0, 0.0))
+        (True, False)
         """
         poses_l = self._scalar_poses(state)
         bx0, by0, bx1, by1 = self._lbounds
@@ -410,6 +443,18 @@ class CollisionChecker:
         ndarray
             ``float[N]``; ``inf`` in a world without obstacles is replaced by the distance to
             the bounds, so the result is always finite.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> cc = CollisionChecker(world, vehicle("car"))
+
+        The car (rear bumper 0.85 m behind the rear axle) at x = 2, 5, 8 and 0.5:
+
+        >>> cc.clearance([[2.0, 5.0, 0.0], [5.0, 2.0, 0.0], [8.0, 2.0, 0.0], [0.5, 5.0, 0.0]])
+        array([ 1.15,  0.35,  0.  , -0.35])
         """
         arr = self._states(states)
         n = len(arr)
@@ -446,6 +491,17 @@ class CollisionChecker:
         """Shapely polygons ``(N, n_bodies)`` of the body rectangles in world coordinates.
 
         ``inflated=True`` (default) gives the rectangles grown by ``margin``, as checked.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> cc = CollisionChecker(world, vehicle("car"), margin=0.1)
+        >>> cc.footprints([[2.0, 5.0, 0.0]])[0, 0].bounds
+        (1.05, 4.0, 5.75, 6.0)
+        >>> cc.footprints([[2.0, 5.0, 0.0]], inflated=False)[0, 0].bounds
+        (1.15, 4.1, 5.65, 5.9)
         """
         arr = self._states(states)
         poses = np.asarray(self.vehicle.body_poses(arr), dtype=float)

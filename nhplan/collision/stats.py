@@ -25,6 +25,17 @@ class CheckerStats:
         FCL collide calls (one per doubtful body).
     clearance_queries
         States passed to ``clearance``.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> cc = CollisionChecker(world, vehicle("car"))
+    >>> _ = cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0], [-1.0, 5.0, 0.0]])
+    >>> cc.stats
+    CheckerStats(states_checked=3, bounds_rejected=1, prefilter_free=1, prefilter_collision=1,
+                 fcl_states=0, fcl_queries=0, clearance_queries=0)
     """
 
     states_checked: int = 0
@@ -37,16 +48,42 @@ class CheckerStats:
 
     @property
     def prefilter_decided_fraction(self) -> float:
-        """Fraction of checked states decided without FCL (bounds or clearance field)."""
+        """Fraction of checked states decided without FCL (bounds or clearance field).
+
+        Examples
+        --------
+        >>> CheckerStats(states_checked=200, fcl_states=5).prefilter_decided_fraction
+        0.975
+        >>> CheckerStats().prefilter_decided_fraction
+        0.0
+        """
         if self.states_checked == 0:
             return 0.0
         return 1.0 - self.fcl_states / self.states_checked
 
     def as_dict(self) -> dict[str, float]:
+        """The counters and :attr:`prefilter_decided_fraction`, as planners report them.
+
+        Examples
+        --------
+        >>> CheckerStats(states_checked=4, prefilter_free=3, fcl_states=1).as_dict()
+        {'states_checked': 4, 'bounds_rejected': 0, 'prefilter_free': 3, 'prefilter_collision': 0,
+         'fcl_states': 1, 'fcl_queries': 0, 'clearance_queries': 0,
+         'prefilter_decided_fraction': 0.75}
+        """
         out: dict[str, float] = dict(asdict(self))
         out["prefilter_decided_fraction"] = self.prefilter_decided_fraction
         return out
 
     def reset(self) -> None:
+        """Set every counter back to zero.
+
+        Examples
+        --------
+        >>> stats = CheckerStats(states_checked=4, fcl_states=1)
+        >>> stats.reset()
+        >>> stats == CheckerStats()
+        True
+        """
         for name in self.__dataclass_fields__:
             setattr(self, name, 0)
