@@ -35,6 +35,14 @@ class DiscCover:
     cell-centre bounds: ``lo > radius + slack`` proves the disc free and
     ``hi <= inner - slack`` proves it meets an obstacle, ``slack`` being the field's cell
     half-diagonal (the farthest a disc centre can be from its cell centre).
+
+    Examples
+    --------
+    Two discs cover a 4 m x 2 m rectangle (see :func:`lattice`):
+
+    >>> cover = lattice(2.0, 1.0, 2, 1)
+    >>> cover.ox, cover.oy, round(cover.radius, 6), cover.inner
+    (array([-1.,  1.]), array([0., 0.]), 1.414214, array([1., 1.]))
     """
 
     ox: NDArray[np.float64]
@@ -46,11 +54,25 @@ class DiscCover:
 
     @property
     def size(self) -> int:
+        """The number of discs.
+
+        Examples
+        --------
+        >>> lattice(2.0, 1.0, 4, 2).size
+        8
+        """
         return int(self.ox.size)
 
 
 def lattice(hx: float, hy: float, nx: int, ny: int, slack: float = 0.0) -> DiscCover:
-    """The ``nx x ny`` lattice cover of the rectangle ``[-hx, hx] x [-hy, hy]``."""
+    """The ``nx x ny`` lattice cover of the rectangle ``[-hx, hx] x [-hy, hy]``.
+
+    Examples
+    --------
+    >>> cover = lattice(2.0, 1.0, 2, 1, slack=0.1)
+    >>> cover.ox.tolist(), round(cover.free_above, 6), cover.hit_at_most.tolist()
+    ([-1.0, 1.0], 1.514214, [0.9, 0.9])
+    """
     ax, ay = 2.0 * hx / nx, 2.0 * hy / ny
     xs = -hx + (np.arange(nx) + 0.5) * ax
     ys = -hy + (np.arange(ny) + 0.5) * ay
@@ -63,7 +85,15 @@ def lattice(hx: float, hy: float, nx: int, ny: int, slack: float = 0.0) -> DiscC
 @dataclass(frozen=True, eq=False)
 class BodyShape:
     """A body's inflated rectangle (centre ``cx, cy`` in the body frame, half sizes) and its
-    covers, coarse to fine."""
+    covers, coarse to fine.
+
+    Examples
+    --------
+    >>> from nhplan.geometry import Rectangle
+    >>> shape = body_shape(Rectangle(-1.0, -1.0, 3.0, 1.0), 0.0, 0.1)
+    >>> shape.cx, shape.cy, shape.hx, shape.hy, [cover.size for cover in shape.covers]
+    (1.0, 0.0, 2.0, 1.0, [3, 8, 18])
+    """
 
     cx: float
     cy: float
@@ -84,6 +114,13 @@ def body_shape(
     checker tests the last cover with the tight four-cell bound; measured on the benchmark
     worlds, a third cover finer than a third of the short side costs more than the FCL
     queries it saves.
+
+    Examples
+    --------
+    >>> from nhplan.geometry import Rectangle
+    >>> shape = body_shape(Rectangle(-1.0, -1.0, 3.0, 1.0), 0.5, 0.1, n_discs=2)
+    >>> shape.hx, shape.hy, [cover.size for cover in shape.covers]
+    (2.5, 1.5, [2, 8, 15])
     """
     xmin, ymin = rect.xmin - margin, rect.ymin - margin
     xmax, ymax = rect.xmax + margin, rect.ymax + margin

@@ -58,6 +58,14 @@ class ClearanceField:
         ``float32[rows * cols + 1, 2]``: bounds ``(lo, hi)`` on the distance from each cell
         centre to the obstacles, row-major from the lowest row; the last row is a sentinel
         ``(-inf, inf)`` for points off the raster.
+
+    Examples
+    --------
+    >>> import numpy as np, shapely
+    >>> box = shapely.box(0, 0, 1, 1)
+    >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+    >>> field.rows, field.cols, field.table.shape, field.table.dtype
+    (40, 40, (1601, 2), dtype('float32'))
     """
 
     origin: tuple[float, float]
@@ -69,15 +77,43 @@ class ClearanceField:
 
     @property
     def sentinel(self) -> int:
+        """Index of the table's last row, ``(-inf, inf)``, used for points off the raster.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+        >>> field.sentinel, field.table[field.sentinel].tolist()
+        (1600, [-inf, inf])
+        """
         return self.rows * self.cols
 
     @property
     def half_diagonal(self) -> float:
-        """The farthest a point of a cell can be from its centre."""
+        """The farthest a point of a cell can be from its centre.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+        >>> round(field.half_diagonal, 6)
+        0.070711
+        """
         return self.cell / _SQRT2
 
     def cell_index(self, x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.intp]:
-        """Flat cell index of each point (the sentinel for points off the raster)."""
+        """Flat cell index of each point (the sentinel for points off the raster).
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+        >>> field.cell_index(np.array([-1.95, -1.85, 5.0]), np.array([-1.95, -1.75, 0.0]))
+        array([   0,  81, 1600])
+        """
         inv = 1.0 / self.cell
         j = np.floor((x - self.origin[0]) * inv)
         i = np.floor((y - self.origin[1]) * inv)
@@ -88,12 +124,36 @@ class ClearanceField:
     def lookup(
         self, x: NDArray[np.float64], y: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(lower, upper)`` bounds on the distance from points ``x, y`` to the obstacles."""
+        """``(lower, upper)`` bounds on the distance from points ``x, y`` to the obstacles.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+
+        Inside the box both bounds are about a half-diagonal from 0; 0.5 m beside it they
+        bracket 0.5:
+
+        >>> lower, upper = field.lookup(np.array([0.5, 1.5]), np.array([0.5, 0.5]))
+        >>> lower.round(4), upper.round(4)
+        (array([-0.0707,  0.4793]), array([0.0707, 0.6207]))
+        """
         rows = self.table[self.cell_index(np.asarray(x), np.asarray(y))].astype(np.float64)
         return rows[..., 0] - self.half_diagonal, rows[..., 1] + self.half_diagonal
 
     def lower_grid(self) -> NDArray[np.float32]:
-        """The centre lower bounds as a ``(rows, cols)`` image (row 0 = lowest y)."""
+        """The centre lower bounds as a ``(rows, cols)`` image (row 0 = lowest y).
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+        >>> image = field.lower_grid()
+        >>> image.shape, float(image[25, 25]), float(image[0, 0])
+        ((40, 40), 0.0, 1.0)
+        """
         return self.table[:-1, 0].reshape(self.rows, self.cols)
 
 
@@ -226,6 +286,18 @@ def build_clearance_field(
     reach
         Distance (m) up to which centre distances are computed exactly; beyond it the field
         only knows "at least ``reach``".  Cost grows with ``reach`` times the boundary length.
+
+    Examples
+    --------
+    >>> import numpy as np, shapely
+
+    A 4 m x 4 m raster of 0.1 m cells around a unit box, exact up to 1 m from it:
+
+    >>> box = shapely.box(0, 0, 1, 1)
+    >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+    >>> lower, upper = field.lookup(np.array([-1.0]), np.array([0.5]))
+    >>> float(lower[0]) <= 1.0 <= float(upper[0])
+    True
     """
     rows, cols = int(shape[0]), int(shape[1])
     ox, oy = float(origin[0]), float(origin[1])

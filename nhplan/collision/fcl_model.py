@@ -45,6 +45,18 @@ def polygon_parts(geoms: Iterable[BaseGeometry]) -> list[shapely.Polygon]:
     InputError
         For geometries without area (points, lines): they cannot be obstacles for a footprint
         check that is meant to agree with area intersection.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> two = shapely.box(0, 0, 1, 1) | shapely.box(2, 0, 3, 1)
+    >>> parts = polygon_parts([two, shapely.Polygon()])
+    >>> [p.bounds for p in parts]
+    [(0.0, 0.0, 1.0, 1.0), (2.0, 0.0, 3.0, 1.0)]
+    >>> polygon_parts([shapely.Point(0, 0)])
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'obstacles': obstacles must be polygons, got a Point
     """
     out: list[shapely.Polygon] = []
     stack = list(geoms)
@@ -69,6 +81,13 @@ def triangulate(polygons: Sequence[shapely.Polygon]) -> NDArray[np.float64]:
 
     Uses shapely's constrained Delaunay triangulation, which keeps every polygon edge and
     respects holes; the triangle vertices are the polygon vertices, so no coordinate moves.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> triangles = triangulate([shapely.box(0, 0, 2, 1)])
+    >>> triangles.shape, shapely.union_all(shapely.polygons(triangles)).area
+    ((2, 3, 2), 2.0)
     """
     if len(polygons) == 0:
         return np.zeros((0, 3, 2))
@@ -91,6 +110,16 @@ class FclObstacleModel:
         frame (coordinates near the origin: keep them small for FCL's precision).
     half_sizes
         ``(half_length, half_width)`` of each body's rectangle (already inflated by any margin).
+
+    Examples
+    --------
+
+    A 2 m x 1 m obstacle and one 1 m x 0.5 m body:
+
+    >>> import shapely
+    >>> model = FclObstacleModel(triangulate([shapely.box(0, 0, 2, 1)]), [(0.5, 0.25)])
+    >>> model.n_triangles
+    2
     """
 
     def __init__(
@@ -138,7 +167,15 @@ class FclObstacleModel:
 
     def collides(self, body: int, x: float, y: float, yaw: float) -> bool:
         """Whether body ``body``'s rectangle centred at ``(x, y)`` with heading ``yaw`` meets
-        any obstacle (touching counts as meeting, up to FCL's floating-point tolerance)."""
+        any obstacle (touching counts as meeting, up to FCL's floating-point tolerance).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> model = FclObstacleModel(triangulate([shapely.box(0, 0, 2, 1)]), [(0.5, 0.25)])
+        >>> model.collides(0, 1.0, 1.2, 0.0), model.collides(0, 1.0, 1.3, 0.0)
+        (True, False)
+        """
         if self._obstacle is None:
             return False
         obj = self._boxes[body]
@@ -149,7 +186,15 @@ class FclObstacleModel:
 
     def distance(self, body: int, x: float, y: float, yaw: float) -> float:
         """Distance (m) from the body rectangle to the nearest obstacle; ``0.0`` when they
-        meet (FCL gives no penetration depth for meshes) and ``inf`` without obstacles."""
+        meet (FCL gives no penetration depth for meshes) and ``inf`` without obstacles.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> model = FclObstacleModel(triangulate([shapely.box(0, 0, 2, 1)]), [(0.5, 0.25)])
+        >>> model.distance(0, 1.0, 2.25, 0.0), model.distance(0, 1.0, 0.5, 0.0)
+        (1.0, 0.0)
+        """
         if self._obstacle is None:
             return math.inf
         if self.collides(body, x, y, yaw):

@@ -20,7 +20,26 @@ __all__ = ["Prefilter"]
 
 
 class Prefilter:
-    """Vectorized and scalar cover tests on one :class:`ClearanceField`."""
+    """Vectorized and scalar cover tests on one :class:`ClearanceField`.
+
+    Examples
+    --------
+    >>> import numpy as np, shapely
+    >>> from nhplan.collision.cover import body_shape
+    >>> from nhplan.collision.distance_field import build_clearance_field
+    >>> from nhplan.geometry import Rectangle
+    >>> box = shapely.box(0, 0, 1, 1)
+    >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+    >>> body = body_shape(Rectangle(-0.5, -0.25, 0.5, 0.25), 0.0, field.cell)
+    >>> prefilter = Prefilter(field, [body])
+
+    A 1 m x 0.5 m body, heading along +x, far from a unit box, inside it, and overlapping
+    its top edge (the coarse cover leaves that one open):
+
+    >>> places = [(-1.0, -1.0), (0.5, 0.5), (0.5, 1.2)]
+    >>> [prefilter.first_cover_one(0, x, y, 1.0, 0.0) for x, y in places]
+    [1, -1, 0]
+    """
 
     def __init__(self, field: ClearanceField, bodies: Sequence[BodyShape]) -> None:
         self.field = field
@@ -43,7 +62,21 @@ class Prefilter:
 
     def first_cover_one(self, body: int, X: float, Y: float, c: float, s: float) -> int:
         """The first cover of one placed body in plain Python: ``1`` surely free, ``-1``
-        surely colliding, ``0`` undecided."""
+        surely colliding, ``0`` undecided.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> from nhplan.collision.cover import body_shape
+        >>> from nhplan.collision.distance_field import build_clearance_field
+        >>> from nhplan.geometry import Rectangle
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+        >>> body = body_shape(Rectangle(-0.5, -0.25, 0.5, 0.25), 0.0, field.cell)
+        >>> prefilter = Prefilter(field, [body])
+        >>> prefilter.first_cover_one(0, -1.0, -1.0, 1.0, 0.0)
+        1
+        """
         f = self.field
         flat = self._flat
         inv = 1.0 / f.cell
@@ -78,6 +111,23 @@ class Prefilter:
         ``tight`` uses the four cell centres around each disc centre and their exact distances
         to it (the obstacle distance is 1-Lipschitz, so ``max_i lo_i - |p - c_i|`` and
         ``min_i hi_i + |p - c_i|`` bound it) - four gathers, so only for the last cover.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> from nhplan.collision.cover import body_shape
+        >>> from nhplan.collision.distance_field import build_clearance_field
+        >>> from nhplan.geometry import Rectangle
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+        >>> body = body_shape(Rectangle(-0.5, -0.25, 0.5, 0.25), 0.0, field.cell)
+        >>> prefilter = Prefilter(field, [body])
+        >>> X, Y = np.array([-1.0, 0.5, 0.5]), np.array([-1.0, 0.5, 1.2])
+        >>> c, s = np.ones(3), np.zeros(3)
+        >>> prefilter.decide(body.covers[0], X, Y, c, s)
+        (array([ True, False, False]), array([False,  True, False]))
+        >>> prefilter.decide(body.covers[-1], X, Y, c, s, tight=True)
+        (array([ True, False, False]), array([False,  True,  True]))
         """
         if not tight:
             rows = self._rows(cov, X, Y, c, s)
@@ -124,7 +174,24 @@ class Prefilter:
         c: NDArray[np.float64],
         s: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Disc centres ``(M, cov.size)`` in raster cell units (column, row)."""
+        """Disc centres ``(M, cov.size)`` in raster cell units (column, row).
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> from nhplan.collision.cover import body_shape
+        >>> from nhplan.collision.distance_field import build_clearance_field
+        >>> from nhplan.geometry import Rectangle
+        >>> box = shapely.box(0, 0, 1, 1)
+        >>> field = build_clearance_field([box], (-2.0, -2.0), 0.1, (40, 40), reach=1.0)
+        >>> body = body_shape(Rectangle(-0.5, -0.25, 0.5, 0.25), 0.0, field.cell)
+        >>> prefilter = Prefilter(field, [body])
+        >>> X, Y = np.array([-1.0, 0.5, 0.5]), np.array([-1.0, 0.5, 1.2])
+        >>> c, s = np.ones(3), np.zeros(3)
+        >>> columns, rows = prefilter.cell_coords(body.covers[0], X[:1], Y[:1], c[:1], s[:1])
+        >>> columns.round(4), rows
+        (array([[ 6.6667, 10.    , 13.3333]]), array([[10., 10., 10.]]))
+        """
         f = self.field
         inv = 1.0 / f.cell
         ci, si = (c * inv)[:, None], (s * inv)[:, None]
