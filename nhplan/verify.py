@@ -70,6 +70,20 @@ class Verification:
         The spacing (m) at which footprints were checked against obstacles and bounds.
     checked_poses
         How many poses were checked for collision.
+
+    Examples
+    --------
+    A straight 4 m drive that ends with the car's nose in the obstacle:
+
+    >>> import numpy as np, shapely
+    >>> from nhplan import World, Bounds, vehicle
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> states = np.column_stack([np.linspace(2, 6, 81), np.full(81, 2.0), np.zeros(81)])
+    >>> v = verify(states, np.ones(81), world, vehicle("car"), states[0], states[-1])
+    >>> v.feasible, v.violations["collision"], v.violation_indices["collision"][:3]
+    (False, 14, array([67, 68, 69]))
+    >>> v.check_step, round(v.max_spacing, 6), v.max_curvature
+    (0.0125, 0.05, 0.0)
     """
 
     feasible: bool
@@ -81,13 +95,37 @@ class Verification:
     checked_poses: int = 0
 
     def summary(self) -> str:
-        """One line: ``feasible`` or the non-zero violation counts."""
+        """One line: ``feasible`` or the non-zero violation counts.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> states = np.column_stack([np.linspace(2, 6, 81), np.full(81, 2.0), np.zeros(81)])
+        >>> v = verify(states, np.ones(81), world, vehicle("car"), states[0], states[-1])
+        >>> v.summary()
+        'infeasible (collision=14)'
+        """
         if self.feasible:
             return "feasible"
         bad = ", ".join(f"{k}={v}" for k, v in self.violations.items() if v)
         return f"infeasible ({bad})"
 
     def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready copy (index arrays as lists), as ``nhplan plan --out`` writes it.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> states = np.column_stack([np.linspace(2, 6, 81), np.full(81, 2.0), np.zeros(81)])
+        >>> v = verify(states, np.ones(81), world, vehicle("car"), states[0], states[-1])
+        >>> d = v.to_dict()
+        >>> d["feasible"], d["violations"]["collision"], d["violation_indices"]["collision"][:3]
+        (False, 14, [67, 68, 69])
+        """
         return {
             "feasible": self.feasible,
             "violations": dict(self.violations),
