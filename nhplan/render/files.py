@@ -38,6 +38,23 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], None]
     ------
     OSError
         The folder does not exist or is not writable, or the disk is full.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp, "out.bin")
+    ...     _ = atomic_write(path, lambda fh: fh.write(b"new"))
+    ...     def fail(fh):
+    ...         fh.write(b"half")
+    ...         raise OSError("disk full")
+    ...     try:
+    ...         atomic_write(path, fail)
+    ...     except OSError as err:
+    ...         print(err)
+    ...     print(path.read_bytes(), sorted(p.name for p in pathlib.Path(tmp).iterdir()))
+    disk full
+    b'new' ['out.bin']
     """
     target = Path(path)
     folder = target.parent
@@ -56,7 +73,15 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[BinaryIO], None]
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`)."""
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     atomic_write_bytes(pathlib.Path(tmp, "a.bin"), b"PNG?").read_bytes()
+    b'PNG?'
+    """
 
     def write(fh: BinaryIO) -> None:
         fh.write(data)
@@ -65,5 +90,13 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically (see :func:`atomic_write`)."""
+    """Write ``text`` (UTF-8) to ``path`` atomically (see :func:`atomic_write`).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     atomic_write_text(pathlib.Path(tmp, "a.json"), '{"km": 1}').read_text()
+    '{"km": 1}'
+    """
     return atomic_write_bytes(path, text.encode("utf-8"))

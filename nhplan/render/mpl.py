@@ -80,6 +80,14 @@ def new_axes(bounds: Bounds | None = None, *, width: float = 8.0) -> Axes:
 
     The figure is ``width`` inches wide for wide maps; tall maps get a narrower figure (at most
     1.3 ``width`` high) instead of white bands beside the map.
+
+    Examples
+    --------
+    >>> from nhplan import Bounds
+    >>> new_axes(Bounds(0, 0, 20, 10)).figure.get_size_inches()
+    array([8. , 5.5])
+    >>> new_axes(Bounds(0, 0, 10, 40)).figure.get_size_inches()
+    array([ 4.8, 10.4])
     """
     side, extra = 1.0, 2.0  # room for tick labels (left) and title, labels, legend (height)
     plot_w, plot_h = width - side, 0.7 * (width - side)
@@ -134,6 +142,17 @@ def draw_obstacles(world: World, ax: Axes | None = None, *, color: str | None = 
 
     Occupancy maps are drawn with ``imshow`` of the grid (fast for any number of cells); vector
     worlds as a single compound patch of all obstacle polygons.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, World, vehicle
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> len(draw_obstacles(world).patches)
+    1
+    >>> from nhplan.world import load_world
+    >>> draw_obstacles(load_world("data/maps/ros/nav2/TenByTen.yaml")).images[0].get_extent()
+    [0.0, 10.0, 0.0, 10.0]
     """
     ax = _axes(ax, world.bounds)
     color = color or COLORS["obstacle"]
@@ -234,7 +253,15 @@ def draw_footprints(
     lw: float = 0.8,
     zorder: float = 3,
 ) -> Axes:
-    """Draw every body rectangle of ``vehicle`` at each of ``states`` (one collection)."""
+    """Draw every body rectangle of ``vehicle`` at each of ``states`` (one collection).
+
+    Examples
+    --------
+    >>> from nhplan import vehicle
+    >>> ax = draw_footprints(vehicle("car"), [[2.0, 5.0, 0.0], [4.0, 5.0, 0.3]])
+    >>> len(ax.collections), len(ax.collections[0].get_paths())
+    (1, 2)
+    """
     ax = _axes(ax, None)
     color = color or COLORS["footprint"]
     polys = _footprint_polygons(vehicle, states)
@@ -264,6 +291,13 @@ def draw_pose(
     """Draw a pose: the vehicle's footprint (when given) and a heading arrow.
 
     ``state`` is the full vehicle state when it has more than ``(x, y, yaw)`` (trailers).
+
+    Examples
+    --------
+    >>> from nhplan import vehicle
+    >>> ax = draw_pose((2.0, 5.0, 0.0), vehicle=vehicle("car"), color="green")
+    >>> len(ax.collections), len(ax.texts), len(ax.lines)  # footprint fill and edge, arrow, dot
+    (2, 1, 1)
     """
     ax = _axes(ax, None)
     p = Pose.of(pose)
@@ -339,7 +373,14 @@ def draw_lines(
     lw: float = 1.0,
     zorder: float = 2,
 ) -> Axes:
-    """Draw ``(E, 2, 2)`` line segments as one collection (one colour or one per segment)."""
+    """Draw ``(E, 2, 2)`` line segments as one collection (one colour or one per segment).
+
+    Examples
+    --------
+    >>> ax = draw_lines([[[0, 0], [1, 1]], [[1, 1], [2, 0]]], new_axes(), colors=["red", "blue"])
+    >>> len(ax.collections[0].get_segments())
+    2
+    """
     segs = np.asarray(segments, dtype=float).reshape(-1, 2, 2)
     cols = colors if isinstance(colors, str) else list(colors)
     ax.add_collection(LineCollection(list(segs), colors=cols, linewidths=lw, zorder=zorder))
@@ -349,7 +390,14 @@ def draw_lines(
 def draw_polyline(
     xy: ArrayLike, ax: Axes, *, color: str, lw: float = 1.0, zorder: float = 4
 ) -> Axes:
-    """Draw one connected line through the points ``(N, 2)`` (smooth joins, round caps)."""
+    """Draw one connected line through the points ``(N, 2)`` (smooth joins, round caps).
+
+    Examples
+    --------
+    >>> ax = draw_polyline([[0, 0], [1, 1], [2, 0]], new_axes(), color=COLORS["forward"])
+    >>> ax.lines[0].get_xdata(), ax.lines[0].get_color()
+    (array([0., 1., 2.]), '#1f77b4')
+    """
     pts = np.asarray(xy, dtype=float).reshape(-1, 2)
     ax.plot(pts[:, 0], pts[:, 1], color=color, lw=lw, zorder=zorder, solid_capstyle="round",
             solid_joinstyle="round")
@@ -366,7 +414,14 @@ def draw_markers(
     mew: float = 1.0,
     zorder: float = 6,
 ) -> Axes:
-    """Draw a marker at each point of ``(N, 2)`` ``xy``."""
+    """Draw a marker at each point of ``(N, 2)`` ``xy``.
+
+    Examples
+    --------
+    >>> ax = draw_markers([[0, 0], [1, 1]], new_axes(), marker="D", color=COLORS["cusp"])
+    >>> ax.lines[0].get_marker(), len(ax.lines[0].get_xdata())
+    ('D', 2)
+    """
     pts = np.asarray(xy, dtype=float).reshape(-1, 2)
     ax.plot(pts[:, 0], pts[:, 1], marker=marker, ls="", color=color, ms=size, mew=mew,
             zorder=zorder)
@@ -374,7 +429,17 @@ def draw_markers(
 
 
 def legend_handle(label: str, color: str, kind: str = "line", **style: Any) -> Any:
-    """A legend entry: ``kind`` is ``"line"``, ``"patch"`` or a marker such as ``"x"``."""
+    """A legend entry: ``kind`` is ``"line"``, ``"patch"`` or a marker such as ``"x"``.
+
+    Examples
+    --------
+    >>> legend_handle("forward", COLORS["forward"]).get_label()
+    'forward'
+    >>> type(legend_handle("obstacle", COLORS["obstacle"], "patch")).__name__
+    'Patch'
+    >>> legend_handle("cusp", COLORS["cusp"], "D").get_marker()
+    'D'
+    """
     if kind == "patch":
         return Patch(facecolor=color, label=label, **style)
     if kind == "line":
@@ -383,7 +448,17 @@ def legend_handle(label: str, color: str, kind: str = "line", **style: Any) -> A
 
 
 def draw_background(world: World, ax: Axes | None = None) -> tuple[Axes, list[Any]]:
-    """Obstacles and bounds (equal aspect); returns the axes and the legend entries so far."""
+    """Obstacles and bounds (equal aspect); returns the axes and the legend entries so far.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, World, vehicle
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> ax, handles = draw_background(world)
+    >>> [h.get_label() for h in handles]
+    ['obstacle']
+    """
     ax = _axes(ax, world.bounds)
     draw_obstacles(world, ax)
     _draw_bounds(world.bounds, ax)
@@ -404,6 +479,17 @@ def finish_picture(
 
     ``states`` are the full vehicle states at start and goal when they hold more than
     ``(x, y, yaw)`` (e.g. hitch angles), so that every body is drawn where it is.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, World, vehicle
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> from nhplan import Pose
+    >>> ax, handles = draw_background(world)
+    >>> ax = finish_picture(ax, world, vehicle("car"), Pose(2, 6), Pose(16, 6), "demo", handles)
+    >>> ax.get_title(loc="left"), [t.get_text() for t in ax.get_legend().get_texts()]
+    ('demo', ['obstacle', 'start', 'goal'])
     """
     _draw_problem(world, vehicle, start, goal, ax, states)
     first = [
@@ -421,7 +507,17 @@ def finish_picture(
 
 # --- output -----------------------------------------------------------------------------------
 def image_format(path: str | os.PathLike[str]) -> str:
-    """The image format of ``path`` from its extension (``png`` or ``svg``)."""
+    """The image format of ``path`` from its extension (``png`` or ``svg``).
+
+    Examples
+    --------
+    >>> image_format("out/picture.SVG")
+    'svg'
+    >>> image_format("picture.jpg")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: picture.jpg: unsupported image type '.jpg' (use .png or .svg)
+    """
     fmt = Path(path).suffix.lower().lstrip(".")
     if fmt not in IMAGE_FORMATS:
         raise InputError(
@@ -443,6 +539,18 @@ def save_figure(fig: Figure | Axes, path: str | os.PathLike[str], *, dpi: int = 
         The extension is not ``.png`` or ``.svg``.
     OSError
         The folder does not exist or is not writable.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, World, vehicle
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> import pathlib, tempfile
+    >>> ax = draw_obstacles(world)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = save_figure(ax, pathlib.Path(tmp, "world.png"))
+    ...     path.name, path.read_bytes()[:4]
+    ('world.png', b'\x89PNG')
     """
     figure = fig.get_figure(root=True) if isinstance(fig, Axes) else fig
     if not isinstance(figure, Figure):

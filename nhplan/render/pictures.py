@@ -65,6 +65,15 @@ def draw_world(
     Axes
         The axes drawn into (``ax.figure`` is the figure to save with
         :func:`~nhplan.render.save_figure`).
+
+    Examples
+    --------
+    >>> from nhplan import load_world
+    >>> ax = draw_world(load_world("maps/parallel_parking.yaml"))
+    >>> ax.get_title(loc="left")
+    'parallel_parking (nhplan-yaml), 32 m x 12 m, vehicle car'
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['obstacle', 'start', 'goal']
     """
     veh = vehicle if vehicle is not None else world.vehicle
     ax, handles = draw_background(world, ax)
@@ -87,6 +96,8 @@ def draw_world(
 def footprint_indices(xy: NDArray[np.float64], step: float) -> NDArray[np.intp]:
     """Indices of the states about ``step`` metres of arc length apart (first and last in).
 
+    Examples
+    --------
     >>> footprint_indices(np.array([[0.0, 0], [0.5, 0], [1.0, 0], [1.5, 0]]), 1.0).tolist()
     [0, 2, 3]
     """
@@ -158,6 +169,28 @@ def draw_result(
     -------
     Axes
         The axes drawn into.
+
+    Examples
+    --------
+
+    A result is usually what :func:`nhplan.plan` returned; here one is made by hand from a
+    Reeds-Shepp path that backs up 8 m:
+
+    >>> import shapely
+    >>> from nhplan import (Bounds, Pose, Result, Status, Trajectory, World, reeds_shepp_path,
+    ...                     vehicle, verify)
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> car, start, goal = vehicle("car"), Pose(12, 7), Pose(4, 7)
+    >>> path = reeds_shepp_path(start, goal, car.min_turning_radius)
+    >>> trajectory = Trajectory.of(path.sample(0.05)[0], path.length)
+    >>> check = verify(trajectory.states, trajectory.directions, world, car, start, goal)
+    >>> result = Result(Status.EXACT, trajectory, 0.0, "by hand", "reeds_shepp", None, world, car,
+    ...                 start, goal, verification=check)
+    >>> ax = draw_result(result)
+    >>> ax.get_title(loc="left")
+    'by hand / reeds_shepp: exact, length 8.00 m, 0 cusps, 0.00 s'
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['obstacle', 'start', 'goal', 'footprint', 'forward', 'reverse']
     """
     world, vehicle = result.world, result.vehicle
     ax, handles = draw_background(world, ax)
