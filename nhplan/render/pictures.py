@@ -173,16 +173,15 @@ def draw_result(
     Examples
     --------
 
-    A result is usually what :func:`nhplan.plan` returned; here one is made by hand from a
-    Reeds-Shepp path that backs up 8 m:
+    A result is usually what :func:`nhplan.plan` returned; here one is made by hand, for a car
+    that backs up 8 m in a straight line:
 
-    >>> import shapely
-    >>> from nhplan import (Bounds, Pose, Result, Status, Trajectory, World, reeds_shepp_path,
-    ...                     vehicle, verify)
+    >>> import numpy as np, shapely
+    >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle, verify
     >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
     >>> car, start, goal = vehicle("car"), Pose(12, 7), Pose(4, 7)
-    >>> path = reeds_shepp_path(start, goal, car.min_turning_radius)
-    >>> trajectory = Trajectory.of(path.sample(0.05)[0], path.length)
+    >>> trajectory = Trajectory.of(np.column_stack([np.linspace(12, 4, 161), np.full(161, 7.0),
+    ...                                             np.zeros(161)]))
     >>> check = verify(trajectory.states, trajectory.directions, world, car, start, goal)
     >>> result = Result(Status.EXACT, trajectory, 0.0, "by hand", "reeds_shepp", None, world, car,
     ...                 start, goal, verification=check)
