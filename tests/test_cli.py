@@ -293,7 +293,8 @@ def test_planners_lists_the_registry() -> None:
     from nhplan.planning.registry import SPECS
 
     assert len(lines) == len(PLANNERS) + len(SPECS) + len(METRICS) + 3
-    assert any(ln.startswith("what auto picks, per metric: reeds_shepp -> hybrid-astar") for ln in lines)
+    auto = "what auto picks, per metric: reeds_shepp -> hybrid-astar"
+    assert any(ln.startswith(auto) for ln in lines)
     assert sum("deterministic" in ln for ln in lines) == len(SPECS)
 
 

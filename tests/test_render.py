@@ -16,8 +16,8 @@ from PIL import Image
 from nhplan import Body, Bounds, OccupancyGrid, Pose, Rectangle, World, vehicle
 from nhplan.errors import InputError
 from nhplan.planning.result import Result, Status
-from nhplan.trajectory import Trajectory
 from nhplan.render import COLORS, draw_result, draw_world, save_figure
+from nhplan.trajectory import Trajectory
 from nhplan.verify import verify
 
 DPI = 100
@@ -180,7 +180,8 @@ def test_result_picture_shows_gears_cusps_violations_tree(world: World, tmp_path
 
 def test_result_without_a_path_still_draws(world: World, tmp_path: Path) -> None:
     res = Result(
-        status=Status.TIMEOUT, trajectory=Trajectory.empty(), planning_time=1.0, planner="rrt", metric="dubins", seed=None,
+        status=Status.TIMEOUT, trajectory=Trajectory.empty(), planning_time=1.0, planner="rrt",
+        metric="dubins", seed=None,
         world=world, vehicle=vehicle("car"), start=world.start, goal=world.goal,  # type: ignore[arg-type]
     )
     ax = draw_result(res)
