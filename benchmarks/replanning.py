@@ -91,7 +91,8 @@ def run(replans: int, fresh: int) -> dict[str, Any]:
                   f"{k['median_overhead_ms']:6.1f} ms (p90 {k['p90_overhead_ms']:6.1f}), "
                   f"wall-search {k['median_wall_minus_search_ms']:6.1f} ms, solved "
                   f"{k['solved']}/{k['calls']} | fresh plan(): overhead "
-                  f"{f['median_overhead_ms']:6.1f} ms ({row['overhead_ratio_fresh_over_kept']:.1f}x)")
+                  f"{f['median_overhead_ms']:6.1f} ms "
+                  f"({row['overhead_ratio_fresh_over_kept']:.1f}x)")
     return out
 
 

@@ -26,9 +26,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from nhplan.planning.hybrid_astar import hybrid_astar_plan
 
 import nhplan
-from nhplan.planning.hybrid_astar import hybrid_astar_plan
 from nhplan.verify import verify
 from nhplan.world.loader import load_world
 

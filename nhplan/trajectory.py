@@ -269,14 +269,15 @@ class Trajectory:
         for p in pieces[1:]:
             states.append(p.states[1:])
             gears.append(p.gears)
-        times = None
+        times: FloatArray | None = None
         if all(p.times is not None for p in pieces):
-            parts, offset = [pieces[0].times], float(pieces[0].times[-1])  # type: ignore[index]
+            first = np.asarray(pieces[0].times, dtype=float)
+            parts, offset = [first], float(first[-1])
             for p in pieces[1:]:
-                t = np.asarray(p.times)
+                t = np.asarray(p.times, dtype=float)
                 parts.append(t[1:] - t[0] + offset)
                 offset += float(t[-1] - t[0])
-            times = np.concatenate(parts)  # type: ignore[arg-type]
+            times = np.concatenate(parts)
         controls = None
         if all(p.controls is not None for p in pieces):
             controls = np.concatenate([np.asarray(p.controls) for p in pieces])

@@ -298,17 +298,17 @@ def verify(
         if not obstacles.is_empty:
             # Only footprints whose enclosing disc (centre of the corners, radius to the
             # farthest corner, plus the margin) reaches an obstacle can touch one: the exact
-            # polygon test runs for those alone.
-            # One disc per path state covers the discs of all its densified poses.
+            # polygon test runs for those alone; one disc per path state covers the discs of
+            # all its densified poses.
             centre = corners.mean(axis=1)
             radius = float(np.max(np.hypot(*(corners - centre[:, None, :]).transpose(2, 0, 1))))
             first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-            anchor = centre[first][np.repeat(np.arange(len(first)), np.diff(np.r_[first,
-                                                                                   len(owner)]))]
+            sizes = np.diff(np.r_[first, len(owner)])
+            anchor = centre[first][np.repeat(np.arange(len(first)), sizes)]
             spread = np.maximum.reduceat(np.hypot(*(centre - anchor).T), first)
-            reach = radius * (1 + 1e-9) + 1e-9 + float(margin) + spread
-            near_state = shapely.dwithin(shapely.points(centre[first]), obstacles, reach)
-            rows = np.flatnonzero(np.repeat(near_state, np.diff(np.r_[first, len(owner)])))
+            disc = radius * (1 + 1e-9) + 1e-9 + float(margin) + spread
+            near_state = shapely.dwithin(shapely.points(centre[first]), obstacles, disc)
+            rows = np.flatnonzero(np.repeat(near_state, sizes))
             if len(rows):
                 polys = shapely.polygons(corners[rows])
                 if margin > 0:

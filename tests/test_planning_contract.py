@@ -266,7 +266,8 @@ def test_a_rigid_two_body_vehicle_end_to_end(name: str, tmp_path: Path) -> None:
     png = tmp_path / "bar.png"
     save_figure(draw_result(r), png)
     with Image.open(png) as img:
-        assert img.size[0] > 300 and len(np.unique(np.asarray(img.convert("RGB")).reshape(-1, 3), axis=0)) > 10
+        colours = np.unique(np.asarray(img.convert("RGB")).reshape(-1, 3), axis=0)
+        assert img.size[0] > 300 and len(colours) > 10
 
 
 def test_the_second_body_counts_for_collision() -> None:

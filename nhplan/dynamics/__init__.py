@@ -17,8 +17,8 @@ Examples
 
 from nhplan.dynamics.integrators import (
     INTEGRATORS,
-    Integrator,
     Integration,
+    Integrator,
     euler_step,
     exact_arc,
     exact_flow,
@@ -49,12 +49,12 @@ __all__ = [
     "INTEGRATORS",
     "DifferentiableModel",
     "DynamicsModel",
+    "Integration",
     "Integrator",
     "KinematicCar",
     "Propagation",
     "SecondOrderCar",
     "StateValidityChecker",
-    "Integration",
     "check_controls",
     "check_states",
     "discretize",

@@ -41,8 +41,8 @@ from nhplan.geometry import finite_float, wrap_angle
 
 __all__ = [
     "INTEGRATORS",
-    "Integrator",
     "Integration",
+    "Integrator",
     "euler_step",
     "exact_arc",
     "exact_flow",

@@ -12,8 +12,8 @@ and its counters.  Every backend reports the same times in ``stats`` (see
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from collections.abc import Callable, Hashable
+from dataclasses import dataclass, field
 from typing import Any, Protocol, TypeVar
 
 import numpy as np

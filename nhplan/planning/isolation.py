@@ -55,6 +55,7 @@ def _child(write_fd: int, work: Callable[[], Outcome], parent_pid: int) -> None:
     try:
         _die_with_parent(parent_pid)
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
+        payload: tuple[str, object]
         try:
             payload = ("ok", work())
         except InputError as err:
@@ -150,8 +151,8 @@ def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GR
     if kind == "error":
         name, message, tb = payload
         raise PlannerError(f"planning failed: {name}: {message}\n{tb}")
-    out = payload
-    out.stats["isolated"] = True
+    result: Outcome = payload
+    result.stats["isolated"] = True
     # Fork, hand-back and reaping: the cost of isolation beyond the backend's own work.
-    out.stats["isolation_time"] = time.perf_counter() - t_fork - out.planning_time
-    return out  # type: ignore[no-any-return]
+    result.stats["isolation_time"] = time.perf_counter() - t_fork - result.planning_time
+    return result

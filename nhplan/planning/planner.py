@@ -16,8 +16,8 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from dataclasses import replace
 from collections.abc import Callable, Hashable
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import numpy as np
@@ -216,7 +216,8 @@ class Planner:
         if g.polygon is not None:
             import shapely
 
-            polygon = shapely.transform(g.polygon, lambda c: c - (cx, cy))
+            origin = np.array([cx, cy])
+            polygon = shapely.transform(g.polygon, lambda c: c - origin)
         goal = replace(g, pose=Pose(g.pose.x - cx, g.pose.y - cy, g.pose.yaw), polygon=polygon)
         start = Pose(problem.start.x - cx, problem.start.y - cy, problem.start.yaw)
         return Problem(self._local, problem.vehicle, start, goal)
@@ -244,7 +245,7 @@ class Planner:
                 for m in margins[1:]:
                     self.checker(m)  # build in this process, so a forked child inherits it
                 return config, None
-            step = config.resolution or float(getattr(_module_of(backend), "DEFAULT_RESOLUTION"))
+            step = config.resolution or float(_module_of(backend).DEFAULT_RESOLUTION)
             if step / 2 < _MIN_RESOLUTION:
                 message = (
                     "start or goal lies within 1 mm of an obstacle: no motion from it can be "

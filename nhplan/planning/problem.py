@@ -32,7 +32,7 @@ PoseLike = Pose | ArrayLike
 
 def _pose(value: PoseLike, name: str) -> Pose:
     try:
-        return value if isinstance(value, Pose) else Pose.of(value)  # type: ignore[arg-type]
+        return value if isinstance(value, Pose) else Pose.of(value)
     except InputError as err:
         raise InputError(err.message, field=name) from None
 
@@ -251,7 +251,10 @@ class Problem:
         1.0
         """
         g = self.goal
-        polygon = None if g.polygon is None else shapely.transform(g.polygon, lambda c: c + (dx, dy))
+        polygon = None
+        if g.polygon is not None:
+            shift = np.array([dx, dy])
+            polygon = shapely.transform(g.polygon, lambda c: c + shift)
         goal = replace(g, pose=Pose(g.pose.x + dx, g.pose.y + dy, g.pose.yaw), polygon=polygon)
         start = Pose(self.start.x + dx, self.start.y + dy, self.start.yaw)
         return Problem(self.world.translated(dx, dy), self.vehicle, start, goal)

@@ -111,7 +111,8 @@ class PlannerSpec:
     def load(self) -> Backend:
         """Import and return the backend object."""
         module, _, attr = self.backend.partition(":")
-        return getattr(importlib.import_module(module), attr)  # type: ignore[no-any-return]
+        backend: Backend = getattr(importlib.import_module(module), attr)
+        return backend
 
     def capabilities(self) -> str:
         """One line of capabilities, as ``nhplan planners`` prints them.

@@ -3,18 +3,19 @@
 How it works
 ------------
 * **Frame.**  It plans in the local frame the :class:`~nhplan.Planner` gives every backend
-  (origin at the lower-left corner of the bounds), so worlds far from the origin plan like ones near it.
+  (origin at the lower-left corner of the bounds), so worlds far from the origin plan like
+  ones near it.
 * **Direction.**  The search grows from the *more constrained* end (the one with the smaller
   clearance, usually the parking slot) towards the other, and the Reeds-Shepp analytic expansion
   aims at the open end, where it succeeds.  A car path driven backwards is a car path (gears
   flipped), so a path found from the goal is reversed at the end.
 * **Primitives.**  Forward and reverse arcs at ``n_steer`` curvature levels from ``-1/r_min`` to
-  ``+1/r_min`` (exact circular arcs and lines, :mod:`nhplan.planning.hybrid.primitives`), with an arc
-  length picked per node from a few lengths by the node's clearance (short moves in a slot, long
-  ones in the open).
-* **Costs** (weights in :class:`~nhplan.planning.hybrid.config.HybridAStarConfig`): arc length, times ``reverse_factor`` when
-  reversing, plus ``gear_cost`` metres per gear switch and ``steer_cost`` metres per steering
-  level changed (defaults 1.05, 0.5 m and 0.05 m; 0.1 m per cusp in the tight-space search,
+  ``+1/r_min`` (exact circular arcs and lines, :mod:`nhplan.planning.hybrid.primitives`), with
+  an arc length picked per node from a few lengths by the node's clearance (short moves in a
+  slot, long ones in the open).
+* **Costs** (weights in :class:`~nhplan.planning.hybrid.config.HybridAStarConfig`): arc
+  length, times ``reverse_factor`` when reversing, plus ``gear_cost`` metres per gear switch
+  and ``steer_cost`` metres per steering level changed (defaults 1.05, 0.5 m and 0.05 m; 0.1 m per cusp in the tight-space search,
   whose escapes need many).  All weights are mild, so the search prefers short paths; the
   improvement pass removes what the grid costs anyway, and the reported length is the plain
   arc length.

@@ -36,7 +36,7 @@ from ompl import util as ou
 
 from nhplan.collision.margin import motion_margin
 from nhplan.errors import InputError
-from nhplan.planning.backend import CheckerSource, Outcome, ValidityChecker
+from nhplan.planning.backend import CheckerSource, Outcome
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.planning.steering import Steering
 from nhplan.trajectory import Trajectory
@@ -404,7 +404,8 @@ class OmplGeometric:
         }
         # Drop every OMPL reference before returning (nanobind reports leaks at exit otherwise;
         # an inline run collects the cycles afterwards, a forked child never shuts down).
-        del ptc, planner, validator, start, goal, si, ss, space, pdef
+        del ptc, terminate, planner, validator, start, goal, si, ss, space
+        pdef = None  # the closure above held it
         return Outcome(status_value, traj, planning_time, stats, tree)
 
 
