@@ -15,8 +15,8 @@ How it works
   slot, long ones in the open).
 * **Costs** (weights in :class:`~nhplan.planning.hybrid.config.HybridAStarConfig`): arc
   length, times ``reverse_factor`` when reversing, plus ``gear_cost`` metres per gear switch
-  and ``steer_cost`` metres per steering level changed (defaults 1.05, 0.5 m and 0.05 m; 0.1 m per cusp in the tight-space search,
-  whose escapes need many).  All weights are mild, so the search prefers short paths; the
+  and ``steer_cost`` metres per steering level changed (defaults 1.05, 0.5 m and 0.05 m;
+  0.1 m per cusp in the tight-space search, whose escapes need many).  All weights are mild, so the search prefers short paths; the
   improvement pass removes what the grid costs anyway, and the reported length is the plain
   arc length.
 * **Heuristic.**  ``max(RS distance, obstacle-aware 2D distance)``
