@@ -13,12 +13,12 @@ How it works
   ``+1/r_min`` (exact circular arcs and lines, :mod:`nhplan.planning.hybrid.primitives`), with
   an arc length picked per node from a few lengths by the node's clearance (short moves in a
   slot, long ones in the open).
-* **Costs** (weights in :class:`~nhplan.planning.hybrid.config.HybridAStarConfig`): arc
-  length, times ``reverse_factor`` when reversing, plus ``gear_cost`` metres per gear switch
-  and ``steer_cost`` metres per steering level changed (defaults 1.05, 0.5 m and 0.05 m;
-  0.1 m per cusp in the tight-space search, whose escapes need many).  All weights are mild, so the search prefers short paths; the
-  improvement pass removes what the grid costs anyway, and the reported length is the plain
-  arc length.
+* **Costs** (weights in :class:`~nhplan.planning.hybrid.config.HybridAStarConfig`): arc length,
+  times ``reverse_factor`` when reversing, plus ``gear_cost`` metres per gear switch and
+  ``steer_cost`` metres per steering level changed (defaults 1.05, 0.5 m and 0.05 m; 0.1 m per
+  cusp in the tight-space search, whose escapes need many). All weights are mild, so the search
+  prefers short paths; the improvement pass removes what the grid costs anyway, and the reported
+  length is the plain arc length.
 * **Heuristic.**  ``max(RS distance, obstacle-aware 2D distance)``
   (:mod:`nhplan.planning.hybrid.heuristics`), times ``weight``.
 * **Analytic expansion.**  From every expanded node whose heuristic is below ``analytic_near``
