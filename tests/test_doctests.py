@@ -4,8 +4,9 @@ Two checks per module under ``nhplan/`` (found by walking the package, none skip
 
 - ``doctest.testmod`` over the module passes, run from the repository root so that examples
   can read ``maps/*.yaml`` and ``data/``;
-- every function and class in its ``__all__``, and every public method and property that nhplan
-  defines on those classes, has a docstring with an example (``Examples`` or ``>>>``).
+- in every public module (no part of its dotted name starts with ``_``), every function and
+  class in its ``__all__``, and every public method and property that nhplan defines on those
+  classes, has a docstring with an example (``Examples`` or ``>>>``).
 
 A failure of the second check lists the names still without an example.  This generalises
 ``tests/test_dynamics_doctests.py`` to the whole package.
@@ -105,7 +106,12 @@ def test_docstring_examples_run(name: str, monkeypatch: pytest.MonkeyPatch) -> N
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed in {name}"
 
 
-@pytest.mark.parametrize("name", MODULES)
+def _is_public_module(name: str) -> bool:
+    """``nhplan.metrics._rs_kernel`` is private (a part named ``_...``): not public API."""
+    return not any(part.startswith("_") for part in name.split("."))
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if _is_public_module(m)])
 def test_public_names_have_examples(name: str) -> None:
     module = importlib.import_module(name)
     missing = sorted(

@@ -110,6 +110,13 @@ class Planner:
         """The collision checker of the local world with the footprint inflated by ``margin``.
 
         Built on first use and kept by this planner.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> planner = nhplan.Planner(nhplan.load_world("maps/open_field.yaml"))
+        >>> planner.checker(0.1) is planner.checker(0.1), planner.checker(0.1).margin
+        (True, 0.1)
         """
         from nhplan.collision import CollisionChecker
 
@@ -122,7 +129,15 @@ class Planner:
 
     def memo(self, key: Hashable, build: Callable[[], T]) -> T:
         """``build()`` once per ``key``, then the value kept by this planner (set-up that does
-        not depend on the query, such as Hybrid A*'s clearance raster)."""
+        not depend on the query, such as Hybrid A*'s clearance raster).
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> planner = nhplan.Planner(nhplan.load_world("maps/open_field.yaml"))
+        >>> planner.memo("answer", lambda: 42), planner.memo("answer", lambda: 0)
+        (42, 42)
+        """
         if key not in self._memo:
             self._memo[key] = build()
         return cast(T, self._memo[key])
@@ -174,6 +189,16 @@ class Planner:
         -------
         Result
             Not finding a path is a status, never an exception.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> planner = nhplan.Planner(nhplan.load_world("maps/bay_parking.yaml"), time_limit=5)
+        >>> r = planner.plan(seed=1)
+        >>> r.status.value, r.planner, r.feasible
+        ('exact', 'hybrid-astar', True)
+        >>> planner.plan(start=(1000.0, 0.0, 0.0)).status.value
+        'invalid_start'
         """
         t_call = time.perf_counter()
         self._check_thread()

@@ -100,7 +100,13 @@ class GoalRegion:
 
     @property
     def is_pose(self) -> bool:
-        """True when the region is the single pose (zero tolerances, no polygon or interval)."""
+        """True when the region is the single pose (zero tolerances, no polygon or interval).
+
+        Examples
+        --------
+        >>> GoalRegion(Pose(1, 2, 0)).is_pose, GoalRegion(Pose(1, 2, 0), 0.5).is_pose
+        (True, False)
+        """
         return (
             self.polygon is None
             and self.heading_interval is None
@@ -218,6 +224,18 @@ class Problem:
             Poses ``(x, y, yaw)``; ``goal`` may be a :class:`GoalRegion`.
         goal_tolerance
             ``(position m, heading rad)`` around a goal pose.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> world = nhplan.load_world("maps/open_field.yaml")
+        >>> p = Problem.create(world, "robot", start=(5, 5, 0), goal=(10, 5, 0))
+        >>> p.vehicle.name, p.start, p.goal.pose.x
+        ('robot', Pose(x=5.0, y=5.0, yaw=0.0), 10.0)
+        >>> Problem.create(nhplan.World(nhplan.Bounds(0, 0, 10, 10)), "car")
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.InputError: field 'start': no start given and the world has none
         """
         if not isinstance(world, World):
             raise InputError(f"expected a World, got {type(world).__name__}", field="world")

@@ -92,6 +92,12 @@ class PlannerSpec:
         ``"module:attribute"`` of the backend object, imported only when planning.
     isolated
         Runs in a forked child process (OMPL's RNG can be seeded only once per process).
+
+    Examples
+    --------
+    >>> spec = SPECS["aorrtc"]
+    >>> spec.family, spec.anytime, spec.symmetric_metric, "max_checks" in spec.settings
+    ('ompl-geometric', True, True, True)
     """
 
     name: str
@@ -109,7 +115,13 @@ class PlannerSpec:
     isolated: bool
 
     def load(self) -> Backend:
-        """Import and return the backend object."""
+        """Import and return the backend object.
+
+        Examples
+        --------
+        >>> type(SPECS["hybrid-astar"].load()).__name__
+        'HybridAStar'
+        """
         module, _, attr = self.backend.partition(":")
         backend: Backend = getattr(importlib.import_module(module), attr)
         return backend
