@@ -31,9 +31,14 @@ TPCAP = REPO / "data" / "scenarios" / "tpcap"
 
 def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,
             time_limit: float, **kw: Any) -> dict[str, Any]:
+    from nhplan.planning.registry import resolve
+
+    spec, _ = resolve(planner, None)
+    if "improve_checks" in spec.settings:
+        kw["improve_checks"] = 0  # anytime planners stop at their first exact solution
     t0 = time.perf_counter()
     r = nhplan.plan(world, vehicle, planner=planner, time_limit=time_limit, seed=seed,
-                    improve_checks=0, simplify=False, **kw)
+                    simplify=False, **kw)
     wall = time.perf_counter() - t0
     st = r.stats
     solved = r.solved

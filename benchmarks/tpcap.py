@@ -26,7 +26,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from nhplan.planning.hybrid_astar import hybrid_astar_plan
 
 import nhplan
 from nhplan.verify import verify
@@ -146,7 +145,7 @@ def find_best(
     files: list[Path], best_time: float, ompl: tuple[str, ...], hybrid: bool = True
 ) -> dict[str, Any]:
     """Long runs of hybrid-astar (exhaustive portfolio) and BIT*; keep the shortest per case."""
-    from nhplan.planning.hybrid_astar import DEFAULT_PORTFOLIO, HybridAStarConfig
+    from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, HybridAStarConfig
 
     extra = (
         HybridAStarConfig(weight=1.0, xy_resolution=0.25, yaw_bins=120, analytic_every=1,
@@ -161,8 +160,9 @@ def find_best(
         world = load_world(f)
         cands: list[tuple[float, str]] = []
         if hybrid:
-            r = hybrid_astar_plan(
-                world, time_limit=best_time, portfolio=DEFAULT_PORTFOLIO + extra, polish_tries=4000
+            r = nhplan.plan(
+                world, planner="hybrid-astar", time_limit=best_time,
+                planner_options={"portfolio": DEFAULT_PORTFOLIO + extra, "polish_tries": 4000},
             )
             if r.solved and r.feasible:
                 how = f"hybrid-astar, extended portfolio, 4000 polish tries, {best_time:g} s"
