@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -51,6 +52,16 @@ MAX_CELLS = 2_500_000
 _SCALAR_BATCH = 8
 
 
+@dataclass
+class _Shared:
+    """What checkers of one world share whatever their margin: triangulated obstacles, the
+    obstacle union's parts, and the widest clearance field built so far."""
+
+    triangles: Any
+    union: list[Any]
+    field: ClearanceField | None
+
+
 class CollisionChecker:
     """Checks vehicle states against a world's obstacles and bounds.
 
@@ -72,6 +83,8 @@ class CollisionChecker:
         ``ceil(1.5 * length / width)``).
     prefilter
         ``False`` sends every in-bounds state to FCL (for measurements and tests).
+    shared
+        Obstacle parts of another checker of the same world (see :meth:`with_margin`).
 
     Notes
     -----
@@ -99,6 +112,7 @@ class CollisionChecker:
         cell_size: float | None = None,
         n_discs: int | None = None,
         prefilter: bool = True,
+        shared: _Shared | None = None,
     ) -> None:
         from nhplan.collision.fcl_model import FclObstacleModel, polygon_parts, triangulate
 
@@ -132,18 +146,48 @@ class CollisionChecker:
         self._bodies: tuple[BodyShape, ...] = tuple(
             body_shape(b.rectangle, margin, self.cell_size, n_discs) for b in vehicle.bodies
         )
-        local = polygon_parts(
-            shapely.transform(np.array(world.obstacles, dtype=object), lambda c: c - (rx, ry))
-        )
+        if shared is None:
+            local = polygon_parts(
+                shapely.transform(np.array(world.obstacles, dtype=object), lambda c: c - (rx, ry))
+            )
+            union = polygon_parts([shapely.union_all(local)]) if local else []
+            shared = _Shared(triangulate(local), union, None)
+        self._shared = shared
         self.model: FclObstacleModel = FclObstacleModel(
-            triangulate(local), [(g.hx, g.hy) for g in self._bodies]
+            shared.triangles, [(g.hx, g.hy) for g in self._bodies]
         )
         self.prefilter: Prefilter | None = None
         if self._use_prefilter:
-            union = polygon_parts([shapely.union_all(local)]) if local else []
             reach = max(g.covers[0].radius for g in self._bodies) + self.cell_size
-            field = build_clearance_field(union, *self._raster_frame(), reach=reach)
+            field = shared.field
+            if field is None or field.reach < reach or field.cell != self.cell_size:
+                field = build_clearance_field(shared.union, *self._raster_frame(), reach=reach)
+                shared.field = field
             self.prefilter = Prefilter(field, self._bodies)
+
+    def with_margin(self, margin: float) -> CollisionChecker:
+        """The same checker with another footprint margin, sharing the obstacle model.
+
+        The triangulated obstacles are reused, and so is the prefilter's clearance field when it
+        reaches far enough (a field built for a larger margin serves every smaller one), so a
+        planner that needs checkers at several margins builds the expensive parts once.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> w = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> wide = CollisionChecker(w, vehicle("car"), margin=0.3)
+        >>> tight = wide.with_margin(0.0)
+        >>> tight.field is wide.field, tight.is_valid([[5.2, 2.0, 0.0]]).tolist()
+        (True, [True])
+        >>> wide.is_valid([[5.2, 2.0, 0.0]]).tolist()
+        [False]
+        """
+        return CollisionChecker(
+            self.world, self.vehicle, margin=margin, cell_size=self.cell_size,
+            n_discs=self._n_discs, prefilter=self._use_prefilter, shared=self._shared,
+        )
 
     @property
     def field(self) -> ClearanceField | None:

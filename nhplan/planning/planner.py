@@ -123,7 +123,11 @@ class Planner:
         key = round(float(margin), 12)
         hit = self._checkers.get(key)
         if hit is None:
-            hit = CollisionChecker(self._local, self.vehicle, margin=key)
+            if self._checkers:  # share the obstacle model; the widest field serves all below
+                widest = self._checkers[max(self._checkers)]
+                hit = widest.with_margin(key)
+            else:
+                hit = CollisionChecker(self._local, self.vehicle, margin=key)
             self._checkers[key] = hit
         return hit
 
@@ -254,6 +258,13 @@ class Planner:
         backend's check margin shrink its check step (and so the margin) until they clear."""
         ends = np.array([local.start.as_array(), local.goal.pose.as_array()])
         required = config.margin or 0.0
+        margins_of = getattr(backend, "margins", None)
+        if margins_of is not None:
+            margins = margins_of(self.vehicle, config)
+            for m in sorted(margins, reverse=True):
+                self.checker(m)  # widest first: the narrower ones share its clearance field
+            if np.asarray(self.checker(margins[0]).is_valid(ends), dtype=bool).all():
+                return config, None  # clear by the check margin, so clear by the required one
         ok = np.asarray(self.checker(required).is_valid(ends), dtype=bool)
         if not ok.all():
             status = Status.INVALID_START if not ok[0] else Status.INVALID_GOAL
@@ -261,7 +272,6 @@ class Planner:
             extra = f" with the {required:g} m margin" if required else ""
             message = f"the {which} pose collides or leaves the bounds{extra}"
             return config, Outcome(status.value, Trajectory.empty(), 0.0, {"error": message})
-        margins_of = getattr(backend, "margins", None)
         if margins_of is None:
             return config, None
         while True:
