@@ -38,7 +38,15 @@ FieldPath = tuple[str | int, ...]
 
 
 def field_name(path: FieldPath) -> str | None:
-    """Render ``("obstacles", 2, "circle")`` as ``"obstacles[2].circle"``."""
+    """Render ``("obstacles", 2, "circle")`` as ``"obstacles[2].circle"``.
+
+    Examples
+    --------
+    >>> field_name(("obstacles", 2, "circle", "radius"))
+    'obstacles[2].circle.radius'
+    >>> field_name((3, "x")), field_name(())
+    ('[3].x', None)
+    """
     out = ""
     for part in path:
         if isinstance(part, int):
@@ -55,7 +63,26 @@ def read_bytes(
     max_name: str = "max_file_bytes",
     error: type[InputError] = MapFormatError,
 ) -> bytes:
-    """The bytes of ``path``; a missing, unreadable, empty or too large file is an ``error``."""
+    """The bytes of ``path``; a missing, unreadable, empty or too large file is an ``error``.
+
+    Examples
+    --------
+    >>> read_bytes(Path("data/maps/ros/nav2/TenByTen.pgm"))[:2]
+    b'P5'
+    >>> read_bytes(Path("maps/no_such.pgm"))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: maps/no_such.pgm: file not found
+
+    The size is checked (from the file system) before anything is read:
+
+    >>> read_bytes(Path("maps/maze.yaml"), Limits(max_file_bytes=100))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: maps/maze.yaml: file size (bytes) ... is over the limit
+    max_file_bytes = 100 (raise it with Limits(max_file_bytes=...) or the environment variable
+    NHPLAN_MAX_FILE_BYTES)
+    """
     lim = resolve(limits)
     src = str(path)
     try:
@@ -92,7 +119,17 @@ def read_text(
     max_name: str = "max_file_bytes",
     error: type[InputError] = MapFormatError,
 ) -> str:
-    """The UTF-8 text of ``path``; binary content is an ``error``."""
+    """The UTF-8 text of ``path``; binary content is an ``error``.
+
+    Examples
+    --------
+    >>> read_text(Path("data/maps/movingai/Kei18-pypibt/random-32-32-10.map")).splitlines()[:3]
+    ['type octile', 'height 32', 'width 32']
+    >>> read_text(Path("data/maps/ros/nav2/TenByTen.pgm"), error=InputError)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: data/maps/ros/nav2/TenByTen.pgm: binary file, expected text
+    """
     data = read_bytes(path, limits, max_name=max_name, error=error)
     if b"\x00" in data[:65536]:
         raise error("binary file, expected text", source=str(path))
@@ -109,7 +146,20 @@ def read_text(
 
 @dataclass(frozen=True, eq=False)
 class YamlDoc:
-    """A parsed YAML document together with its node tree, to report lines of fields."""
+    """A parsed YAML document together with its node tree, to report lines of fields.
+
+    Made by :func:`read_yaml`; ``data`` is what ``yaml.safe_load`` would give, ``root`` the
+    composed node tree (``None`` for an empty document), ``error`` the exception class its
+    :meth:`fail` raises.
+
+    Examples
+    --------
+    >>> doc = read_yaml(Path("w.yaml"), "bounds: [0, 0, 10, 5]\\nobstacles:\\n  - {radius: -1}\\n")
+    >>> doc.source, doc.data
+    ('w.yaml', {'bounds': [0, 0, 10, 5], 'obstacles': [{'radius': -1}]})
+    >>> doc.line(("obstacles", 0, "radius")), doc.error.__name__
+    (3, 'MapFormatError')
+    """
 
     source: str
     data: Any
@@ -118,7 +168,19 @@ class YamlDoc:
     limits: Limits = field(default_factory=Limits)
 
     def line(self, path: FieldPath) -> int | None:
-        """1-based line of the node at ``path``, or of its deepest existing ancestor."""
+        """1-based line of the node at ``path``, or of its deepest existing ancestor.
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("w.yaml"), "name: w\\nbounds:\\n  - 0\\n  - 0\\n  - 10\\n")
+        >>> doc.line(("bounds", 2)), doc.line(("bounds",)), doc.line(())
+        (5, 3, 1)
+
+        A path that does not exist stops at the deepest node that does (here the list):
+
+        >>> doc.line(("bounds", 7)), doc.line(("vehicle", "length"))
+        (3, 1)
+        """
         node = self.root
         if node is None:
             return None
@@ -141,23 +203,77 @@ class YamlDoc:
         return int(node.start_mark.line) + 1
 
     def fail(self, message: str, path: FieldPath = ()) -> NoReturn:
-        """Raise a :class:`MapFormatError` (or this document's error) for the field at ``path``."""
+        """Raise a :class:`MapFormatError` (or this document's error) for the field at ``path``.
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("w.yaml"), "name: w\\nobstacles:\\n  - {radius: -1}\\n")
+        >>> doc.fail("must be > 0, got -1", ("obstacles", 0, "radius"))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: w.yaml:3: field 'obstacles[0].radius': must be > 0, got -1
+        >>> read_yaml(Path("car.yaml"), "wheelbase: 0\\n", error=InputError).fail(
+        ...     "must be > 0", ("wheelbase",))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.InputError: car.yaml:1: field 'wheelbase': must be > 0
+        """
         raise self.error(message, source=self.source, field=field_name(path), line=self.line(path))
 
     def fail_referenced(self, err: InputError, path: FieldPath) -> NoReturn:
-        """Raise ``err``, found in the file that the field at ``path`` names, from this file."""
+        """Raise ``err``, found in the file that the field at ``path`` names, from this file.
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("map.yaml"), "image: m.pgm\\nresolution: 0.05\\n")
+        >>> doc.fail_referenced(MapFormatError("truncated image", source="m.pgm"), ("image",))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: map.yaml:1: field 'image' (m.pgm): truncated image
+        """
         raise err.referenced_from(self.source, field_name(path), self.line(path)) from None
 
     # --- checked getters ------------------------------------------------------------------
     def get(self, path: FieldPath) -> Any:
-        """The value at ``path`` (every step must exist; callers check presence first)."""
+        """The value at ``path`` (every step must exist; callers check presence first).
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("w.yaml"), "obstacles:\\n  - circle: {center: [1, 2]}\\n")
+        >>> doc.get(("obstacles", 0, "circle", "center"))
+        [1, 2]
+        >>> doc.get(("obstacles", 0, "circle", "center", 1))
+        2
+        """
         value = self.data
         for part in path:
             value = value[part]
         return value
 
     def number(self, path: FieldPath, value: Any = None, *, what: str = "a number") -> float:
-        """A finite float at ``path`` (``value`` given, or looked up)."""
+        """A finite float at ``path`` (``value`` given, or looked up).
+
+        Examples
+        --------
+        >>> text = "resolution: 5\\nnegate: yes\\nx: 5000000000\\n"
+        >>> doc = read_yaml(Path("w.yaml"), text, Limits())
+        >>> doc.number(("resolution",))
+        5.0
+        >>> doc.number(("negate",))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: w.yaml:2: field 'negate': must be a number,
+        got the boolean True
+
+        Magnitudes beyond ``limits.max_coordinate`` are refused too:
+
+        >>> doc.number(("x",))
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: w.yaml:3: field 'x': magnitude 5e+09 is over the limit
+        max_coordinate = 1,000,000,000 (raise it with Limits(max_coordinate=...) or the
+        environment variable NHPLAN_MAX_COORDINATE)
+        """
         if value is None:
             value = self.get(path)
         f = check_number(value, lambda msg: self.fail(msg, path), what=what)
@@ -175,7 +291,21 @@ class YamlDoc:
         return f
 
     def numbers(self, path: FieldPath, count: int | tuple[int, ...], what: str) -> list[float]:
-        """A list of ``count`` finite numbers at ``path``."""
+        """A list of ``count`` finite numbers at ``path``.
+
+        ``what`` describes the expected list in the message, e.g. ``"[x, y, yaw]"``.
+
+        Examples
+        --------
+        >>> doc = read_yaml(Path("map.yaml"), "origin: [-1, 2.5, 0]\\nsize: [3]\\n")
+        >>> doc.numbers(("origin",), (2, 3), "[x, y, yaw]")
+        [-1.0, 2.5, 0.0]
+        >>> doc.numbers(("size",), 2, "[width, height]")
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.MapFormatError: map.yaml:2: field 'size': must be a list of 2 numbers
+        [width, height], got 1 items
+        """
         value = self.get(path)
         counts = (count,) if isinstance(count, int) else count
         if not isinstance(value, Sequence) or isinstance(value, str):
@@ -187,7 +317,15 @@ class YamlDoc:
 
 
 def describe(value: Any) -> str:
-    """A short description of a value for error messages."""
+    """A short description of a value for error messages.
+
+    Examples
+    --------
+    >>> describe(None), describe(True), describe([1, 2]), describe({"a": 1}), describe(2.5)
+    ('nothing (null)', 'the boolean True', 'a list of 2 items', 'a mapping', '2.5')
+    >>> describe("a very long piece of text, cut short")
+    "the text 'a very long piece of text, ...'"
+    """
     if value is None:
         return "nothing (null)"
     if isinstance(value, str):
@@ -203,7 +341,25 @@ def describe(value: Any) -> str:
 
 
 def check_number(value: Any, fail: Any, *, what: str = "a number") -> float:
-    """``float(value)`` if it is a finite real number, else call ``fail(message)``."""
+    """``float(value)`` if it is a finite real number, else call ``fail(message)``.
+
+    ``fail`` is expected to raise; it gets a message such as ``"must be finite, got inf"``.
+
+    Examples
+    --------
+    >>> def fail(message):
+    ...     raise InputError(message, field="resolution")
+    >>> check_number(3, fail), check_number(0.05, fail)
+    (3.0, 0.05)
+    >>> check_number("0.05", fail)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'resolution': must be a number, got the text '0.05'
+    >>> check_number(float("inf"), fail)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'resolution': must be finite, got inf
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):  # numpy scalars too
         fail(f"must be {what}, got {describe(value)}")
     try:
@@ -349,7 +505,28 @@ def read_yaml(
     *,
     error: type[InputError] = MapFormatError,
 ) -> YamlDoc:
-    """Parse a YAML file within ``limits``, keeping the node tree for line numbers."""
+    """Parse a YAML file within ``limits``, keeping the node tree for line numbers.
+
+    ``text``, if given, is parsed in place of the file's content (``path`` then only names the
+    source).  Syntax errors, repeated keys, empty documents and documents beyond ``limits``
+    (size, nesting depth, nodes with aliases expanded) are an ``error`` with the line.
+
+    Examples
+    --------
+    >>> doc = read_yaml(Path("maps/maze.yaml"))
+    >>> doc.data["name"], doc.source
+    ('maze', 'maps/maze.yaml')
+    >>> read_yaml(Path("w.yaml"), "bounds: [0, 0, 10, 5]\\nbounds: [0, 0, 1, 1]\\n")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: w.yaml:2: field 'bounds': key appears twice in the same mapping
+    >>> read_yaml(Path("w.yaml"), "a: [[[[1]]]]\\n", Limits(max_yaml_depth=3))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: w.yaml:1: YAML nesting depth 4 is over the limit
+    max_yaml_depth = 3 (raise it with Limits(max_yaml_depth=...) or the environment variable
+    NHPLAN_MAX_YAML_DEPTH)
+    """
     lim = resolve(limits)
     src = str(path)
     if text is None:
