@@ -140,6 +140,39 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
     InputError
         Unknown preset, or a missing or invalid file; the message names the file, the field
         and its line.
+
+    Examples
+    --------
+    A preset name gives the preset itself:
+
+    >>> load_vehicle("robot") is PRESETS["robot"]
+    True
+
+    A file may start from a preset and change some of its fields:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "van.yaml")
+    ...     _ = path.write_text("vehicle:\\n  preset: car\\n  name: van\\n  length: 5.2\\n"
+    ...                         "  max_steer_deg: 30\\n")
+    ...     van = load_vehicle(path)
+    >>> van.name, van.length, van.wheelbase, round(van.max_steer, 4)
+    ('van', 5.2, 2.7, 0.5236)
+
+    A bad value is reported with the file, line and field:
+
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "van.yaml")
+    ...     _ = path.write_text("preset: car\\nwidth: -1.9\\n")
+    ...     load_vehicle(path)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: .../van.yaml:2: field 'width': must be > 0, got -1.9
+    >>> load_vehicle("truck")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'vehicle': unknown vehicle preset 'truck' (known: car,
+    robot, tpcap)
     """
     text_spec = str(spec)
     if text_spec in PRESETS:
