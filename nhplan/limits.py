@@ -54,6 +54,19 @@ class Limits:
         Magnitude of any number in a map or vehicle file, and of the extent of a grid, in
         metres (radians for angles): 1,000,000,000 (1e9; UTM coordinates are below 1e7).
         Beyond it, float arithmetic in collision checking loses its precision.
+
+    Examples
+    --------
+    >>> Limits().max_grid_cells
+    25000000
+    >>> big = Limits(max_grid_cells=10**8)
+    >>> big.max_grid_cells, big.max_obstacles
+    (100000000, 200000)
+    >>> Limits(max_obstacles=0)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'Limits.max_obstacles': must be a positive whole number,
+    got 0
     """
 
     max_file_bytes: int = 100_000_000
@@ -75,7 +88,22 @@ class Limits:
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None) -> Limits:
-        """The defaults, each overridden by its environment variable ``NHPLAN_<NAME>`` if set."""
+        """The defaults, each overridden by its environment variable ``NHPLAN_<NAME>`` if set.
+
+        ``environ`` stands for ``os.environ`` (the default); ``_`` may group digits.
+
+        Examples
+        --------
+        >>> Limits.from_env({"NHPLAN_MAX_GRID_CELLS": "100_000_000"}).max_grid_cells
+        100000000
+        >>> Limits.from_env({}) == Limits()
+        True
+        >>> Limits.from_env({"NHPLAN_MAX_GRID_CELLS": "lots"})
+        Traceback (most recent call last):
+        ...
+        nhplan.errors.InputError: environment: field 'NHPLAN_MAX_GRID_CELLS': must be a positive
+        whole number, got 'lots'
+        """
         env = os.environ if environ is None else environ
         values: dict[str, int] = {}
         for f in dataclasses.fields(cls):
@@ -119,7 +147,21 @@ def limit_error(
     line: int | None = None,
     error: type[InputError] = InputError,
 ) -> InputError:
-    """The error for ``value`` (of ``what``) above the limit ``name``: says how to raise it."""
+    """The error for ``value`` (of ``what``) above the limit ``name``: says how to raise it.
+
+    The error is returned, for the caller to raise; ``error`` is its class.
+
+    Examples
+    --------
+    >>> from nhplan.errors import MapFormatError
+    >>> err = limit_error("obstacle count", 300_000, "max_obstacles", Limits(),
+    ...                   source="w.yaml", field="obstacles", line=4, error=MapFormatError)
+    >>> type(err).__name__
+    'MapFormatError'
+    >>> print(err)
+    w.yaml:4: field 'obstacles': obstacle count 300,000 is over the limit max_obstacles = 200,000
+    (raise it with Limits(max_obstacles=...) or the environment variable NHPLAN_MAX_OBSTACLES)
+    """
     limit = getattr(limits, name)
     shown = f"{value:,}" if isinstance(value, int) else f"{value:g}"
     return error(
