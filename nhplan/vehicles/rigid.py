@@ -62,26 +62,77 @@ class RigidVehicle:
 
     @property
     def state_names(self) -> tuple[str, ...]:
-        """The car's state names: ``("x", "y", "yaw")``."""
+        """The car's state names: ``("x", "y", "yaw")``.
+
+        Examples
+        --------
+        >>> from nhplan.geometry import Rectangle
+        >>> from nhplan.vehicles import vehicle
+        >>> bar = Body("bull_bar", Rectangle(3.65, -0.8, 3.95, 0.8))
+        >>> v = RigidVehicle(vehicle("car"), (bar,))
+        >>> v.state_names
+        ('x', 'y', 'yaw')
+        """
         return self.car.state_names
 
     @property
     def bodies(self) -> tuple[Body, ...]:
-        """The car's body, then the attachments."""
+        """The car's body, then the attachments.
+
+        Examples
+        --------
+        >>> from nhplan.geometry import Rectangle
+        >>> from nhplan.vehicles import vehicle
+        >>> bar = Body("bull_bar", Rectangle(3.65, -0.8, 3.95, 0.8))
+        >>> v = RigidVehicle(vehicle("car"), (bar,))
+        >>> [(b.name, b.rectangle.xmax) for b in v.bodies]
+        [('car', 3.65), ('bull_bar', 3.95)]
+        """
         return (*self.car.bodies, *self.attachments)
 
     @property
     def min_turning_radius(self) -> float:
-        """The car's turning radius (m)."""
+        """The car's turning radius (m).
+
+        Examples
+        --------
+        >>> from nhplan.geometry import Rectangle
+        >>> from nhplan.vehicles import vehicle
+        >>> bar = Body("bull_bar", Rectangle(3.65, -0.8, 3.95, 0.8))
+        >>> v = RigidVehicle(vehicle("car"), (bar,))
+        >>> v.min_turning_radius == v.car.min_turning_radius, round(v.min_turning_radius, 3)
+        (True, 3.947)
+        """
         return self.car.min_turning_radius
 
     def body_poses(self, states: ArrayLike) -> NDArray[np.float64]:
-        """World poses ``(N, n_bodies, 3)``: every body sits at the state itself."""
+        """World poses ``(N, n_bodies, 3)``: every body sits at the state itself.
+
+        Examples
+        --------
+        >>> from nhplan.geometry import Rectangle
+        >>> from nhplan.vehicles import vehicle
+        >>> bar = Body("bull_bar", Rectangle(3.65, -0.8, 3.95, 0.8))
+        >>> v = RigidVehicle(vehicle("car"), (bar,))
+        >>> v.body_poses([[1.0, 2.0, 0.5], [3.0, 4.0, -1.0]]).tolist()
+        [[[1.0, 2.0, 0.5], [1.0, 2.0, 0.5]], [[3.0, 4.0, -1.0], [3.0, 4.0, -1.0]]]
+        """
         s = np.asarray(states, dtype=float).reshape(-1, 3)
         return np.repeat(s[:, None, :], len(self.bodies), axis=1)
 
     def to_dict(self) -> dict[str, object]:
-        """Plain parameters, as written to JSON outputs (the car's, with this vehicle's name)."""
+        """Plain parameters, as written to JSON outputs (the car's, with this vehicle's name).
+
+        Examples
+        --------
+        >>> from nhplan.geometry import Rectangle
+        >>> from nhplan.vehicles import vehicle
+        >>> bar = Body("bull_bar", Rectangle(3.65, -0.8, 3.95, 0.8))
+        >>> v = RigidVehicle(vehicle("car"), (bar,))
+        >>> d = v.to_dict()
+        >>> d["name"], d["car"], d["wheelbase"]
+        ('car+bull_bar', 'car', 2.7)
+        """
         out = dict(self.car.to_dict())
         out["name"] = self.name
         out["car"] = self.car.name
