@@ -61,6 +61,20 @@ def grid_to_boxes(
 
     With ``limits``, more boxes than ``limits.max_obstacles`` is a :class:`MapFormatError`
     naming ``source`` (checked before any box is built).
+
+    Examples
+    --------
+    A 3 x 3 grid of 0.5 m cells whose lower-left corner is at (10, 20) (row 0 is the lowest y):
+
+    >>> grid = OccupancyGrid(np.array([[1, 1, 0], [1, 1, 0], [0, 0, 1]], bool), 0.5, (10.0, 20.0))
+    >>> [box.bounds for box in grid_to_boxes(grid)]
+    [(10.0, 20.0, 11.0, 21.0), (11.0, 21.0, 11.5, 21.5)]
+    >>> grid_to_boxes(grid, limits=Limits(max_obstacles=1), source="g.map")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: g.map: obstacle count (merged rectangles of blocked cells) 2 is
+    over the limit max_obstacles = 1 (raise it with Limits(max_obstacles=...) or the environment
+    variable NHPLAN_MAX_OBSTACLES)
     """
     rects = grid_rectangles(grid.occupied)
     if rects.size == 0:
