@@ -76,6 +76,26 @@ def read_movingai_map(
     ------
     MapFormatError
         A bad header, or a grid whose rows or row lengths do not match ``height``/``width``.
+
+    Examples
+    --------
+    >>> world = read_movingai_map(Path("data/maps/movingai/Kei18-pypibt/random-32-32-10.map"))
+    >>> world.name, world.format, world.bounds
+    ('random-32-32-10', 'movingai', Bounds(xmin=0.0, ymin=0.0, xmax=32.0, ymax=32.0))
+    >>> world.grid.occupied.shape, world.metadata["occupied_cells"], len(world.obstacles)
+    ((32, 32), 102, 81)
+
+    ``cell_size`` scales the map; the cell count is checked against ``limits`` from the header:
+
+    >>> path = Path("data/maps/movingai/Kei18-pypibt/random-32-32-10.map")
+    >>> read_movingai_map(path, cell_size=0.5).bounds
+    Bounds(xmin=0.0, ymin=0.0, xmax=16.0, ymax=16.0)
+    >>> read_movingai_map(path, limits=Limits(max_grid_cells=1000))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: data/maps/movingai/Kei18-pypibt/random-32-32-10.map:3:
+    field 'width': map size 32 x 32: cell count 1,024 is over the limit max_grid_cells = 1,000
+    (raise it with Limits(max_grid_cells=...) or the environment variable NHPLAN_MAX_GRID_CELLS)
     """
     lim = resolve(limits)
     src = str(path)
@@ -172,6 +192,33 @@ def read_movingai_scen(
         A bad version line, a line without 9 tab-separated fields, a missing or invalid map
         (named after the line's ``map`` field: ``x.scen:2: field 'map' (a.map:3, ...): ...``),
         a size that does not match the map, or a cell outside the map.
+
+    Examples
+    --------
+    >>> path = Path("data/maps/movingai/Kei18-pypibt/random-32-32-10-random-1.scen")
+    >>> problems = read_movingai_scen(path)
+    >>> len(problems), problems[0].bucket, problems[0].optimal_length
+    (461, 3, 13.65685425)
+    >>> first = problems[0].world
+    >>> first.name, first.start.x, first.start.y, first.goal.x, first.goal.y
+    ('random-32-32-10', 11.5, 25.5, 7.5, 13.5)
+
+    Start and goal face from the start towards the goal; the map is read once for all lines:
+
+    >>> round(first.start.yaw, 4) == round(first.goal.yaw, 4) == -1.8925
+    True
+    >>> problems[1].world.grid is first.grid
+    True
+
+    An error in the map is reported from the ``.scen`` line that names it:
+
+    >>> read_movingai_scen(path, limits=Limits(max_grid_cells=1000))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: data/maps/movingai/Kei18-pypibt/random-32-32-10-random-1.scen:2:
+    field 'map' (data/maps/movingai/Kei18-pypibt/random-32-32-10.map:3, field 'width'): map size
+    32 x 32: cell count 1,024 is over the limit max_grid_cells = 1,000 (raise it with
+    Limits(max_grid_cells=...) or the environment variable NHPLAN_MAX_GRID_CELLS)
     """
     lim = resolve(limits)
     src = str(path)
