@@ -49,6 +49,29 @@ def read_ros_map(
     MapFormatError
         A missing or invalid field (with its line), or a missing, truncated or unreadable image
         (named after the YAML's ``image`` field: ``map.yaml:1: field 'image' (m.pgm): ...``).
+
+    Examples
+    --------
+    >>> world = read_ros_map(Path("data/maps/ros/nav2/TenByTen.yaml"))
+    >>> world.name, world.format, world.bounds
+    ('TenByTen', 'ros', Bounds(xmin=0.0, ymin=0.0, xmax=10.0, ymax=10.0))
+    >>> world.metadata["occupied_cells"], world.metadata["unknown_cells"], len(world.obstacles)
+    (20, 2, 5)
+    >>> world.metadata["image"]
+    'data/maps/ros/nav2/TenByTen.pgm'
+
+    A broken image is reported from the YAML's ``image`` field, the image named in brackets:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     pgm = Path("data/maps/ros/nav2/TenByTen.pgm").read_bytes()
+    ...     _ = Path(tmp, "cut.pgm").write_bytes(pgm[:80])
+    ...     yaml_text = "image: cut.pgm\\nresolution: 0.05\\norigin: [0, 0, 0]\\n"
+    ...     _ = Path(tmp, "map.yaml").write_text(yaml_text)
+    ...     read_ros_map(Path(tmp, "map.yaml"))
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: .../map.yaml:1: field 'image' (.../cut.pgm): truncated image ...
     """
     lim = resolve(limits)
     if doc is None:
@@ -149,6 +172,21 @@ def load_ros_image(
     World
         Bounds = the image extent; ``grid`` and ``obstacles`` (merged rectangles of the
         occupied and unknown cells); ``metadata`` has ``occupied_cells``, ``unknown_cells``.
+
+    Examples
+    --------
+    The 10 x 10 pixel nav2 test map at 5 cm per pixel, its lower-left corner at (100, -2):
+
+    >>> world = load_ros_image("data/maps/ros/nav2/TenByTen.pgm", 0.05, (100.0, -2.0, 0.3))
+    >>> world.name, world.format, world.bounds
+    ('TenByTen', 'ros-image', Bounds(xmin=100.0, ymin=-2.0, xmax=100.5, ymax=-1.5))
+    >>> world.metadata["notes"]
+    ['origin yaw 0.3 rad ignored (map kept axis-aligned)']
+    >>> load_ros_image("data/maps/ros/nav2/TenByTen.pgm", 0.05, mode="binary")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: data/maps/ros/nav2/TenByTen.pgm: field 'mode': unknown mode
+    'binary' (known: trinary, scale, raw)
     """
     lim = resolve(limits)
     path = Path(image)
@@ -214,7 +252,26 @@ def image_occupancy(
     mode: str = "trinary",
     limits: Limits | None = None,
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    """``(occupied, unknown)`` boolean arrays in image orientation (row 0 = top row)."""
+    """``(occupied, unknown)`` boolean arrays in image orientation (row 0 = top row).
+
+    Parameters are those of :func:`load_ros_image`; the image size is checked against
+    ``limits.max_grid_cells`` from its header, before the pixels are decoded.
+
+    Examples
+    --------
+    >>> occupied, unknown = image_occupancy(Path("data/maps/ros/nav2/TenByTen.pgm"))
+    >>> occupied.shape, int(occupied.sum()), int(unknown.sum())
+    ((10, 10), 20, 2)
+    >>> [(int(r), int(c)) for r, c in zip(*unknown.nonzero())]
+    [(5, 0), (5, 1)]
+
+    ``negate`` reads light pixels as occupied: the 78 white pixels and the two light gray ones
+    (179, ``p`` = 0.70) become occupied, the two dark gray ones (51, ``p`` = 0.20) unknown:
+
+    >>> occupied, unknown = image_occupancy(Path("data/maps/ros/nav2/TenByTen.pgm"), negate=True)
+    >>> int(occupied.sum()), [(int(r), int(c)) for r, c in zip(*unknown.nonzero())]
+    (80, [(3, 4), (4, 4)])
+    """
     values, alpha = _read_pixels(path, resolve(limits))
     if mode == "raw":
         unknown = values > 100
