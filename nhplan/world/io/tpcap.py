@@ -38,6 +38,31 @@ def read_tpcap(path: Path, *, limits: Limits | None = None) -> World:
     MapFormatError
         A non-numeric or non-finite value, a wrong count of values, an invalid polygon, or more
         obstacles or vertices than ``limits`` allows.
+
+    Examples
+    --------
+    >>> world = read_tpcap(Path("data/scenarios/tpcap/Case1.csv"))
+    >>> world.name, world.format, world.vehicle.name, len(world.obstacles)
+    ('Case1', 'tpcap', 'tpcap', 3)
+    >>> round(world.start.x, 3), round(world.start.y, 3), round(world.start.yaw, 3)
+    (-16.02, -13.507, 0.2)
+    >>> round(world.start.x - world.bounds.xmin, 9)  # bounds: start/goal box + MARGIN
+    8.0
+
+    A hand-written case: start (0, 0), goal (10, 0), one triangle:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "Case0.csv")
+    ...     _ = path.write_text("0,0,0,10,0,0,1,3,2,2,4,2,3,4\\n")
+    ...     world = read_tpcap(path)
+    ...     _ = path.write_text("0,0,zero,10,0,0,0\\n")
+    ...     read_tpcap(path)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: .../Case0.csv:1: field 'th0': must be a number, got 'zero'
+    >>> world.bounds, world.obstacles[0].wkt
+    (Bounds(xmin=-8.0, ymin=-8.0, xmax=18.0, ymax=8.0), 'POLYGON ((2 2, 4 2, 3 4, 2 2))')
     """
     lim = resolve(limits)
     src = str(path)
