@@ -45,6 +45,34 @@ def detect_format(path: str | Path, *, limits: Limits | None = None) -> str:
     ------
     MapFormatError
         Missing, empty, or of no known format.
+
+    Examples
+    --------
+    >>> detect_format("maps/maze.yaml"), detect_format("data/maps/ros/nav2/TenByTen.yaml")
+    ('nhplan-yaml', 'ros')
+    >>> detect_format("data/maps/movingai/Kei18-pypibt/random-32-32-10.map")
+    'movingai'
+    >>> detect_format("data/scenarios/tpcap/Case1.csv")
+    'tpcap'
+    >>> detect_format("data/maps/ros/nav2/TenByTen.pgm")
+    'ros-image'
+
+    Another name is sniffed from its content:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "grid.txt")
+    ...     _ = path.write_text("type octile\\nheight 1\\nwidth 2\\nmap\\n.@\\n")
+    ...     detect_format(path)
+    'movingai'
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp, "notes.txt")
+    ...     _ = path.write_text("just some notes\\n")
+    ...     detect_format(path)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: .../notes.txt: unknown map format (extension .txt; known:
+    .yaml/.yml, .map, .scen, .csv, .pgm/.png)
     """
     p = Path(path)
     return _detect(p, resolve(limits))[0]
@@ -134,6 +162,33 @@ def load_world(
         The file is missing, unreadable or invalid; the message names file, field and line.
     InputError
         ``cell_size`` is invalid or does not apply to the format, or ``limits`` is invalid.
+
+    Examples
+    --------
+    >>> world = load_world("maps/maze.yaml")
+    >>> world.format, world.name, world.vehicle.name, world.start
+    ('nhplan-yaml', 'maze', 'car', Pose(x=2.6, y=4.0, yaw=0.0))
+    >>> world = load_world("data/maps/ros/nav2/TenByTen.yaml")
+    >>> world.format, world.bounds, world.start
+    ('ros', Bounds(xmin=0.0, ymin=0.0, xmax=10.0, ymax=10.0), None)
+    >>> load_world("data/maps/movingai/Kei18-pypibt/random-32-32-10.map", cell_size=0.25).bounds
+    Bounds(xmin=0.0, ymin=0.0, xmax=8.0, ymax=8.0)
+    >>> load_world("data/maps/ros/nav2/TenByTen.pgm", cell_size=0.05).bounds
+    Bounds(xmin=0.0, ymin=0.0, xmax=0.5, ymax=0.5)
+
+    A bare image needs ``cell_size``, and only grids take one:
+
+    >>> load_world("data/maps/ros/nav2/TenByTen.pgm")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: data/maps/ros/nav2/TenByTen.pgm: field 'cell_size': a bare
+    image has no resolution: load its ROS map YAML, or give cell_size (metres per pixel)
+    >>> load_world("maps/maze.yaml", cell_size=0.5)
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: maps/maze.yaml: field 'cell_size': applies only to MovingAI
+    .map/.scen files and bare images, not to nhplan YAML world (bounds, obstacles, start, goal,
+    vehicle)
     """
     lim = resolve(limits)
     p = Path(path)
@@ -180,6 +235,19 @@ def load_scenarios(
     ------
     MapFormatError
         As :func:`load_world`, or the file holds no start and goal.
+
+    Examples
+    --------
+    >>> problems = load_scenarios("data/maps/movingai/Kei18-pypibt/random-32-32-10-random-1.scen")
+    >>> len(problems), problems[0].world.start
+    (461, Pose(x=11.5, y=25.5, yaw=-1.892546881191539))
+    >>> [(p.index, p.world.name, p.optimal_length) for p in load_scenarios("maps/maze.yaml")]
+    [(0, 'maze', None)]
+    >>> load_scenarios("data/maps/ros/nav2/TenByTen.yaml")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.MapFormatError: data/maps/ros/nav2/TenByTen.yaml: field 'start': has no start
+    and goal, so no planning problem (give them in the file)
     """
     lim = resolve(limits)
     p = Path(path)
