@@ -6,7 +6,8 @@ some with a start inside an obstacle and some with a walled-in goal.  It reports
 
 - crashes (any exception out of a call; expected 0),
 - resident-memory growth after a warm-up of ``--warmup`` plans (target under 50 MB),
-- the share of exact results the independent verifier accepts (target 100 %),
+- the share of exact results the independent verifier accepts (target 100 %; the
+  constraint-ignoring ``se2`` baseline's paths are counted apart, being undrivable by design),
 - time-limit overruns: the share of calls returning within ``time_limit * 1.1 + 0.2 s``
   (target 99 %) and the calls beyond ``2 * time_limit + 1 s`` (target 0),
 - child processes still alive or unreaped and open file descriptors beyond the start (0).
@@ -105,6 +106,9 @@ def _free_pose(world: nhplan.World, checker: nhplan.CollisionChecker,
 
 
 def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
+    from nhplan.metrics.warmup import warm_up
+
+    warm_up()  # the one-time kernel load of a process is not what the soak measures
     rng = random.Random(seed)
     worlds = _worlds()
     vehicles = _vehicles()
@@ -114,7 +118,7 @@ def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
     crashes: list[str] = []
     slow: list[str] = []
     statuses: dict[str, int] = {}
-    exact = verified = within = beyond = 0
+    exact = verified = within = beyond = se2_exact = 0
     rss_after_warmup = None
     worst_ratio = 0.0
     t_start = time.perf_counter()
@@ -162,7 +166,9 @@ def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
                         f"{wall:.2f} planning {r.planning_time:.2f} ends "
                         f"{st.get('ends_check_time', 0):.2f} verify {st.get('verify_time', 0):.2f}"
                         f" isolation {st.get('isolation_time', 0) or 0:.2f} {r.status.value}")
-        if r.solved:
+        if r.solved and metric == "se2":
+            se2_exact += 1  # the constraint-ignoring baseline: infeasible paths are expected
+        elif r.solved:
             exact += 1
             again = nhplan.verify(r.states, r.directions, world, veh, r.start, r.goal)
             verified += bool(again.feasible and r.feasible)
@@ -181,6 +187,7 @@ def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
         "rss_growth_mb": None if rss_after_warmup is None else rss_end - rss_after_warmup,
         "exact": exact,
         "exact_verified_share": verified / exact if exact else None,
+        "se2_exact_unverified": se2_exact,
         "within_limit_share": within / done if done else None,
         "beyond_2x_plus_1s": beyond,
         "worst_wall_over_limit": worst_ratio,
