@@ -1,0 +1,134 @@
+"""Reliability: a small soak, planning children killed mid-plan, Ctrl-C, and threads."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+import nhplan
+from nhplan import Status
+
+REPO = Path(__file__).resolve().parents[1]
+MAZE = REPO / "maps" / "maze.yaml"
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            out.append(int(entry))
+    return out
+
+
+def test_a_small_soak_leaves_nothing_behind() -> None:
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "benchmarks" / "soak.py"), "--plans", "30", "--warmup", "10",
+         "--seed", "3"],
+        capture_output=True, text=True, timeout=600, cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert data["crashes"] == 0, data["crash_examples"]
+    assert data["plans"] >= 25
+    assert data["exact_verified_share"] in (None, 1.0)
+    assert data["children_left"] == 0 and data["fds_left"] == 0
+    assert "Traceback" not in proc.stderr and "leaked" not in proc.stderr
+
+
+def test_a_planning_child_killed_mid_plan_is_an_error_status() -> None:
+    world = nhplan.load_world(MAZE)
+    for sig in (signal.SIGKILL, signal.SIGSEGV):
+        box: dict[str, nhplan.Result] = {}
+
+        def work(box: dict[str, nhplan.Result] = box) -> None:
+            box["r"] = nhplan.plan(world, planner="rrtstar", time_limit=20.0)
+
+        t = threading.Thread(target=work)
+        t0 = time.perf_counter()
+        t.start()
+        kids: list[int] = []
+        while not kids and time.perf_counter() - t0 < 30:
+            time.sleep(0.05)
+            kids = _children(os.getpid())
+        assert kids, "no planning child appeared"
+        time.sleep(0.3)
+        for kid in kids:
+            os.kill(kid, sig)
+        t.join(timeout=30)
+        assert not t.is_alive()
+        r = box["r"]
+        assert r.status is Status.ERROR and sig.name in r.stats["error"]
+        assert time.perf_counter() - t0 < 20.0
+    after = nhplan.plan(world, planner="rrtconnect", seed=1, time_limit=10.0)
+    assert after.solved and not _children(os.getpid())
+
+
+def test_ctrl_c_during_plan_exits_130_quickly_without_orphans() -> None:
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nhplan_cli", "plan", str(MAZE), "--planner", "rrtstar",
+         "--time", "60"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    t0 = time.perf_counter()
+    kids: list[int] = []
+    while not kids and time.perf_counter() - t0 < 60:
+        time.sleep(0.05)
+        kids = _children(proc.pid)
+    assert kids, "the planning child never started"
+    time.sleep(0.5)
+    t_int = time.perf_counter()
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
+    _, err = proc.communicate(timeout=10)
+    assert time.perf_counter() - t_int < 1.5
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    time.sleep(0.2)
+    for kid in kids:
+        assert not os.path.exists(f"/proc/{kid}") or _zombie(kid), kid
+
+
+def _zombie(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return True
+
+
+def test_plan_from_four_threads_keeps_results_apart() -> None:
+    world = nhplan.load_world(REPO / "maps" / "open_field.yaml")
+    seeds = [1, 2, 3, 4]
+    alone = {s: nhplan.plan(world, planner="rrtconnect", seed=s, time_limit=10.0) for s in seeds}
+    together: dict[int, nhplan.Result] = {}
+    errors: list[BaseException] = []
+
+    def work(seed: int) -> None:
+        try:
+            together[seed] = nhplan.plan(world, planner="rrtconnect", seed=seed, time_limit=10.0)
+        except BaseException as err:
+            errors.append(err)
+
+    threads = [threading.Thread(target=work, args=(s,)) for s in seeds]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not errors
+    for s in seeds:
+        assert together[s].seed == s and together[s].solved
+        assert np.array_equal(together[s].states, alone[s].states)
