@@ -95,6 +95,15 @@ class DistanceField:
         return out
 
 
+def _cell_centres(world: World, resolution: float) -> tuple[FloatArray, FloatArray]:
+    """x and y of the cell centres of a grid of ``resolution`` over the world's bounds."""
+    b = world.bounds
+    res = float(resolution)
+    cols = max(1, math.ceil(b.width / res))
+    rows = max(1, math.ceil(b.height / res))
+    return b.xmin + (np.arange(cols) + 0.5) * res, b.ymin + (np.arange(rows) + 0.5) * res
+
+
 def clearance_raster(world: World, resolution: float) -> FloatArray:
     """Distance (m) from every cell centre to the nearest obstacle or bound (0 inside one).
 
@@ -102,11 +111,7 @@ def clearance_raster(world: World, resolution: float) -> FloatArray:
     cell size and every query's :func:`distance_field` reuses it.
     """
     b = world.bounds
-    res = float(resolution)
-    cols = max(1, math.ceil(b.width / res))
-    rows = max(1, math.ceil(b.height / res))
-    cx = b.xmin + (np.arange(cols) + 0.5) * res
-    cy = b.ymin + (np.arange(rows) + 0.5) * res
+    cx, cy = _cell_centres(world, resolution)
     X, Y = np.meshgrid(cx, cy)
     clear = np.minimum(np.minimum(X - b.xmin, b.xmax - X), np.minimum(Y - b.ymin, b.ymax - Y))
     union = world.obstacle_union
@@ -142,10 +147,8 @@ def distance_field(
     """
     b = world.bounds
     res = float(resolution)
-    cols = max(1, math.ceil(b.width / res))
-    rows = max(1, math.ceil(b.height / res))
-    cx = b.xmin + (np.arange(cols) + 0.5) * res
-    cy = b.ymin + (np.arange(rows) + 0.5) * res
+    cx, cy = _cell_centres(world, res)
+    rows, cols = len(cy), len(cx)
     slack = res / math.sqrt(2.0)
     need = clearance - slack
     clear = clearance_raster(world, res) if raster is None else raster
