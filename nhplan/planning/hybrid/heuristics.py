@@ -101,7 +101,9 @@ def _cell_centres(world: World, resolution: float) -> tuple[FloatArray, FloatArr
     res = float(resolution)
     cols = max(1, math.ceil(b.width / res))
     rows = max(1, math.ceil(b.height / res))
-    return b.xmin + (np.arange(cols) + 0.5) * res, b.ymin + (np.arange(rows) + 0.5) * res
+    xs = b.xmin + (np.arange(cols, dtype=float) + 0.5) * res
+    ys = b.ymin + (np.arange(rows, dtype=float) + 0.5) * res
+    return np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
 
 
 def clearance_raster(world: World, resolution: float) -> FloatArray:

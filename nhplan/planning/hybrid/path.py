@@ -12,6 +12,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from nhplan.metrics import SteeringPath
 from nhplan.planning.hybrid.primitives import arc_poses
 from nhplan.trajectory import Trajectory, motion_lengths
 
@@ -25,16 +26,16 @@ def arc_piece(q0: FloatArray, kappa: float, length: float, step: float) -> Traje
     return Trajectory.of(arc_poses(q0, kappa, length, step))
 
 
-def steering_piece(path: object, step: float) -> Trajectory:
+def steering_piece(path: SteeringPath, step: float) -> Trajectory:
     """A ``SteeringPath`` (``nhplan.metrics``) sampled at ``step``."""
-    poses, _ = path.sample(step)  # type: ignore[attr-defined]
+    poses, _ = path.sample(step)
     return Trajectory.of(np.asarray(poses, dtype=float))
 
 
 def shortcut(
     path: Trajectory,
-    steer: Callable[[FloatArray, FloatArray], object | None],
-    valid: Callable[[object], bool],
+    steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
+    valid: Callable[[SteeringPath], bool],
     step: float,
     *,
     spacing: float = 0.5,
@@ -66,7 +67,7 @@ def shortcut(
             for b in range(len(wps) - 1, a + 1, -1):
                 j = wps[b]
                 rs = steer(path.states[i], path.states[j])
-                if rs is None or rs.length >= (s[j] - s[i]) - 1e-6:  # type: ignore[attr-defined]
+                if rs is None or rs.length >= (s[j] - s[i]) - 1e-6:
                     continue
                 if valid(rs):
                     pieces.append(steering_piece(rs, step))
@@ -86,8 +87,8 @@ def shortcut(
 
 def random_shortcut(
     path: Trajectory,
-    steer: Callable[[FloatArray, FloatArray], object | None],
-    valid: Callable[[object], bool],
+    steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
+    valid: Callable[[SteeringPath], bool],
     step: float,
     *,
     tries: int,
@@ -105,7 +106,7 @@ def random_shortcut(
             continue
         s = np.concatenate([[0.0], np.cumsum(motion_lengths(path.states))])
         rs = steer(path.states[i], path.states[j])
-        if rs is None or rs.length >= (s[j] - s[i]) - 1e-6:  # type: ignore[attr-defined]
+        if rs is None or rs.length >= (s[j] - s[i]) - 1e-6:
             continue
         if not valid(rs):
             continue

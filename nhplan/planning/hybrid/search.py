@@ -17,6 +17,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from nhplan.metrics import SteeringPath
 from nhplan.planning.backend import ValidityChecker
 from nhplan.planning.hybrid.config import HybridAStarConfig
 from nhplan.planning.hybrid.heuristics import DistanceField, Heuristic
@@ -46,7 +47,7 @@ class Motions:
     ds_fine: float
     r_min: float
     field: DistanceField
-    steer: Callable[[FloatArray, FloatArray], Any]
+    steer: Callable[[FloatArray, FloatArray], SteeringPath | None]
     stats: dict[str, Any] = dc_field(default_factory=dict)
     checker_exact: ValidityChecker | None = None  # proves poses invalid (the fine one)
 
@@ -135,7 +136,7 @@ class Motions:
             ok |= retry & (first_f == nf)
         return ok, prefix, coarse_ok
 
-    def valid_curve(self, path: Any) -> bool:
+    def valid_curve(self, path: SteeringPath) -> bool:
         """Whether an exact steering curve (``SteeringPath``) is free, checked in one batch."""
         coarse, _ = path.sample(self.ds)
         coarse = np.asarray(coarse, dtype=float)
@@ -149,7 +150,7 @@ class Motions:
         return bool(self.valid_groups(coarse, np.zeros(len(coarse), np.intp), 1, fine)[0][0])
 
 
-def _curve_poses(curve: Any, step: float) -> FloatArray:
+def _curve_poses(curve: SteeringPath, step: float) -> FloatArray:
     return np.asarray(curve.sample(step)[0], dtype=float)
 
 
@@ -404,7 +405,7 @@ class Search:
         poses: list[FloatArray],
         parent: list[int],
         motion: list[tuple[float, float]],
-        rs: Any,
+        rs: SteeringPath,
     ) -> list[Trajectory]:
         chain = []
         while parent[nid] >= 0:

@@ -83,6 +83,7 @@ from numpy.typing import NDArray
 
 from nhplan.collision.margin import motion_margin
 from nhplan.errors import InputError
+from nhplan.metrics import SteeringPath
 from nhplan.planning.backend import CheckerSource, Outcome
 from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, TIGHT, HybridAStarConfig
 from nhplan.planning.hybrid.heuristics import Heuristic, clearance_raster, distance_field
@@ -188,7 +189,7 @@ class HybridAStar:
         source, target = (q_goal, q_start) if from_goal else (q_start, q_goal)
         stats["search_from"] = "goal" if from_goal else "start"
 
-        def steer(a: FloatArray, b: FloatArray) -> Any:
+        def steer(a: FloatArray, b: FloatArray) -> SteeringPath | None:
             path = reeds_shepp_path(a, b, r_min)
             if path is None:
                 return None

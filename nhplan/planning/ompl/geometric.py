@@ -36,7 +36,7 @@ from ompl import util as ou
 
 from nhplan.collision.margin import motion_margin
 from nhplan.errors import InputError
-from nhplan.planning.backend import CheckerSource, Outcome
+from nhplan.planning.backend import CheckerSource, Outcome, ValidityChecker
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.planning.steering import Steering
 from nhplan.trajectory import Trajectory
@@ -123,7 +123,9 @@ def _make_state(space: ob.StateSpace, q: tuple[float, float, float]) -> Any:
 class _BatchMotionValidator(ob.MotionValidator):
     """Checks a motion by sampling the exact curve and testing all poses in one batch call."""
 
-    def __init__(self, si: Any, steering: Steering, checker: Any, step: float, c: _Counters):
+    def __init__(
+        self, si: Any, steering: Steering, checker: ValidityChecker, step: float, c: _Counters
+    ) -> None:
         super().__init__(si)
         self._steering = steering
         self._checker = checker
