@@ -28,7 +28,7 @@ SNAP = 1e-11
 WORDS = ("LSL", "RSR", "RSL", "LSR", "RLR", "LRL")
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _mod2pi(a: float) -> float:
     v = a - TWO_PI * math.floor(a * INV_TWO_PI)
     if v < 0.0:  # a tiny negative a whose quotient rounded to -0
@@ -38,7 +38,7 @@ def _mod2pi(a: float) -> float:
     return v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _arc(a: float) -> float:
     """An arc angle in [0, 2 pi); an almost full turn caused by rounding becomes zero."""
     v = _mod2pi(a)
@@ -108,7 +108,7 @@ def word(w: int, d: float, alpha: float, beta: float) -> tuple[bool, float, floa
     return True, t, p, _arc(beta - alpha - t + p)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _normalize(
     x0: float, y0: float, th0: float, x1: float, y1: float, th1: float, radius: float
 ) -> tuple[float, float, float]:
@@ -242,7 +242,7 @@ def min_length(
     return best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _pair(q0: np.ndarray, q1: np.ndarray, i: int, radius: float) -> float:
     th0 = q0[i, 2]
     th1 = q1[i, 2]
@@ -295,25 +295,25 @@ def pair_distance(
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _mod2pi_v(a: float) -> float:
     v = a - TWO_PI * math.floor(a * INV_TWO_PI)
     v = v + TWO_PI if v < 0.0 else v
     return v - TWO_PI if v >= TWO_PI else v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _arc_v(a: float) -> float:
     v = _mod2pi_v(a)
     return 0.0 if v > TWO_PI - SNAP else v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _acos_v(c: float) -> float:
     return atan2v(math.sqrt(max(1.0 - c * c, 0.0)), c)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _pair_v(x0: float, y0: float, th0: float, x1: float, y1: float, th1: float, r: float) -> float:
     """All six words, branch-free (every word is evaluated; selects pick the feasible ones)."""
     X = (x1 - x0) / r
@@ -363,7 +363,7 @@ def _pair_v(x0: float, y0: float, th0: float, x1: float, y1: float, th1: float, 
     return best * r
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _wrap_v(a: float) -> float:
     """Heading reduced to [-pi, pi) (exact inside that range)."""
     return a - TWO_PI * math.floor((a + PI) * INV_TWO_PI)

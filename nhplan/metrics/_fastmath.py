@@ -6,6 +6,11 @@ atan, Cody-Waite by ``pi/2`` for sin/cos) and polynomials fitted by us (Chebyshe
 correction terms, computed with mpmath at 40 digits); errors are a few 1e-17 absolute, far
 below what the metrics need (OMPL agreement is checked to 1e-9 relative in the tests).
 Arguments beyond ``|x| > 1e5`` (sin/cos) fall back to libm.
+
+Small helpers here and in the kernels are ``forceinline=True``: numba compiles each once and
+marks it ``alwaysinline`` for LLVM, which inlines it into the SIMD loops (same machine code as
+numba's own ``inline="always"``, which instead copies and re-types the helper's IR at every call
+site: that made the batch Reeds-Shepp kernel take a minute and 1.8 GB to compile).
 """
 
 from __future__ import annotations
@@ -62,7 +67,7 @@ PIO2_1T = 6.07710050650619224932e-11
 TWO_OVER_PI = 0.6366197723675814
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _atan_small(x: float) -> float:
     z = x * x
     p = A0
@@ -136,7 +141,7 @@ def sincos(x: float) -> tuple[float, float]:
     return ss, cc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def atan2v(y: float, x: float) -> float:
     """:func:`atan2` without branches, so that loops over arrays vectorize (SIMD).
 
@@ -160,7 +165,7 @@ def atan2v(y: float, x: float) -> float:
     return math.copysign(r, y)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def sincosv(x: float) -> tuple[float, float]:
     """:func:`sincos` without the libm fallback (accurate for ``|x| <= 1e5``), branch-free."""
     k = math.floor(x * TWO_OVER_PI + 0.5)

@@ -62,13 +62,13 @@ def _letters() -> np.ndarray:
 LETTERS = _letters()
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _m2pi(a: float) -> float:
     """Angle wrapped to [-pi, pi)."""
     return a - TWO_PI * math.floor(a * INV_TWO_PI + 0.5)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _tau_omega(
     u: float, v: float, xi: float, eta: float, phi: float
 ) -> tuple[float, float]:
@@ -252,7 +252,7 @@ def candidates(x: float, y: float, phi: float, segs: np.ndarray, ok: np.ndarray)
         ok[k] = candidate(k, x, y, phi, segs[k])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _local(
     x0: float, y0: float, th0: float, x1: float, y1: float, th1: float, radius: float
 ) -> tuple[float, float, float]:
@@ -299,13 +299,13 @@ def shortest(
     return k, seg[0], seg[1], seg[2], seg[3], seg[4]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _mirror(th: float) -> float:
     """``atan2(eta, -xi)`` from ``th = atan2(eta, xi)`` (exact, without a second atan2)."""
     return PI - th if th >= 0.0 else -PI - th
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _upd(length: float, k: int, best: float, kbest: int) -> tuple[float, int]:
     if length < best:
         return length, k

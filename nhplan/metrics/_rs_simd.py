@@ -23,12 +23,12 @@ ZERO = 10.0 * float(np.finfo(np.float64).eps)
 INF = math.inf
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _m2pi(a: float) -> float:
     return a - TWO_PI * math.floor(a * INV_TWO_PI + 0.5)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _tau_omega(
     u: float, v: float, xi: float, eta: float, phi: float
 ) -> tuple[float, float]:
@@ -44,45 +44,45 @@ def _tau_omega(
     return tau, _m2pi(tau - u + v - phi)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _mirror(th: float) -> float:
     """``atan2(eta, -xi)`` from ``th = atan2(eta, xi)``."""
     return PI - th if th >= 0.0 else -PI - th
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c81(t: float, rho: float, P: float) -> float:
     v = _m2pi(P - t)
     return abs(t) + rho + abs(v) if (t >= -ZERO and v >= -ZERO) else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c82(th: float, rot: float, u: float, P: float) -> float:
     t = _m2pi(th + rot)
     v = _m2pi(t - P)
     return abs(t) + u + abs(v) if (t >= -ZERO and v >= -ZERO) else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c83(th: float, u: float, P: float) -> float:
     t = _m2pi(th + 0.5 * u + PI)
     v = _m2pi(P - t + u)
     return abs(t) - u + abs(v) if t >= -ZERO else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c87(u: float, xi: float, eta: float, P: float) -> float:
     t, v = _tau_omega(u, -u, xi, eta, P)
     return abs(t) + 2.0 * u + abs(v) if (t >= -ZERO and v <= ZERO) else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c88(u: float, xi: float, eta: float, P: float) -> float:
     t, v = _tau_omega(u, u, xi, eta, P)
     return abs(t) - 2.0 * u + abs(v) if (t >= -ZERO and v >= -ZERO) else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c89(th: float, rot: float, u: float, P: float) -> float:
     t = _m2pi(th + rot)
     v = _m2pi(P - HALF_PI - t)
@@ -90,14 +90,14 @@ def _c89(th: float, rot: float, u: float, P: float) -> float:
     return length if (t >= -ZERO and v <= ZERO) else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c810(t: float, u: float, P: float) -> float:
     v = _m2pi(t + HALF_PI - P)
     length = abs(t) + HALF_PI + abs(u) + abs(v)
     return length if (t >= -ZERO and v <= ZERO) else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _c811(u: float, xi: float, eta: float, P: float) -> float:
     t = _m2pi(atan2v((4.0 - u) * xi - 2.0 * eta, -2.0 * xi + (u - 4.0) * eta))
     v = _m2pi(t - P)
@@ -105,7 +105,7 @@ def _c811(u: float, xi: float, eta: float, P: float) -> float:
     return length if (t >= -ZERO and v >= -ZERO) else INF
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _fwd(X: float, Y: float, S: float, C: float, P: float) -> float:
     """Shortest of formulas 8.1-8.11 on one copy of the forward problem and on its time-flip
     ``(-X, Y, -P)``, which shares the circle-centre distances and (mirrored) angles."""
@@ -153,7 +153,7 @@ def _fwd(X: float, Y: float, S: float, C: float, P: float) -> float:
     return min(best, length) if (brho2 >= 4.0 and u <= ZERO) else best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _ccsc(
     arho2: float, ath: float, athm: float, bxi: float, beta: float, brho: float, P: float
 ) -> float:
@@ -169,7 +169,7 @@ def _ccsc(
     return min(best, length) if brho >= 2.0 else best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _back(X: float, Y: float, S: float, C: float, P: float) -> float:
     """Formulas 8.3, 8.9, 8.10 on a copy of the backward problem and its time-flip."""
     axi = X - S
@@ -250,8 +250,7 @@ def distances_v(
     """Shortest Reeds-Shepp lengths (metres) over contiguous coordinate columns.
 
     One pass over the arrays per copy (as is / reflected, each with its time-flip) and problem
-    direction; each pass is a branch-free loop that compiles to SIMD code.  (One loop doing
-    all copies would be a little faster but takes numba minutes to compile.)
+    direction; each pass is a branch-free loop that compiles to SIMD code.
     """
     w = np.empty((7, out.shape[0]))
     _prepare(x0, y0, t0, x1, y1, t1, radius, w)
