@@ -1,4 +1,6 @@
-"""Every row of data/ (copied from the shared external set, with its MANIFEST)/reference_paths/*.csv, within the row's own tolerance.
+"""Every row of data/reference_paths/*.csv, within the row's own tolerance.
+
+(data/ holds copies of the shared external set, with its MANIFEST.)
 
 The rows come from independent implementations' test suites (Dubins-Curves, pydubins,
 Dubins.jl, rsplan): shortest lengths and words, fixed-word rows (segments in radius units) and

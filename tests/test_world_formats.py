@@ -1,4 +1,7 @@
-"""Every real map in data/ (copied from the shared external set, with its MANIFEST) loads, with values checked against independent reads."""
+"""Every real map in data/ loads, with values checked against independent reads.
+
+(data/ holds copies of the shared external set, with its MANIFEST.)
+"""
 
 from __future__ import annotations
 
