@@ -17,7 +17,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from nhplan.metrics import _jit
 from nhplan.metrics._fastmath import atan2, atan2v, sincos, sincosv
+
+_jit.ensure_cache_dir()  # before the first @njit(cache=True): numba picks the cache then
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi

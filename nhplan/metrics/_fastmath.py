@@ -19,6 +19,10 @@ import math
 
 from numba import njit
 
+from nhplan.metrics import _jit
+
+_jit.ensure_cache_dir()  # before the first @njit(cache=True): numba picks the cache then
+
 # Correction polynomials, highest degree first (in z = x^2):
 #   atan(x) = x + x z A(z)       for |x| <= tan(pi/8), max error of A 3.2e-17
 #   sin(r)  = r + r z S(z)       for |r| <= pi/4,      max error of S 1.2e-20

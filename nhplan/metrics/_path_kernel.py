@@ -13,6 +13,10 @@ import math
 import numpy as np
 from numba import njit
 
+from nhplan.metrics import _jit
+
+_jit.ensure_cache_dir()  # before the first @njit(cache=True): numba picks the cache then
+
 PI = math.pi
 TWO_PI = 2.0 * math.pi
 

@@ -19,7 +19,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from nhplan.metrics import _jit
 from nhplan.metrics._fastmath import atan2, sincos
+
+_jit.ensure_cache_dir()  # before the first @njit(cache=True): numba picks the cache then
 
 PI = math.pi
 HALF_PI = 0.5 * math.pi

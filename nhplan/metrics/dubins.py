@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from nhplan.errors import InputError
+from nhplan.metrics import _jit
 from nhplan.metrics.path import (
     SteeringPath,
     check_pose,
@@ -72,6 +73,9 @@ def dubins_path(
     a = wrapped(check_pose(q0, "q0"))
     b = wrapped(check_pose(q1, "q1"))
     r = check_radius(radius)
+    group = "dubins_path" if word is None else "dubins_word"
+    if group not in _jit.READY or "path_build" not in _jit.READY:
+        _jit.need(group, "path_build")
     k = _kernel()
     if word is None:
         w, t, p, q = k.shortest(a[0], a[1], a[2], b[0], b[1], b[2], r)
@@ -114,6 +118,8 @@ def dubins_distance(
     if single_pose(Q0) and single_pose(Q1):  # scalar fast path, no array machinery
         a0 = check_pose(Q0, "q0")
         b0 = check_pose(Q1, "q1")
+        if "dubins_pair" not in _jit.READY:
+            _jit.need("dubins_pair")
         return float(
             _kernel().pair_distance(a0[0], a0[1], a0[2], b0[0], b0[1], b0[2], check_radius(radius))
         )
@@ -125,6 +131,9 @@ def dubins_distance(
     ca = np.ascontiguousarray(a.T)
     cb = np.ascontiguousarray(b.T)
     use_all_cores = parallel and _main_thread()
+    group = "dubins_parallel" if use_all_cores else "dubins_batch"
+    if group not in _jit.READY:
+        _jit.need(group)
     run = k.distances_v_parallel if use_all_cores else k.distances_v
     run(ca[0], ca[1], ca[2], cb[0], cb[1], cb[2], r, out)
     return float(out[0]) if single else out

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nhplan.errors import InputError
+from nhplan.metrics import _jit
 
 __all__ = ["SteeringPath"]
 
@@ -88,6 +89,8 @@ class SteeringPath:
         """Assemble a path and precompute (closed form) the pose at the start of each segment."""
         codes = np.array([_KIND_CODE[k] for k in kinds], dtype=float)
         segs = np.array(segments, dtype=float)
+        if "path_build" not in _jit.READY:
+            _jit.need("path_build")
         starts, x, y, th = _path_kernel().starts(codes, segs, q0[0], q0[1], q0[2], radius)
         length = float(sum(abs(d) for d in segments))
         return cls(q0, q1, radius, word, kinds, segments, length, starts, codes, segs, (x, y, th))
@@ -142,6 +145,8 @@ class SteeringPath:
         idx = np.clip(idx, 0, len(self.segments) - 1).astype(np.int64)
         ds = np.minimum(flat - bounds[idx], np.abs(segs)[idx])
         out = np.empty((flat.shape[0], 3))
+        if "path_evaluate" not in _jit.READY:
+            _jit.need("path_evaluate")
         _path_kernel().evaluate(starts, kinds, segs, self.radius, idx, ds, out)
         return out[0] if scalar else out
 
@@ -164,6 +169,8 @@ class SteeringPath:
             raise InputError(f"must be a positive finite number, got {step}", field="step")
         if self.length == 0.0:
             return np.asarray(self.q0, dtype=float).reshape(1, 3), np.ones(1, dtype=np.int8)
+        if "path_sample" not in _jit.READY:
+            _jit.need("path_sample")
         poses, gears = _path_kernel().sample(
             self._starts, self._codes, self._segs, self.radius, step
         )

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from nhplan.errors import InputError
+from nhplan.metrics import _jit
 from nhplan.metrics.path import (
     SteeringPath,
     check_pose,
@@ -132,6 +133,9 @@ def reeds_shepp_path(
     a = wrapped(check_pose(q0, "q0"))
     b = wrapped(check_pose(q1, "q1"))
     r = check_radius(radius)
+    group = "rs_path" if word is None else "rs_word"
+    if group not in _jit.READY or "path_build" not in _jit.READY:
+        _jit.need(group, "path_build")
     kern = _kernel()
     if word is None:
         k, *segs = kern.shortest(a[0], a[1], a[2], b[0], b[1], b[2], r)
@@ -181,15 +185,20 @@ def reeds_shepp_distance(
     if single_pose(Q0) and single_pose(Q1):  # scalar fast path, no array machinery
         a0 = check_pose(Q0, "q0")
         b0 = check_pose(Q1, "q1")
+        if "rs_pair" not in _jit.READY:
+            _jit.need("rs_pair")
         return float(
             _kernel().pair_distance(a0[0], a0[1], a0[2], b0[0], b0[1], b0[2], check_radius(radius))
         )
     a, b, single = pair_arrays(Q0, Q1)
     r = check_radius(radius)
     out = np.empty(a.shape[0])
-    k = _kernel()
-    if parallel and _main_thread():
-        k.distances_parallel(a, b, r, out)  # the scalar kernel with pruning, on all cores
+    use_all_cores = parallel and _main_thread()
+    group = "rs_parallel" if use_all_cores else "rs_batch"
+    if group not in _jit.READY:
+        _jit.need(group)
+    if use_all_cores:
+        _kernel().distances_parallel(a, b, r, out)  # the scalar kernel with pruning, on all cores
     else:
         ca = np.ascontiguousarray(a.T)
         cb = np.ascontiguousarray(b.T)
