@@ -16,7 +16,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# Compile the numba metric kernels once (about a minute when cold, under a second when cached),
+# Compile the numba metric kernels once (about 20 s when cold, a second or two when cached),
 # so that neither the demo's planning clock nor two parallel test workers pay for it.
 warm: $(STAMP)
 	$(BIN)/python -m nhplan.metrics.warmup
@@ -34,6 +34,7 @@ lint: $(STAMP)
 	$(BIN)/mypy
 
 bench: warm
+	$(BIN)/python benchmarks/cold_start.py
 	$(BIN)/python benchmarks/collision.py
 	$(BIN)/python benchmarks/metrics.py
 	$(BIN)/python benchmarks/planning.py

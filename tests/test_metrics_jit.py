@@ -37,7 +37,7 @@ def test_notice_is_one_line_naming_the_kernels_and_the_time() -> None:
     assert "\n" not in line
     assert line.startswith("nhplan: compiling Reeds-Shepp and path kernels once (about ")
     assert line.endswith(" s) ...")
-    assert _jit.notice(["dubins_pair"]) == "nhplan: compiling Dubins kernels once (about 1 s) ..."
+    assert _jit.notice(["dubins_pair"]) == "nhplan: compiling Dubins kernels once (about 3 s) ..."
 
 
 def test_every_group_names_existing_dispatchers() -> None:

@@ -25,8 +25,9 @@ from typing import Any
 
 __all__ = ["GROUPS", "READY", "compile_needed", "ensure_cache_dir", "need", "notice"]
 
-#: group -> (kernel module, its entry-point dispatchers, what the notice calls it, seconds a cold
-#: compile of the group takes on a loaded 2-core machine; measured by benchmarks/cold_start.py)
+#: group -> (kernel module, its entry-point dispatchers, what the notice calls it, seconds its
+#: cold compile adds, measured one group after another on a 2-core machine; the first compile
+#: in a process costs FIRST_COMPILE_S more).  ``benchmarks/cold_start.py --groups`` re-measures.
 GROUPS: dict[str, tuple[str, tuple[str, ...], str, float]] = {
     "dubins_batch": ("_dubins_kernel", ("distances_v",), "Dubins", 2.0),
     "dubins_parallel": ("_dubins_kernel", ("distances_v_parallel",), "Dubins", 2.0),
@@ -36,12 +37,13 @@ GROUPS: dict[str, tuple[str, tuple[str, ...], str, float]] = {
     "rs_batch": ("_rs_simd", ("_prepare", "_pass_fwd", "_pass_back"), "Reeds-Shepp", 4.5),
     "rs_parallel": ("_rs_kernel", ("distances_parallel",), "Reeds-Shepp", 1.5),
     "rs_pair": ("_rs_kernel", ("pair_distance",), "Reeds-Shepp", 3.5),
-    "rs_path": ("_rs_kernel", ("shortest",), "Reeds-Shepp", 4.0),
+    "rs_path": ("_rs_kernel", ("shortest",), "Reeds-Shepp", 5.0),
     "rs_word": ("_rs_kernel", ("all_candidates",), "Reeds-Shepp", 1.5),
     "path_build": ("_path_kernel", ("starts",), "path", 0.5),
-    "path_sample": ("_path_kernel", ("sample",), "path", 2.0),
+    "path_sample": ("_path_kernel", ("sample",), "path", 2.5),
     "path_evaluate": ("_path_kernel", ("evaluate",), "path", 0.5),
 }
+FIRST_COMPILE_S = 2.0
 
 #: Groups known to be compiled or loadable without compiling in this process.
 READY: set[str] = set()
@@ -124,7 +126,7 @@ def notice(todo: list[str]) -> str:
     """The stderr line for compiling ``todo`` (non-empty)."""
     labels = [x for x in ("Dubins", "Reeds-Shepp", "path") if any(GROUPS[g][2] == x for g in todo)]
     what = labels[0] if len(labels) == 1 else ", ".join(labels[:-1]) + " and " + labels[-1]
-    seconds = max(1, round(sum(GROUPS[g][3] for g in todo)))
+    seconds = round(FIRST_COMPILE_S + sum(GROUPS[g][3] for g in todo))
     return f"nhplan: compiling {what} kernels once (about {seconds} s) ..."
 
 
