@@ -2,9 +2,9 @@
 
 The Dubins and Reeds-Shepp kernels are numba functions compiled on first use and cached next
 to their sources (see :mod:`nhplan.metrics._jit` for where, when that is not writable).  A cold
-compile of what :func:`warm_up` covers takes about 20 s on a loaded 2-core machine, every kernel
+compile of what :func:`warm_up` covers takes about 20 s of CPU on a 2-core machine, every kernel
 including the multi-core variants about 25 s (``benchmarks/cold_start.py`` measures it); a warm
-load takes about a second.  ``plan()`` calls :func:`warm_up` before its clock starts, so compile
+load takes 1.5-3 s.  ``plan()`` calls :func:`warm_up` before its clock starts, so compile
 time never counts as planning time, and ``make demo`` / ``make test`` run
 ``python -m nhplan.metrics.warmup`` once after installing.  A compile prints one line on stderr
 saying so; a warm load prints nothing.
