@@ -28,7 +28,17 @@ __all__ = ["Result", "Status"]
 
 
 class Status(enum.StrEnum):
-    """How a planning call ended."""
+    """How a planning call ended.
+
+    A string enum: members compare equal to their values, which the JSON output uses.
+
+    Examples
+    --------
+    >>> Status("no_solution") is Status.NO_SOLUTION
+    True
+    >>> Status.EXACT == "exact", [s.value for s in Status][:3]
+    (True, ['exact', 'approximate', 'timeout'])
+    """
 
     #: A path that reaches the goal exactly (within the goal tolerance).
     EXACT = "exact"
@@ -114,6 +124,19 @@ class Result:
     tree
         ``None`` or an ``(E, 2, 2)`` array of tree/roadmap edges ``[[x0, y0], [x1, y1]]`` for
         drawing (only with ``record_tree=True``).
+
+    Examples
+    --------
+    Planners build results; here is one made by hand for a path that drives 1 m forward and
+    0.5 m back (no verification, so not ``feasible``):
+
+    >>> from nhplan import Bounds, Pose, Trajectory, World, vehicle
+    >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])
+    >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+    ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+    >>> r
+    Result(status='exact', planner='hybrid-astar', metric='reeds_shepp', length=1.500, cusps=1,
+           states=3, planning_time=0.010, feasible=False)
     """
 
     status: Status
@@ -134,43 +157,139 @@ class Result:
 
     @property
     def states(self) -> NDArray[np.float64]:
-        """``(N, len(vehicle.state_names))`` states (empty when there is no path)."""
+        """``(N, len(vehicle.state_names))`` states (empty when there is no path).
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+        >>> r.states.tolist()
+        [[2.0, 5.0, 0.0], [3.0, 5.0, 0.0], [2.5, 5.0, 0.0]]
+        """
         return self.trajectory.states
 
     @property
     def directions(self) -> NDArray[np.int8]:
-        """``(N,)`` gear of the motion leaving each state (+1 forward, -1 reverse)."""
+        """``(N,)`` gear of the motion leaving each state (+1 forward, -1 reverse).
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+        >>> r.directions.tolist()
+        [1, -1, -1]
+        """
         return self.trajectory.directions
 
     @property
     def length(self) -> float:
-        """Path length in metres (``inf`` when there is no path)."""
+        """Path length in metres (``inf`` when there is no path).
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+        >>> r.length
+        1.5
+        >>> import dataclasses
+        >>> dataclasses.replace(r, status=Status.TIMEOUT, trajectory=Trajectory.empty()).length
+        inf
+        """
         return self.trajectory.length if len(self.trajectory) else math.inf
 
     @property
     def cusps(self) -> int:
-        """Number of gear changes along the path."""
+        """Number of gear changes along the path.
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+        >>> r.cusps
+        1
+        """
         return self.trajectory.cusps
 
     @property
     def solved(self) -> bool:
-        """True only for an exact solution."""
+        """True only for an exact solution.
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+        >>> r.solved
+        True
+        >>> import dataclasses
+        >>> dataclasses.replace(r, status=Status.APPROXIMATE).solved
+        False
+        """
         return self.status is Status.EXACT
 
     @property
     def feasible(self) -> bool:
-        """Whether the verifier accepted the path (False when there is no path)."""
+        """Whether the verifier accepted the path (False when there is no path).
+
+        Examples
+        --------
+        A dense straight 1 m drive, checked by :func:`nhplan.verify`:
+
+        >>> import numpy as np
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle, verify
+        >>> world, car = World(Bounds(0, 0, 20, 10)), vehicle("car")
+        >>> traj = Trajectory.of(np.column_stack([np.linspace(2, 3, 21), np.full(21, 5.0),
+        ...                                       np.zeros(21)]))
+        >>> v = verify(traj.states, traj.directions, world, car, traj.states[0], traj.states[-1])
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1, world, car,
+        ...            Pose(2, 5, 0), Pose(3, 5, 0), verification=v)
+        >>> r.feasible
+        True
+        """
         return bool(self.verification is not None and self.verification.feasible)
 
     @property
     def violations(self) -> dict[str, int]:
-        """Violation counts by name (empty when feasible or when there is no path)."""
+        """Violation counts by name (all zero when feasible; empty when there is no path).
+
+        Examples
+        --------
+        Three states 0.5-1 m apart break the verifier's 0.05 m spacing twice (``gap``):
+
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle, verify
+        >>> world, car = World(Bounds(0, 0, 20, 10)), vehicle("car")
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])
+        >>> v = verify(traj.states, traj.directions, world, car, traj.states[0], traj.states[-1])
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1, world, car,
+        ...            Pose(2, 5, 0), Pose(2.5, 5, 0), verification=v)
+        >>> r.feasible, {k: n for k, n in r.violations.items() if n}
+        (False, {'gap': 2})
+        """
         if self.verification is None:
             return {}
         return dict(self.verification.violations)
 
     def body_poses(self) -> NDArray[np.float64]:
-        """``(N, n_bodies, 3)`` world poses of every vehicle body along the path."""
+        """``(N, n_bodies, 3)`` world poses of every vehicle body along the path.
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+        >>> r.body_poses().shape
+        (3, 1, 3)
+        """
         if len(self.states) == 0:
             return np.zeros((0, len(self.vehicle.bodies), 3))
         return np.asarray(self.vehicle.body_poses(self.states), dtype=float)
@@ -182,6 +301,16 @@ class Result:
         ----------
         map_path
             The map file to record under ``"map"`` (defaults to ``world.source``).
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
+        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
+        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
+        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
+        >>> d = r.to_dict(map_path="maps/example.yaml")
+        >>> d["status"], d["map"], d["length"], d["directions"]
+        ('exact', 'maps/example.yaml', 1.5, [1, -1, -1])
         """
         from nhplan import __version__
 
