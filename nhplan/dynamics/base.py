@@ -40,35 +40,136 @@ class DynamicsModel(Protocol):
     """
 
     @property
-    def state_names(self) -> tuple[str, ...]: ...
+    def state_names(self) -> tuple[str, ...]:
+        """State names ``(n,)``, in column order.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.state_names
+        ('x', 'y', 'yaw')
+        """
+        ...
 
     @property
-    def control_names(self) -> tuple[str, ...]: ...
+    def control_names(self) -> tuple[str, ...]:
+        """Control names ``(m,)``, in column order.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.control_names
+        ('v', 'steer')
+        """
+        ...
 
     @property
-    def n_config(self) -> int: ...
+    def n_config(self) -> int:
+        """How many leading states are the configuration a checker sees.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.n_config
+        3
+        """
+        ...
 
     @property
-    def low(self) -> FloatArray: ...
+    def low(self) -> FloatArray:
+        """Lower control bounds ``(m,)``.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.low.tolist()
+        [-1.0, -0.5]
+        """
+        ...
 
     @property
-    def high(self) -> FloatArray: ...
+    def high(self) -> FloatArray:
+        """Upper control bounds ``(m,)``.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.high.tolist()
+        [2.0, 0.5]
+        """
+        ...
 
     @property
-    def state_low(self) -> FloatArray: ...
+    def state_low(self) -> FloatArray:
+        """Lower state bounds ``(n,)`` (``-inf`` where unbounded).
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.state_low.tolist()
+        [-inf, -inf, -inf]
+        """
+        ...
 
     @property
-    def state_high(self) -> FloatArray: ...
+    def state_high(self) -> FloatArray:
+        """Upper state bounds ``(n,)`` (``inf`` where unbounded).
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.state_high.tolist()
+        [inf, inf, inf]
+        """
+        ...
 
     @property
-    def max_speed(self) -> float: ...
+    def max_speed(self) -> float:
+        """The largest speed (m/s) of the reference point.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.max_speed
+        2.0
+        """
+        ...
 
     @property
-    def min_turning_radius(self) -> float: ...
+    def min_turning_radius(self) -> float:
+        """The smallest turning radius (m) of the reference point.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> round(car.min_turning_radius, 4)
+        3.661
+        """
+        ...
 
     def __call__(self, x: ArrayLike, u: ArrayLike) -> FloatArray: ...
 
-    def saturate(self, x: FloatArray) -> FloatArray: ...
+    def saturate(self, x: FloatArray) -> FloatArray:
+        """``x`` mapped onto ``[state_low, state_high]`` (applied after every step).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nhplan.dynamics import SecondOrderCar
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.saturate(np.array([0.0, 0.0, 0.0, 5.0, -1.0])).tolist()
+        [0.0, 0.0, 0.0, 3.0, -0.5]
+        """
+        ...
 
 
 @runtime_checkable
@@ -83,7 +184,18 @@ class DifferentiableModel(DynamicsModel, Protocol):
     True
     """
 
-    def jacobians(self, x: ArrayLike, u: ArrayLike) -> tuple[FloatArray, FloatArray]: ...
+    def jacobians(self, x: ArrayLike, u: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """``A (..., n, n)`` and ``B (..., n, m)`` at states ``x`` and controls ``u``.
+
+        Examples
+        --------
+        >>> from nhplan.dynamics import KinematicCar
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=2.0)
+        >>> A, B = car.jacobians([[0.0, 0.0, 0.0]], [[1.0, 0.0]])
+        >>> A.shape, B.shape
+        ((1, 3, 3), (1, 3, 2))
+        """
+        ...
 
 
 # --- input checks shared by every model -------------------------------------------------------

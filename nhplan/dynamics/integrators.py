@@ -348,7 +348,15 @@ class Integration:
 
     @property
     def final(self) -> FloatArray:
-        """The states at the end, ``(..., n)``."""
+        """The states at the end, ``(..., n)``.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=0.0, v_max=2.0)
+        >>> tr = integrate(car, [0.0, 0.0, 0.0], [2.0, 0.0], duration=1.5, dt=0.5)
+        >>> tr.final.tolist()
+        [3.0, 0.0, 0.0]
+        """
         return self.states[-1]
 
 

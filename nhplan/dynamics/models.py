@@ -131,38 +131,110 @@ class KinematicCar:
 
     @property
     def state_names(self) -> tuple[str, ...]:
+        """State names, in column order: ``x, y, yaw`` of the rear axle.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.state_names
+        ('x', 'y', 'yaw')
+        """
         return ("x", "y", "yaw")
 
     @property
     def control_names(self) -> tuple[str, ...]:
+        """Control names, in column order: speed (m/s) and steering angle (rad).
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.control_names
+        ('v', 'steer')
+        """
         return ("v", "steer")
 
     @property
     def n_config(self) -> int:
+        """The first ``n_config`` states are the configuration a collision checker sees.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.n_config
+        3
+        """
         return 3
 
     @property
     def low(self) -> FloatArray:
+        """Lower control bounds ``(v_min, -max_steer)``.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.low.tolist()
+        [-1.0, -0.5]
+        """
         return np.array([self.v_min, -self.max_steer])
 
     @property
     def high(self) -> FloatArray:
+        """Upper control bounds ``(v_max, max_steer)``.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.high.tolist()
+        [2.0, 0.5]
+        """
         return np.array([self.v_max, self.max_steer])
 
     @property
     def state_low(self) -> FloatArray:
+        """Lower state bounds: none (``-inf``) for the kinematic car.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.state_low.tolist()
+        [-inf, -inf, -inf]
+        """
         return np.full(3, -np.inf)
 
     @property
     def state_high(self) -> FloatArray:
+        """Upper state bounds: none (``inf``) for the kinematic car.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.state_high.tolist()
+        [inf, inf, inf]
+        """
         return np.full(3, np.inf)
 
     @property
     def max_speed(self) -> float:
+        """The largest speed (m/s) either way: ``max(|v_min|, |v_max|)``.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.max_speed
+        2.0
+        """
         return max(abs(self.v_min), abs(self.v_max))
 
     @property
     def min_turning_radius(self) -> float:
+        """``wheelbase / tan(max_steer)`` (m): the tightest circle the rear axle drives.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> round(car.min_turning_radius, 4)
+        3.661
+        """
         return self.wheelbase / math.tan(self.max_steer)
 
     def __call__(self, x: ArrayLike, u: ArrayLike) -> FloatArray:
@@ -177,7 +249,14 @@ class KinematicCar:
         return out
 
     def saturate(self, x: FloatArray) -> FloatArray:
-        """The state itself: the kinematic car has no state limits."""
+        """The state itself: the kinematic car has no state limits.
+
+        Examples
+        --------
+        >>> car = KinematicCar(wheelbase=2.0, max_steer=0.5, v_min=-1.0, v_max=2.0)
+        >>> car.saturate(np.array([0.0, 0.0, 7.0])).tolist()
+        [0.0, 0.0, 7.0]
+        """
         return x
 
     def jacobians(self, x: ArrayLike, u: ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -290,38 +369,110 @@ class SecondOrderCar:
 
     @property
     def state_names(self) -> tuple[str, ...]:
+        """State names, in column order: rear-axle pose, then speed and steering angle.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.state_names
+        ('x', 'y', 'yaw', 'v', 'steer')
+        """
         return ("x", "y", "yaw", "v", "steer")
 
     @property
     def control_names(self) -> tuple[str, ...]:
+        """Control names: acceleration (m/s^2) and steering rate (rad/s).
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.control_names
+        ('accel', 'steer_rate')
+        """
         return ("accel", "steer_rate")
 
     @property
     def n_config(self) -> int:
+        """The first ``n_config`` states (the pose) are what a collision checker sees.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.n_config
+        3
+        """
         return 3
 
     @property
     def low(self) -> FloatArray:
+        """Lower control bounds ``(-max_accel, -max_steer_rate)``.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.low.tolist()
+        [-2.0, -0.4]
+        """
         return np.array([-self.max_accel, -self.max_steer_rate])
 
     @property
     def high(self) -> FloatArray:
+        """Upper control bounds ``(max_accel, max_steer_rate)``.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.high.tolist()
+        [2.0, 0.4]
+        """
         return np.array([self.max_accel, self.max_steer_rate])
 
     @property
     def state_low(self) -> FloatArray:
+        """Lower state bounds: the pose is free, ``v >= v_min``, ``steer >= -max_steer``.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.state_low.tolist()
+        [-inf, -inf, -inf, -1.0, -0.5]
+        """
         return np.array([-np.inf, -np.inf, -np.inf, self.v_min, -self.max_steer])
 
     @property
     def state_high(self) -> FloatArray:
+        """Upper state bounds: the pose is free, ``v <= v_max``, ``steer <= max_steer``.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.state_high.tolist()
+        [inf, inf, inf, 3.0, 0.5]
+        """
         return np.array([np.inf, np.inf, np.inf, self.v_max, self.max_steer])
 
     @property
     def max_speed(self) -> float:
+        """The largest speed (m/s) either way: ``max(|v_min|, |v_max|)``.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.max_speed
+        3.0
+        """
         return max(abs(self.v_min), abs(self.v_max))
 
     @property
     def min_turning_radius(self) -> float:
+        """``wheelbase / tan(max_steer)`` (m): the tightest circle the rear axle drives.
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> round(car.min_turning_radius, 4)
+        3.661
+        """
         return self.wheelbase / math.tan(self.max_steer)
 
     def __call__(self, x: ArrayLike, u: ArrayLike) -> FloatArray:
@@ -337,7 +488,14 @@ class SecondOrderCar:
         return out
 
     def saturate(self, x: FloatArray) -> FloatArray:
-        """``x`` with ``v`` and ``steer`` clipped to their limits (a new array)."""
+        """``x`` with ``v`` and ``steer`` clipped to their limits (a new array).
+
+        Examples
+        --------
+        >>> car = SecondOrderCar(2.0, 0.5, -1.0, 3.0, max_accel=2.0, max_steer_rate=0.4)
+        >>> car.saturate(np.array([0.0, 0.0, 0.0, 5.0, -1.0])).tolist()
+        [0.0, 0.0, 0.0, 3.0, -0.5]
+        """
         out = np.array(x, dtype=float, copy=True)
         np.clip(out[..., 3], self.v_min, self.v_max, out=out[..., 3])
         np.clip(out[..., 4], -self.max_steer, self.max_steer, out=out[..., 4])

@@ -73,7 +73,18 @@ class StateValidityChecker(Protocol):
     True
     """
 
-    def is_valid(self, states: FloatArray) -> NDArray[np.bool_]: ...
+    def is_valid(self, states: FloatArray) -> NDArray[np.bool_]:
+        """``bool[K]``: whether each configuration ``(K, n_config)`` is valid.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> cc = CollisionChecker(World(Bounds(0, 0, 9, 9), ()), vehicle("car"))
+        >>> cc.is_valid(np.array([[4.0, 4.0, 0.0], [0.0, 0.0, 0.0]])).tolist()
+        [True, False]
+        """
+        ...
 
 
 @dataclass(frozen=True)
