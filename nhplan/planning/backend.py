@@ -33,29 +33,88 @@ TIME_STATS = ("setup_time", "search_time", "first_solution_time", "polish_time")
 
 
 class ValidityChecker(Protocol):
-    """What planners need from a collision checker (:class:`nhplan.CollisionChecker`)."""
+    """What planners need from a collision checker (:class:`nhplan.CollisionChecker`).
+
+    Examples
+    --------
+    :class:`nhplan.CollisionChecker` has all three members:
+
+    >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+    >>> checker: ValidityChecker = CollisionChecker(World(Bounds(0, 0, 20, 10)), vehicle("car"))
+    >>> checker.margin, checker.is_valid([[5.0, 5.0, 0.0]]).tolist()
+    (0.0, [True])
+    """
 
     margin: float
 
     def is_valid(self, states: ArrayLike) -> NDArray[np.bool_]:
-        """Whether each state ``(N, n)`` is free and inside the bounds."""
+        """Whether each state ``(N, n)`` is free and inside the bounds.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> checker: ValidityChecker = CollisionChecker(world, vehicle("car"))
+        >>> checker.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0], [-1.0, 5.0, 0.0]]).tolist()
+        [True, False, False]
+        """
         ...
 
     def clearance(self, states: ArrayLike) -> NDArray[np.float64]:
-        """Distance (m) of each state's footprint to the nearest obstacle (0 in contact)."""
+        """Distance (m) of each state's footprint to the nearest obstacle (0 in contact).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> checker: ValidityChecker = CollisionChecker(world, vehicle("car"))
+        >>> [round(float(d), 3) for d in checker.clearance([[2.0, 2.0, 0.0], [8.0, 2.0, 0.0]])]
+        [1.1, 0.0]
+        """
         ...
 
 
 class CheckerSource(Protocol):
-    """Hands out collision checkers of one world and vehicle, one per footprint margin."""
+    """Hands out collision checkers of one world and vehicle, one per footprint margin.
+
+    Examples
+    --------
+    :class:`nhplan.Planner` is the source every backend receives:
+
+    >>> import nhplan
+    >>> source: CheckerSource = nhplan.Planner(nhplan.World(nhplan.Bounds(0, 0, 20, 10)), "car")
+    >>> source.checker(0.1).margin, source.memo("answer", lambda: 42)
+    (0.1, 42)
+    """
 
     def checker(self, margin: float) -> ValidityChecker:
-        """A checker whose footprint is inflated by ``margin`` metres (cached by the owner)."""
+        """A checker whose footprint is inflated by ``margin`` metres (cached by the owner).
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> source: CheckerSource = nhplan.Planner(nhplan.World(nhplan.Bounds(0, 0, 20, 10)), "car")
+        >>> source.checker(0.1) is source.checker(0.1), source.checker(0.2).margin
+        (True, 0.2)
+        """
         ...
 
     def memo(self, key: Hashable, build: Callable[[], T]) -> T:
         """``build()`` once per ``key`` for this world and vehicle, then the kept value
-        (query-independent set-up such as a clearance raster)."""
+        (query-independent set-up such as a clearance raster).
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> source: CheckerSource = nhplan.Planner(nhplan.World(nhplan.Bounds(0, 0, 20, 10)), "car")
+        >>> calls = []
+        >>> source.memo("raster", lambda: calls.append(1) or "built")
+        'built'
+        >>> source.memo("raster", lambda: calls.append(1) or "again"), len(calls)
+        ('built', 1)
+        """
         ...
 
 
@@ -75,6 +134,15 @@ class Outcome:
         Counters and :data:`TIME_STATS`.
     tree
         ``None`` or ``(E, 2, 2)`` edges for drawing.
+
+    Examples
+    --------
+    An outcome built by hand (backends fill ``stats`` with their counters and times):
+
+    >>> from nhplan import Trajectory
+    >>> out = Outcome("exact", Trajectory.of([[0, 0, 0], [1, 0, 0]]), 0.01, {"expansions": 3})
+    >>> out.status, out.trajectory.length, out.stats, out.tree
+    ('exact', 1.0, {'expansions': 3}, None)
     """
 
     status: str
@@ -85,7 +153,17 @@ class Outcome:
 
 
 class Backend(Protocol):
-    """A planner: OMPL's geometric planners, Hybrid A*, and the kinodynamic ones to come."""
+    """A planner: OMPL's geometric planners, Hybrid A*, and the kinodynamic ones to come.
+
+    Examples
+    --------
+    The registry loads a planner's backend:
+
+    >>> from nhplan.planning import SPECS
+    >>> backend: Backend = SPECS["hybrid-astar"].load()
+    >>> type(backend).__name__, callable(backend.solve)
+    ('HybridAStar', True)
+    """
 
     def solve(
         self,
@@ -94,5 +172,21 @@ class Backend(Protocol):
         config: PlannerConfig,
         deadline: float,
     ) -> Outcome:
-        """Plan ``problem`` (local frame) under ``config`` until ``deadline`` at the latest."""
+        """Plan ``problem`` (local frame) under ``config`` until ``deadline`` at the latest.
+
+        Examples
+        --------
+        Hybrid A* called as :class:`nhplan.Planner` calls it, the planner being the checker
+        source (the world's lower-left corner is the origin, so this is the local frame):
+
+        >>> import time, nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> planner = nhplan.Planner(world, "car", planner="hybrid-astar", seed=1, simplify=False)
+        >>> spec, config = planner.resolved()
+        >>> problem = nhplan.Problem.create(world, "car", (3, 5, 0), (12, 5, 0))
+        >>> backend: Backend = spec.load()
+        >>> out = backend.solve(problem, planner, config, time.perf_counter() + 5.0)
+        >>> out.status, out.trajectory.length
+        ('exact', 9.0)
+        """
         ...
