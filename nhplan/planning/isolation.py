@@ -97,6 +97,23 @@ def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GR
     ------
     InputError
         When the backend refused its input (re-raised with its field).
+
+    Examples
+    --------
+    The child builds the outcome; the caller gets it back through the pipe:
+
+    >>> import os, time
+    >>> from nhplan import Trajectory
+    >>> work = lambda: Outcome("exact", Trajectory.of([[0, 0, 0], [1, 0, 0]]), 0.0, {"n": 1})
+    >>> out = run_isolated(work, deadline=time.perf_counter() + 5.0)
+    >>> out.status, out.trajectory.length, out.stats["n"], out.stats["isolated"]
+    ('exact', 1.0, 1, True)
+
+    A child that dies is an ``error`` outcome, and the caller carries on:
+
+    >>> out = run_isolated(lambda: os._exit(3), deadline=time.perf_counter() + 5.0)
+    >>> out.status, out.stats["error"]
+    ('error', 'the planning process died (exit code 3)')
     """
     if mp.current_process().daemon or not hasattr(os, "fork"):
         out = work()

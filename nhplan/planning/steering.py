@@ -34,6 +34,14 @@ class Steering:
     reach
         Largest distance (m) from the reference point to a footprint point; ``se2`` uses it to
         space samples of a rotation so that no footprint point moves more than the step.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rs = Steering("reeds_shepp", radius=4.0, reach=3.8)
+    >>> back = rs.sample(np.array([0.0, 0.0, 0.0]), np.array([-2.0, 0.0, 0.0]), 0.5)
+    >>> back.length, back.directions.tolist()
+    (2.0, [-1, -1, -1, -1, -1])
     """
 
     def __init__(self, metric: str, radius: float, reach: float) -> None:
@@ -50,7 +58,24 @@ class Steering:
         self._curve = curves[metric]
 
     def sample(self, q0: FloatArray, q1: FloatArray, step: float) -> Trajectory | None:
-        """The motion ``q0 -> q1`` sampled with spacing <= ``step``, or None if no curve exists."""
+        """The motion ``q0 -> q1`` sampled with spacing <= ``step``, or None if no curve exists.
+
+        Examples
+        --------
+        ``se2`` moves in a straight line (no metric kernel needed):
+
+        >>> import numpy as np
+        >>> se2 = Steering("se2", radius=0.0, reach=3.8)
+        >>> se2.sample(np.array([0.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]), 0.25).states[:, 0]
+        array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+
+        A Dubins car cannot reverse: 2 m back is a loop of about 27 m:
+
+        >>> dubins = Steering("dubins", radius=4.0, reach=3.8)
+        >>> path = dubins.sample(np.array([0.0, 0.0, 0.0]), np.array([-2.0, 0.0, 0.0]), 0.5)
+        >>> round(path.length, 3), bool(np.all(path.directions == 1))
+        (27.133, True)
+        """
         if self._curve is None:
             return self._sample_se2(q0, q1, step)
         path = self._curve(tuple(q0), tuple(q1), self.radius)
