@@ -84,6 +84,14 @@ def seed_rng(seed: int) -> bool:
 
     OMPL takes only positive seeds, so ``seed`` maps to ``seed + 1``.  Seeding works only
     before the first planner or sampler of the process exists (OMPL then ignores it).
+
+    Examples
+    --------
+    In a process that has not built an OMPL planner (the caller of :class:`nhplan.Planner`
+    never does; each forked child seeds before building one):
+
+    >>> seed_rng(0)
+    True
     """
     wanted = int(seed) + 1
     ou.RNG.setSeed(wanted)
@@ -216,11 +224,28 @@ def _planner_size(planner: Any, si: Any, record_tree: bool) -> tuple[int, int, n
 
 
 class OmplGeometric:
-    """The OMPL geometric planners (RRT, RRT-Connect, RRT*, BIT*, ...) as one backend."""
+    """The OMPL geometric planners (RRT, RRT-Connect, RRT*, BIT*, ...) as one backend.
+
+    Examples
+    --------
+    >>> from nhplan.planning import SPECS
+    >>> isinstance(SPECS["rrtconnect"].load(), OmplGeometric), SPECS["rrtconnect"].isolated
+    (True, True)
+    """
 
     def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
         """The footprint margin of its checks: the required clearance plus the motion margin
-        that makes checks every ``resolution`` metres cover the swept area (plus 1 mm)."""
+        that makes checks every ``resolution`` metres cover the swept area (plus 1 mm).
+
+        Examples
+        --------
+        >>> from nhplan import PlannerConfig, vehicle
+        >>> from nhplan.collision import motion_margin
+        >>> car, config = vehicle("car"), PlannerConfig(resolution=0.1, margin=0.2)
+        >>> (m,) = OmplGeometric().margins(car, config)
+        >>> round(m - 0.2 - motion_margin(car, 0.1), 12)
+        0.001
+        """
         resolution = config.resolution or DEFAULT_RESOLUTION
         return ((config.margin or 0.0) + motion_margin(vehicle, resolution) + 1e-3,)
 
@@ -231,7 +256,20 @@ class OmplGeometric:
         config: PlannerConfig,
         deadline: float,
     ) -> Outcome:
-        """Plan ``problem`` (local frame) with the OMPL planner ``config.planner``."""
+        """Plan ``problem`` (local frame) with the OMPL planner ``config.planner``.
+
+        Examples
+        --------
+        Called through a :class:`nhplan.Planner`, which runs it in a forked child (so this
+        process never builds an OMPL planner):
+
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> planner = nhplan.Planner(world, "car", planner="rrtconnect", seed=1, simplify=False)
+        >>> result = planner.plan((3, 5, 0), (12, 5, 0))
+        >>> result.status.value, result.feasible, result.stats["isolated"]
+        ('exact', True, True)
+        """
         t_begin = time.perf_counter()
         if config.verbose:
             ou.setLogLevel(ou.LOG_INFO)
