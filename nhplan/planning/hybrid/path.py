@@ -21,12 +21,27 @@ FloatArray = NDArray[np.float64]
 
 
 def arc_piece(q0: FloatArray, kappa: float, length: float, step: float) -> Trajectory:
-    """A primitive arc of signed ``length`` at curvature ``kappa`` from ``q0``, sampled densely."""
+    """A primitive arc of signed ``length`` at curvature ``kappa`` from ``q0``, sampled densely.
+
+    Examples
+    --------
+    >>> arc = arc_piece(np.zeros(3), 0.25, 2.0, 0.5)
+    >>> arc.length, arc.states[-1].round(3).tolist()
+    (2.0, [1.918, 0.49, 0.5])
+    """
     return Trajectory.of(arc_poses(q0, kappa, length, step))
 
 
 def steering_piece(path: object, step: float) -> Trajectory:
-    """A ``SteeringPath`` (``nhplan.metrics``) sampled at ``step``."""
+    """A ``SteeringPath`` (``nhplan.metrics``) sampled at ``step``.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> back = steering_piece(nhplan.reeds_shepp_path((0, 0, 0), (-2, 0, 0), 4.0), 0.5)
+    >>> back.length, back.directions.tolist()
+    (2.0, [-1, -1, -1, -1, -1])
+    """
     poses, _ = path.sample(step)  # type: ignore[attr-defined]
     return Trajectory.of(np.asarray(poses, dtype=float))
 
@@ -46,6 +61,22 @@ def shortcut(
     both ends.  From the current waypoint the farthest later waypoint whose RS curve (``steer``)
     is shorter than the path between them and passes ``valid`` is jumped to; when none does, the
     path is followed to the next waypoint.  Deterministic.
+
+    Examples
+    --------
+    With nothing in the way (``valid`` accepts every curve) the two cusps go:
+
+    >>> import nhplan
+    >>> from nhplan import Trajectory
+    >>> path = Trajectory.join([arc_piece(np.zeros(3), 0.0, 3.0, 0.05),  # 3 m on, 1 back, 1 on
+    ...                         arc_piece(np.array([3.0, 0, 0]), 0.0, -1.0, 0.05),
+    ...                         arc_piece(np.array([2.0, 0, 0]), 0.0, 1.0, 0.05)])
+    >>> steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)
+    >>> path.length, path.cusps
+    (5.0, 2)
+    >>> out = shortcut(path, steer, lambda curve: True, 0.05)
+    >>> round(out.length, 6), out.cusps, out.states[-1].tolist()
+    (3.0, 0, [3.0, 0.0, 0.0])
     """
     n = len(path.states)
     if n < 3:
@@ -95,7 +126,21 @@ def random_shortcut(
     deadline: Callable[[], bool] = lambda: False,
 ) -> Trajectory:
     """RS shortcuts between random pairs of states (``tries`` pairs drawn from ``rng``), each kept
-    only when shorter and valid: a seeded, work-bounded polish after :func:`shortcut`."""
+    only when shorter and valid: a seeded, work-bounded polish after :func:`shortcut`.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> from nhplan import Trajectory
+    >>> path = Trajectory.join([arc_piece(np.zeros(3), 0.0, 3.0, 0.05),  # 3 m on, 1 back, 1 on
+    ...                         arc_piece(np.array([3.0, 0, 0]), 0.0, -1.0, 0.05),
+    ...                         arc_piece(np.array([2.0, 0, 0]), 0.0, 1.0, 0.05)])
+    >>> steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)
+    >>> out = random_shortcut(path, steer, lambda curve: True, 0.05, tries=20,
+    ...                       rng=np.random.default_rng(0))
+    >>> round(out.length, 6), out.cusps
+    (3.0, 0)
+    """
     for _ in range(tries):
         n = len(path.states)
         if n < 3 or deadline():

@@ -27,6 +27,15 @@ def arc_offsets(kappa: float, s: FloatArray) -> FloatArray:
 
     Exact: ``x = sin(kappa s)/kappa``, ``y = (1 - cos(kappa s))/kappa`` (the limit ``x = s``,
     ``y = 0`` for a straight line).  Yaw is not wrapped (it is a relative angle).
+
+    Examples
+    --------
+    A quarter circle of radius 2 (``pi`` m of arc) ends 2 m ahead and 2 m left, turned 90 degrees:
+
+    >>> arc_offsets(0.5, np.array([math.pi])).round(6).tolist()
+    [[2.0, 2.0, 1.570796]]
+    >>> arc_offsets(0.0, np.array([1.0, -1.0])).tolist()
+    [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]
     """
     s = np.asarray(s, dtype=float)
     if abs(kappa) < 1e-12:
@@ -39,6 +48,13 @@ def place(parents: FloatArray, offsets: FloatArray) -> FloatArray:
     """Compose parent poses ``(P, 3)`` with relative offsets ``(M, 3)`` -> ``(P, M, 3)``.
 
     Yaw is wrapped to ``[-pi, pi)``.
+
+    Examples
+    --------
+    One metre ahead of a pose facing north is one metre north of it:
+
+    >>> place(np.array([[1.0, 2.0, math.pi / 2]]), np.array([[1.0, 0.0, 0.0]])).round(6).tolist()
+    [[[1.0, 3.0, 1.570796]]]
     """
     p = np.asarray(parents, dtype=float).reshape(-1, 3)
     c = np.cos(p[:, 2])[:, None]
@@ -52,7 +68,13 @@ def place(parents: FloatArray, offsets: FloatArray) -> FloatArray:
 
 def arc_poses(q0: FloatArray, kappa: float, length: float, step: float) -> FloatArray:
     """Poses along the arc from ``q0`` of signed ``length``, spaced at most ``step`` apart
-    (first = ``q0``, last = the exact end)."""
+    (first = ``q0``, last = the exact end).
+
+    Examples
+    --------
+    >>> arc_poses(np.zeros(3), 0.0, -1.0, 0.3)[:, 0].tolist()
+    [0.0, -0.25, -0.5, -0.75, -1.0]
+    """
     n = max(1, math.ceil(abs(length) / step - 1e-9))
     s = np.linspace(0.0, length, n + 1)
     return place(np.asarray(q0, dtype=float), arc_offsets(kappa, s))[0]
@@ -73,6 +95,12 @@ class Primitive:
     check_offsets
         ``(K, 3)`` relative poses at spacing <= the check step, excluding the start pose and
         including the exact end pose (the last row).
+
+    Examples
+    --------
+    >>> left_back = make_primitives(4.0, 1.0, 0.25, n_steer=3)[5]
+    >>> left_back.kappa, left_back.length, left_back.steer, left_back.check_offsets.shape
+    (0.25, -1.0, 1, (4, 3))
     """
 
     kappa: float
@@ -82,6 +110,13 @@ class Primitive:
 
     @property
     def gear(self) -> int:
+        """+1 for a forward primitive, -1 for a reverse one.
+
+        Examples
+        --------
+        >>> [p.gear for p in make_primitives(4.0, 1.0, 0.25, n_steer=3)]
+        [1, 1, 1, -1, -1, -1]
+        """
         return 1 if self.length > 0 else -1
 
 
@@ -98,6 +133,12 @@ def make_primitives(
     signed level index (``-(n_steer // 2) .. n_steer // 2``).  ``straight_length`` (default
     ``length``) is the length of the straight ones: a straight move must leave its start cell,
     which a turning move does through its yaw change.
+
+    Examples
+    --------
+    >>> prims = make_primitives(r_min=4.0, length=1.0, check_step=0.25, n_steer=3)
+    >>> [(p.kappa, p.length) for p in prims]
+    [(-0.25, 1.0), (0.0, 1.0), (0.25, 1.0), (-0.25, -1.0), (0.0, -1.0), (0.25, -1.0)]
     """
     if n_steer < 3 or n_steer % 2 == 0:
         raise ValueError("n_steer must be odd and >= 3")
