@@ -55,6 +55,17 @@ class DistanceField:
 
     ``dist[i, j]`` belongs to the cell centred at ``origin + ((j + .5) res, (i + .5) res)``;
     ``inf`` marks blocked or unreachable cells.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, World
+    >>> world = World(Bounds(0, 0, 10, 4), (shapely.box(4, 0, 6, 3),))  # gap at the top
+    >>> field = distance_field(world, target=(1.5, 1.5), clearance=0.5, resolution=1.0)
+    >>> field.dist.shape, float(field.dist[1, 1]), float(field.dist[1, 4])  # target, wall
+    ((4, 10), 0.0, inf)
+    >>> round(float(field.dist[1, 8]), 3)  # behind the wall: around it through the gap
+    8.301
     """
 
     dist: FloatArray
@@ -67,7 +78,17 @@ class DistanceField:
     target_offset: float = 0.0
 
     def cell_clearance(self, xy: FloatArray) -> FloatArray:
-        """:attr:`clearance` of the cells holding points ``(N, 2)`` (0 outside the grid)."""
+        """:attr:`clearance` of the cells holding points ``(N, 2)`` (0 outside the grid).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import Bounds, World
+        >>> world = World(Bounds(0, 0, 10, 4), (shapely.box(4, 0, 6, 3),))  # gap at the top
+        >>> field = distance_field(world, target=(1.5, 1.5), clearance=0.5, resolution=1.0)
+        >>> field.cell_clearance(np.array([[1.5, 1.5], [5.0, 1.5], [20.0, 0.0]])).tolist()
+        [1.5, 0.0, 0.0]
+        """
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
         j = np.floor((p[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
         i = np.floor((p[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
@@ -79,7 +100,18 @@ class DistanceField:
         return out
 
     def lookup(self, xy: FloatArray) -> FloatArray:
-        """Lower bound of the distance at points ``(N, 2)`` (``inf`` outside or unreachable)."""
+        """Lower bound of the distance at points ``(N, 2)`` (``inf`` outside or unreachable).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import Bounds, World
+        >>> world = World(Bounds(0, 0, 10, 4), (shapely.box(4, 0, 6, 3),))  # gap at the top
+        >>> field = distance_field(world, target=(1.5, 1.5), clearance=0.5, resolution=1.0)
+        >>> pts = np.array([[1.5, 1.5], [8.5, 1.5], [5.0, 1.5], [20.0, 0.0]])
+        >>> field.lookup(pts).round(3).tolist()
+        [0.0, 8.301, inf, inf]
+        """
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
         res = self.resolution
         fj = (p[:, 0] - self.origin[0]) / res
@@ -100,6 +132,15 @@ def clearance_raster(world: World, resolution: float) -> FloatArray:
 
     Independent of the target, so a :class:`~nhplan.Planner` computes it once per world and
     cell size and every query's :func:`distance_field` reuses it.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, World
+    >>> world = World(Bounds(0, 0, 10, 4), (shapely.box(4, 0, 6, 3),))  # gap at the top
+    >>> raster = clearance_raster(world, 1.0)
+    >>> raster.shape, raster[1].tolist()
+    ((4, 10), [0.5, 1.5, 1.5, 0.5, 0.0, 0.0, 0.5, 1.5, 1.5, 0.5])
     """
     b = world.bounds
     res = float(resolution)
@@ -139,6 +180,16 @@ def distance_field(
         Cell size (m).
     raster
         :func:`clearance_raster` of ``world`` at ``resolution``, when the caller kept one.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> from nhplan import Bounds, World
+    >>> world = World(Bounds(0, 0, 10, 4), (shapely.box(4, 0, 6, 3),))  # gap at the top
+    >>> raster = clearance_raster(world, 1.0)
+    >>> field = distance_field(world, (1.5, 1.5), 0.5, 1.0, raster=raster)
+    >>> field.dist[3].round(2).tolist()  # the top row, which the way round uses
+    [2.24, 2.0, 2.24, 2.83, 3.65, 4.65, 5.65, 6.65, 7.65, 8.65]
     """
     b = world.bounds
     res = float(resolution)
@@ -195,6 +246,19 @@ class Heuristic:
     rs_distance
         A vectorized RS distance ``(Q0 (N, 3), Q1 (N, 3), radius) -> (N,)``
         (``nhplan.metrics.reeds_shepp_distance``).
+
+    Examples
+    --------
+    The RS distance bounds nearby states; the field bounds those behind the wall:
+
+    >>> import shapely
+    >>> from nhplan import Bounds, World
+    >>> world = World(Bounds(0, 0, 10, 4), (shapely.box(4, 0, 6, 3),))  # gap at the top
+    >>> field = distance_field(world, target=(1.5, 1.5), clearance=0.5, resolution=1.0)
+    >>> from nhplan.metrics import reeds_shepp_distance
+    >>> h = Heuristic(field, np.array([1.5, 1.5, 0.0]), 4.0, reeds_shepp_distance)
+    >>> h(np.array([[1.5, 1.5, 0.0], [3.5, 1.5, 0.0], [8.5, 1.5, 0.0]])).round(3).tolist()
+    [0.0, 2.0, 8.301]
     """
 
     def __init__(
