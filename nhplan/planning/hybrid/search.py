@@ -37,6 +37,20 @@ class Motions:
     ``checker_coarse``/``checker_fine`` are ``nhplan.CollisionChecker`` objects inflated by
     :func:`nhplan.collision.rectangle_motion_margin` for ``ds``/``ds_fine``; ``steer(q0, q1)``
     returns the exact RS curve.
+
+    Examples
+    --------
+    >>> import numpy as np, shapely, nhplan
+    >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+    >>> from nhplan.collision import motion_margin
+    >>> from nhplan.planning.hybrid.heuristics import distance_field
+    >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+    >>> r = car.min_turning_radius
+    >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+    >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+    ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+    >>> m.ds, m.stats
+    (0.5, {})
     """
 
     world: World
@@ -51,10 +65,42 @@ class Motions:
     checker_exact: ValidityChecker | None = None  # proves poses invalid (the fine one)
 
     def count(self, key: str, n: int = 1) -> None:
+        """Add ``n`` to the counter ``stats[key]`` (reported in the outcome's stats).
+
+        Examples
+        --------
+        >>> import numpy as np, shapely, nhplan
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> from nhplan.collision import motion_margin
+        >>> from nhplan.planning.hybrid.heuristics import distance_field
+        >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+        >>> r = car.min_turning_radius
+        >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+        >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+        ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+        >>> m.count("tries"); m.count("tries", 2)
+        >>> m.stats
+        {'tries': 3}
+        """
         self.stats[key] = self.stats.get(key, 0) + n
 
     def blocked(self, xy: FloatArray) -> NDArray[np.bool_]:
-        """Rear-axle positions that are certainly in collision (the field's blocked cells)."""
+        """Rear-axle positions that are certainly in collision (the field's blocked cells).
+
+        Examples
+        --------
+        >>> import numpy as np, shapely, nhplan
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> from nhplan.collision import motion_margin
+        >>> from nhplan.planning.hybrid.heuristics import distance_field
+        >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+        >>> r = car.min_turning_radius
+        >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+        >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+        ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+        >>> m.blocked(np.array([[2.0, 5.0], [10.0, 2.0], [-1.0, 5.0]])).tolist()  # free, in, out
+        [False, True, True]
+        """
         f = self.field
         j = np.floor((xy[:, 0] - f.origin[0]) / f.resolution).astype(np.int64)
         i = np.floor((xy[:, 1] - f.origin[1]) / f.resolution).astype(np.int64)
@@ -86,6 +132,31 @@ class Motions:
         Soundness: the interval between two check poses is covered only if *both* are clear by
         that level's margin, so the first pose of every motion must be among its check poses at
         that level or be known to be clear by that margin (the caller's job).
+
+        Examples
+        --------
+        Two straight motions, the second into the obstacle; its fine check (here the same
+        poses) says how many leading poses are free:
+
+        >>> import numpy as np, shapely, nhplan
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> from nhplan.collision import motion_margin
+        >>> from nhplan.planning.hybrid.heuristics import distance_field
+        >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+        >>> r = car.min_turning_radius
+        >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+        >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+        ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+        >>> from nhplan.planning.hybrid.primitives import arc_poses
+        >>> a = arc_poses(np.array([2.0, 7.0, 0.0]), 0.0, 3.0, 0.5)
+        >>> b = arc_poses(np.array([2.0, 2.0, 0.0]), 0.0, 6.0, 0.5)
+        >>> coarse, groups = np.vstack([a, b]), np.repeat([0, 1], [len(a), len(b)])
+        >>> def fine(mask):
+        ...     rows = mask[groups]
+        ...     return coarse[rows], groups[rows]
+        >>> ok, prefix, coarse_ok = m.valid_groups(coarse, groups, 2, fine, prefixes=True)
+        >>> ok.tolist(), prefix.tolist(), coarse_ok.tolist()
+        ([True, False], [-1, 6], [True, False])
         """
         nc = np.bincount(groups, minlength=n)
         clocal = np.arange(len(groups)) - (np.cumsum(nc) - nc)[groups]
@@ -136,7 +207,24 @@ class Motions:
         return ok, prefix, coarse_ok
 
     def valid_curve(self, path: Any) -> bool:
-        """Whether an exact steering curve (``SteeringPath``) is free, checked in one batch."""
+        """Whether an exact steering curve (``SteeringPath``) is free, checked in one batch.
+
+        Examples
+        --------
+        >>> import numpy as np, shapely, nhplan
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> from nhplan.collision import motion_margin
+        >>> from nhplan.planning.hybrid.heuristics import distance_field
+        >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+        >>> r = car.min_turning_radius
+        >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+        >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+        ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+        >>> m.valid_curve(m.steer(np.array([2.0, 7.0, 0.0]), np.array([15.0, 7.0, 0.0])))
+        True
+        >>> m.valid_curve(m.steer(np.array([2.0, 2.0, 0.0]), np.array([15.0, 2.0, 0.0])))
+        False
+        """
         coarse, _ = path.sample(self.ds)
         coarse = np.asarray(coarse, dtype=float)
 
@@ -187,6 +275,31 @@ class Search:
     ``penalized_gear`` is the gear (in the search's own direction) whose length costs
     ``reverse_factor``: -1 when searching from the start, +1 when searching from the goal
     (the path is reversed afterwards, so search-forward is reverse driving).
+
+    Examples
+    --------
+    From below the obstacle's height to a pose past it, from the start:
+
+    >>> import numpy as np, shapely, nhplan
+    >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+    >>> from nhplan.collision import motion_margin
+    >>> from nhplan.planning.hybrid.heuristics import distance_field
+    >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+    >>> r = car.min_turning_radius
+    >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+    >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+    ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+    >>> import time
+    >>> from nhplan.planning.hybrid.config import HybridAStarConfig
+    >>> from nhplan.planning.hybrid.heuristics import Heuristic
+    >>> from nhplan.metrics import reeds_shepp_distance
+    >>> target = np.array([15.0, 7.0, 0.0])
+    >>> h = Heuristic(m.field, target, r, reeds_shepp_distance)
+    >>> search = Search(m, HybridAStarConfig(), np.array([2.0, 2.0, 0.0]), target, h, -1,
+    ...                 cc.clearance)
+    >>> pieces = search.run(time.perf_counter() + 5.0)
+    >>> search.ended, len(pieces) > 1
+    ('found', True)
     """
 
     def __init__(
@@ -251,6 +364,30 @@ class Search:
         The ``batch`` best open nodes are expanded together: their primitives and analytic
         curves are checked in one checker call per check level, which is what a Python search
         pays most for (each call has a fixed cost).
+
+        Examples
+        --------
+        >>> import numpy as np, shapely, nhplan
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> from nhplan.collision import motion_margin
+        >>> from nhplan.planning.hybrid.heuristics import distance_field
+        >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+        >>> r = car.min_turning_radius
+        >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+        >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+        ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+        >>> import time
+        >>> from nhplan.planning.hybrid.config import HybridAStarConfig
+        >>> from nhplan.planning.hybrid.heuristics import Heuristic
+        >>> from nhplan.metrics import reeds_shepp_distance
+        >>> target = np.array([15.0, 7.0, 0.0])
+        >>> h = Heuristic(m.field, target, r, reeds_shepp_distance)
+        >>> search = Search(m, HybridAStarConfig(), np.array([2.0, 2.0, 0.0]), target, h, -1,
+        ...                 cc.clearance)
+        >>> pieces = search.run(time.perf_counter() + 5.0)
+        >>> path = search_path(pieces, reverse=False)
+        >>> search.ended, path.states[0].tolist(), path.states[-1].round(9).tolist()
+        ('found', [2.0, 2.0, 0.0], [15.0, 7.0, 0.0])
         """
         cfg, m = self.cfg, self.m
         poses: list[FloatArray] = [self.source]
@@ -423,7 +560,19 @@ OUTPUT_STEP = 0.05
 
 
 def search_path(pieces: list[Trajectory], reverse: bool) -> Trajectory:
-    """Join search-order pieces into one path from the start (reversing a goal-rooted search)."""
+    """Join search-order pieces into one path from the start (reversing a goal-rooted search).
+
+    Examples
+    --------
+    A search rooted at the goal ``(3, 0, 0)`` found the pieces from there back to the start:
+
+    >>> from nhplan.planning.hybrid.path import arc_piece
+    >>> pieces = [arc_piece(np.array([3.0, 0.0, 0.0]), 0.0, -2.0, 0.05),
+    ...           arc_piece(np.array([1.0, 0.0, 0.0]), 0.0, -1.0, 0.05)]
+    >>> path = search_path(pieces, reverse=True)
+    >>> path.states[0].tolist(), path.states[-1].tolist(), path.length
+    ([0.0, 0.0, 0.0], [3.0, 0.0, 0.0], 3.0)
+    """
     if reverse:
         return Trajectory.join([p.reversed() for p in reversed(pieces)])
     return Trajectory.join(pieces)
