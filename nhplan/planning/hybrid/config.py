@@ -41,6 +41,21 @@ class HybridAStarConfig:
         Work bound of one search.
     batch
         Open nodes expanded together (their checks share one checker call per level).
+
+    Examples
+    --------
+    >>> cfg = HybridAStarConfig(weight=2.0, n_steer=3)
+    >>> cfg.yaw_bins, cfg.lengths, len(DEFAULT_PORTFOLIO), DEFAULT_PORTFOLIO[1] is TIGHT
+    (72, (0.15, 0.35, 0.8, 1.6), 5, True)
+
+    A portfolio of one search, given to the planner through ``planner_options``:
+
+    >>> import nhplan
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> r = nhplan.plan(world, "car", start=(3, 5, 0), goal=(12, 5, 0), planner="hybrid-astar",
+    ...                 simplify=False, planner_options={"portfolio": (cfg,)})
+    >>> r.status.value, r.stats["searches"]
+    ('exact', [{'expansions': 1, 'ended': 'found'}])
     """
 
     xy_resolution: float = 0.5

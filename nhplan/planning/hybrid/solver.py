@@ -131,11 +131,34 @@ def _portfolio(config: PlannerConfig) -> tuple[HybridAStarConfig, ...]:
 
 
 class HybridAStar:
-    """Hybrid A* with Reeds-Shepp analytic expansion, behind the backend contract."""
+    """Hybrid A* with Reeds-Shepp analytic expansion, behind the backend contract.
+
+    Examples
+    --------
+    The planner ``"hybrid-astar"`` (it runs in the calling process):
+
+    >>> import nhplan
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> planner = nhplan.Planner(world, "car", planner="hybrid-astar", seed=1, simplify=False)
+    >>> r = planner.plan((3, 2, 0), (12, 7, math.pi))  # turn round: a few cusps
+    >>> r.status.value, r.feasible, r.cusps > 0
+    ('exact', True, True)
+    """
 
     def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
         """(fine, coarse) footprint margins: the clearance asked for plus the motion margin of
-        each check step; start and goal must clear the fine one."""
+        each check step; start and goal must clear the fine one.
+
+        Examples
+        --------
+        >>> from nhplan import PlannerConfig, vehicle
+        >>> car = vehicle("car")
+        >>> fine, coarse = HybridAStar().margins(car, PlannerConfig(margin=0.3, resolution=0.05))
+        >>> math.isclose(fine, 0.3 + motion_margin(car, 0.05)), fine < coarse
+        (True, True)
+        >>> math.isclose(coarse, 0.3 + motion_margin(car, COARSE_STEP))
+        True
+        """
         coarse, fine = _steps(config)
         extra = config.margin or 0.0
         return (extra + motion_margin(vehicle, fine), extra + motion_margin(vehicle, coarse))
@@ -147,7 +170,22 @@ class HybridAStar:
         config: PlannerConfig,
         deadline: float,
     ) -> Outcome:
-        """Plan a parking manoeuvre (see the module notes) until ``deadline`` at the latest."""
+        """Plan a parking manoeuvre (see the module notes) until ``deadline`` at the latest.
+
+        Examples
+        --------
+        Called directly, with a :class:`nhplan.Planner` as the checker source (the world's
+        lower-left corner is the origin, so the problem is already in the local frame):
+
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> planner = nhplan.Planner(world, "car", planner="hybrid-astar", seed=1, simplify=False)
+        >>> _, config = planner.resolved()
+        >>> problem = nhplan.Problem.create(world, "car", (3, 5, 0), (12, 5, 0))
+        >>> out = HybridAStar().solve(problem, planner, config, time.perf_counter() + 5.0)
+        >>> out.status, out.trajectory.length, out.stats["expansions"]
+        ('exact', 9.0, 1)
+        """
         from nhplan.metrics import reeds_shepp_distance, reeds_shepp_path
 
         t0 = time.perf_counter()
