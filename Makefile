@@ -45,6 +45,8 @@ bench: warm
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/tpcap.py
+	$(BIN)/python benchmarks/replanning.py
+	$(BIN)/python benchmarks/soak.py
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache
