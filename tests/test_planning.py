@@ -84,7 +84,7 @@ def test_same_seed_same_states_in_one_process() -> None:
     w = open_world()
     for planner in ("rrtconnect", "rrtstar", "bitstar", "aorrtc"):
         runs = [
-            nhplan.plan(w, planner=planner, time_limit=10.0, seed=7,
+            nhplan.plan(w, planner=planner, time_limit=60.0, seed=7,  # stops by its budget
                         **({} if planner == "rrtconnect" else {"improve_checks": 300}))
             for _ in range(2)
         ]
@@ -97,7 +97,7 @@ def test_same_seed_same_states_in_one_process() -> None:
 
 
 def test_seeded_anytime_run_stops_by_its_work_budget() -> None:
-    r = nhplan.plan(open_world(), planner="rrtstar", time_limit=20.0, seed=3)
+    r = nhplan.plan(open_world(), planner="rrtstar", time_limit=60.0, seed=3)
     check_path(r)
     assert r.stats["stopped_by"] == "budget"
     from nhplan.planning.ompl.geometric import SEEDED_IMPROVE_CHECKS

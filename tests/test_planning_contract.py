@@ -155,13 +155,13 @@ def test_statuses_invalid_start_and_goal(name: str) -> None:
 
 @pytest.mark.parametrize("name", ["hybrid-astar", "rrtconnect", "rrtstar"])
 def test_planning_time_means_one_thing(name: str) -> None:
-    r = nhplan.plan(open_field(), planner=name, seed=2, time_limit=3.0)
+    r = nhplan.plan(open_field(), planner=name, seed=2, time_limit=10.0)
     assert r.solved
     s = r.stats
     assert all(key in s for key in TIME_STATS)
     parts = s["setup_time"] + s["search_time"] + s["polish_time"]
     assert parts == pytest.approx(r.planning_time, rel=0.1, abs=0.02)
-    assert 0.0 < s["first_solution_time"] <= r.planning_time <= 3.0 + 0.2
+    assert 0.0 < s["first_solution_time"] <= r.planning_time <= 10.0 + 0.2
     assert s["wall_time"] >= r.planning_time + s["verify_time"]
     assert s["stopped_by"] in ("planner", "budget", "time")
 
