@@ -132,3 +132,31 @@ def test_plan_from_four_threads_keeps_results_apart() -> None:
     for s in seeds:
         assert together[s].seed == s and together[s].solved
         assert np.array_equal(together[s].states, alone[s].states)
+
+
+WRITER = """
+import sys, time
+from nhplan.render.files import atomic_write
+
+def slow(fh):
+    for _ in range(200):
+        fh.write(b"x" * 4096)
+        fh.flush()
+        time.sleep(0.01)
+
+print("writing", flush=True)
+atomic_write(sys.argv[1], slow)
+"""
+
+
+def test_a_writer_killed_mid_write_leaves_the_old_file_and_nothing_else(tmp_path: Path) -> None:
+    out = tmp_path / "path.json"
+    out.write_text('{"old": true}')
+    proc = subprocess.Popen([sys.executable, "-c", WRITER, str(out)], stdout=subprocess.PIPE,
+                            text=True, cwd=REPO)
+    assert proc.stdout is not None and proc.stdout.readline().strip() == "writing"
+    time.sleep(0.5)  # well inside the 2 s of writing
+    proc.kill()
+    proc.wait(timeout=10)
+    assert out.read_text() == '{"old": true}'
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["path.json"]
