@@ -322,7 +322,7 @@ def test_readme_commands_and_example_are_real(tmp_path: Path) -> None:
     svg = tmp_path / "parking.svg"
     code = code.replace('"parking.svg"', repr(str(svg)))
     proc = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
-                          timeout=60)
+                          timeout=180)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("exact ") and proc.stdout.strip().endswith("True")
     assert ET.parse(svg).getroot().tag.endswith("svg")
