@@ -38,6 +38,12 @@ def plan(
     planner_options: dict[str, Any] | None = None,
     motion_validation: str | None = None,
     goal_tolerance: tuple[float, float] | None = None,
+    dynamics: str | None = None,
+    integrator: str | None = None,
+    propagation_step: float | None = None,
+    control_duration: tuple[int, int] | None = None,
+    control_samples: int | None = None,
+    tree_metric: str | None = None,
 ) -> Result:
     """Plan a path for ``vehicle`` from ``start`` to ``goal`` in ``world``.
 
@@ -83,7 +89,10 @@ def plan(
     motion_validation
         ``"batch"`` (default) or ``"per_state"`` (OMPL planners; the slow baseline).
     goal_tolerance
-        ``(position m, heading rad)`` around the goal pose.
+        ``(position m, heading rad)`` around the goal pose (kinodynamic planners default to
+        0.5 m / 0.2 rad).
+    dynamics, integrator, propagation_step, control_duration, control_samples, tree_metric
+        Kinodynamic planners (``control-*``): see :class:`~nhplan.PlannerConfig`.
 
     Returns
     -------
@@ -120,5 +129,11 @@ def plan(
         record_tree=record_tree,
         verbose=verbose,
         planner_options=planner_options or {},
+        dynamics=dynamics,
+        integrator=integrator,
+        propagation_step=propagation_step,
+        control_duration=control_duration,
+        control_samples=control_samples,
+        tree_metric=tree_metric,
     )
     return Planner(world, vehicle, config).plan(start, goal, goal_tolerance=goal_tolerance)

@@ -25,7 +25,14 @@ from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.planning.backend import Backend, Outcome
 from nhplan.planning.isolation import run_isolated
-from nhplan.planning.problem import GoalRegion, PlannerConfig, PoseLike, Problem, as_vehicle
+from nhplan.planning.problem import (
+    GoalRegion,
+    PlannerConfig,
+    PoseLike,
+    Problem,
+    as_vehicle,
+    kinodynamic_goal,
+)
 from nhplan.planning.registry import PlannerSpec, check_config, resolve
 from nhplan.planning.result import Result, Status
 from nhplan.trajectory import Trajectory
@@ -169,6 +176,8 @@ class Planner:
         spec, config = self.resolved(**changes)
         problem = Problem.create(self.world, self.vehicle, start, goal,
                                  goal_tolerance=goal_tolerance)
+        if spec.kind == "kinodynamic":  # integrated controls reach a region, not a pose
+            problem = kinodynamic_goal(problem, goal_tolerance)
         local = self._to_local(problem)
         deadline = t_call + config.time_limit
         backend: Backend = spec.load()

@@ -25,7 +25,14 @@ from nhplan.world import World
 if TYPE_CHECKING:  # pragma: no cover
     from shapely.geometry.base import BaseGeometry
 
-__all__ = ["GoalRegion", "PlannerConfig", "Problem", "as_vehicle"]
+__all__ = [
+    "DEFAULT_KINODYNAMIC_TOLERANCE",
+    "GoalRegion",
+    "PlannerConfig",
+    "Problem",
+    "as_vehicle",
+    "kinodynamic_goal",
+]
 
 PoseLike = Pose | ArrayLike
 
@@ -292,6 +299,25 @@ class PlannerConfig:
         Show the planner's progress on stderr.
     planner_options
         Planner-specific settings by name; unknown names raise :class:`InputError`.
+    dynamics
+        Kinodynamic planners: ``"kinematic"`` (state ``x, y, yaw``; controls speed and steering
+        angle) or ``"second_order"`` (state ``x, y, yaw, v, steer``; controls acceleration and
+        steering rate; starts and parks stopped).  Default ``"kinematic"``.
+    integrator
+        Kinodynamic planners: a name from :data:`nhplan.dynamics.INTEGRATORS` (default
+        ``"rk4"``).
+    propagation_step
+        Kinodynamic planners: the integration step (s) > 0 (default: the step over which the
+        car moves at most 0.05 m at full speed).
+    control_duration
+        Kinodynamic planners: ``(min, max)`` number of propagation steps a sampled control is
+        held, integers with ``1 <= min <= max``.
+    control_samples
+        Kinodynamic planners: controls tried per extension, the one ending nearest the target
+        is kept (control-based sampling); an integer >= 1.
+    tree_metric
+        Kinodynamic planners: the distance their tree uses to pick the node to extend:
+        ``"se2"``, ``"dubins"`` or ``"reeds_shepp"``.
 
     Examples
     --------
@@ -312,6 +338,12 @@ class PlannerConfig:
     record_tree: bool = False
     verbose: bool = False
     planner_options: Mapping[str, Any] = field(default_factory=dict)
+    dynamics: str | None = None
+    integrator: str | None = None
+    propagation_step: float | None = None
+    control_duration: tuple[int, int] | None = None
+    control_samples: int | None = None
+    tree_metric: str | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.planner, str):
@@ -354,6 +386,7 @@ class PlannerConfig:
             raise InputError("must be a mapping of option names to values",
                              field="planner_options")
         object.__setattr__(self, "planner_options", dict(self.planner_options))
+        _check_kinodynamic(self)
 
     def given(self) -> dict[str, Any]:
         """The settings that differ from the defaults, by name (what a planner must honour).
@@ -386,3 +419,90 @@ class PlannerConfig:
                     f"unknown setting '{name}' (known: {', '.join(sorted(known))})", field=name
                 )
         return replace(self, **changes)
+
+
+#: Names :attr:`PlannerConfig.dynamics` accepts.
+DYNAMICS = ("kinematic", "second_order")
+#: Names :attr:`PlannerConfig.tree_metric` accepts.
+TREE_METRICS = ("se2", "dubins", "reeds_shepp")
+
+
+def _check_kinodynamic(config: PlannerConfig) -> None:
+    """Refuse bad kinodynamic settings with an error naming the field."""
+    if config.dynamics is not None and config.dynamics not in DYNAMICS:
+        raise InputError(f"unknown dynamics {config.dynamics!r} (known: {', '.join(DYNAMICS)})",
+                         field="dynamics")
+    if config.integrator is not None:
+        from nhplan.dynamics import INTEGRATORS
+
+        if config.integrator not in INTEGRATORS:
+            raise InputError(
+                f"unknown integrator {config.integrator!r} (known: {', '.join(sorted(INTEGRATORS))})",
+                field="integrator",
+            )
+        if config.integrator == "exact" and config.dynamics == "second_order":
+            raise InputError("'exact' integrates the kinematic car only", field="integrator")
+    step = config.propagation_step
+    if step is not None and (
+        isinstance(step, bool) or not isinstance(step, (int, float)) or not math.isfinite(step)
+        or step <= 0
+    ):
+        raise InputError(f"must be a positive number of seconds, got {step!r}",
+                         field="propagation_step")
+    if config.control_duration is not None:
+        try:
+            lo, hi = config.control_duration
+        except (TypeError, ValueError):
+            raise InputError(f"must be (min, max) steps, got {config.control_duration!r}",
+                             field="control_duration") from None
+        if any(isinstance(v, bool) or not isinstance(v, (int, np.integer)) for v in (lo, hi)):
+            raise InputError(f"must be whole numbers of steps, got {config.control_duration!r}",
+                             field="control_duration")
+        if lo < 1 or hi < lo:
+            raise InputError(
+                f"needs 1 <= min <= max steps, got ({lo}, {hi}) (empty or inverted range)",
+                field="control_duration",
+            )
+        object.__setattr__(config, "control_duration", (int(lo), int(hi)))
+    k = config.control_samples
+    if k is not None and (isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1):
+        raise InputError(f"must be an integer >= 1, got {k!r}", field="control_samples")
+    if config.tree_metric is not None and config.tree_metric not in TREE_METRICS:
+        raise InputError(
+            f"unknown tree metric {config.tree_metric!r} (known: {', '.join(TREE_METRICS)})",
+            field="tree_metric",
+        )
+
+
+#: ``(position m, heading rad)`` goal tolerance of kinodynamic planners when none is given.
+DEFAULT_KINODYNAMIC_TOLERANCE = (0.5, 0.2)
+
+
+def kinodynamic_goal(problem: Problem, goal_tolerance: tuple[float, float] | None) -> Problem:
+    """``problem`` with the goal region a kinodynamic planner needs.
+
+    Integrated controls reach a region, not a pose: without a tolerance (and without a goal
+    polygon) the goal gets :data:`DEFAULT_KINODYNAMIC_TOLERANCE`; a given tolerance must be
+    > 0 in position and heading.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> p = Problem.create(nhplan.load_world("maps/open_field.yaml"))
+    >>> g = kinodynamic_goal(p, None).goal
+    >>> g.position_tolerance, g.heading_tolerance
+    (0.5, 0.2)
+    """
+    g = problem.goal
+    if goal_tolerance is not None:
+        pos, head = (float(v) for v in goal_tolerance)
+        if not (pos > 0 and head > 0):
+            raise InputError(
+                f"kinodynamic planners need a goal tolerance > 0, got ({pos:g}, {head:g})",
+                field="goal_tolerance",
+            )
+        return problem
+    if g.is_pose:
+        pos, head = DEFAULT_KINODYNAMIC_TOLERANCE
+        return replace(problem, goal=replace(g, position_tolerance=pos, heading_tolerance=head))
+    return problem

@@ -178,6 +178,61 @@ SPECS: dict[str, PlannerSpec] = {
     )
 }
 
+_KINO_SETTINGS = frozenset({
+    "metric", "resolution", "margin", "planner_options", "dynamics", "integrator",
+    "propagation_step", "control_duration", "control_samples", "tree_metric",
+})
+_MODEL_OPTIONS = frozenset({"v_max", "max_accel", "max_steer_rate", "goal_speed"})
+
+
+def _control(name: str, description: str) -> PlannerSpec:
+    return PlannerSpec(
+        name=name, description=description, family="ompl-control", kind="kinodynamic",
+        metrics=("reeds_shepp", "dubins"), anytime=False, deterministic=True,
+        symmetric_metric=False, vehicles=("car",), settings=_KINO_SETTINGS,
+        options=_MODEL_OPTIONS | {"goal_bias", "range", "max_iterations"},
+        backend="nhplan.planning.ompl.control:BACKEND", isolated=True,
+    )
+
+
+def _curve_rrt(name: str, metric: str, description: str) -> PlannerSpec:
+    return PlannerSpec(
+        name=name, description=description, family="curve-rrt", kind="geometric",
+        metrics=(metric,), anytime=False, deterministic=True, symmetric_metric=False,
+        vehicles=("car", "rigid"), settings=frozenset({"metric", "resolution", "margin",
+                                                       "planner_options"}),
+        options=frozenset({"range", "goal_bias", "max_iterations"}),
+        backend="nhplan.planning.kinodynamic.curve_rrt:BACKEND", isolated=False,
+    )
+
+
+SPECS.update({
+    s.name: s
+    for s in (
+        _control("control-rrt", "OMPL's control RRT: integrated controls (control-based "
+                 "sampling), goal region; not optimal"),
+        _control("control-est", "OMPL's control EST: expands sparse regions of its tree of "
+                 "integrated controls"),
+        _control("control-kpiece", "OMPL's control KPIECE: expands the tree's exterior cells of "
+                 "a grid projection"),
+        PlannerSpec(
+            name="control-sst",
+            description="nhplan's SST: best-near selection and witness pruning over batched "
+            "propagation; anytime, asymptotically near-optimal",
+            family="kinodynamic", kind="kinodynamic", metrics=("reeds_shepp", "dubins"),
+            anytime=True, deterministic=True, symmetric_metric=False, vehicles=("car",),
+            settings=_KINO_SETTINGS,
+            options=_MODEL_OPTIONS | {"delta_bn", "delta_s", "goal_bias", "batch",
+                                      "max_iterations", "improve_iterations", "shoot_radius"},
+            backend="nhplan.planning.kinodynamic.sst:BACKEND", isolated=False,
+        ),
+        _curve_rrt("dubins-rrt", "dubins", "RRT extending along exact Dubins curves for a "
+                   "bounded length, exact connection to the goal"),
+        _curve_rrt("rs-rrt", "reeds_shepp", "RRT extending along exact Reeds-Shepp curves for "
+                   "a bounded length, exact connection to the goal"),
+    )
+})
+
 #: Planner name -> one-line description (``auto`` first).
 PLANNERS: dict[str, str] = {
     "auto": "the default: " + ", ".join(f"{p} for {m}" for m, p in AUTO_PLANNERS.items()),

@@ -1,0 +1,276 @@
+"""What every kinodynamic backend shares: the model, the step, the goal test and the output.
+
+A kinodynamic planner integrates sampled constant controls with a model of
+:mod:`nhplan.dynamics` (``dynamics="kinematic"``: state ``x, y, yaw``, controls ``v, steer``;
+``"second_order"``: state ``x, y, yaw, v, steer``, controls ``accel, steer_rate``).  Every
+control is held for a whole number of propagation steps ``dt`` (``control_duration``), except
+the curves a planner steers exactly (a Reeds-Shepp shot to the goal), whose last step is
+shortened.
+
+Safety between steps: the checker's footprint is inflated by
+:func:`~nhplan.collision.margin.motion_margin` for the longest step the car can drive,
+``max_speed * dt`` (at most ``resolution``, 0.05 m by default), so every state a planner
+accepts is free together with the motion that led to it.
+
+Output: the tree's edges ``(control, duration)`` are integrated once more from the start with
+the declared integrator, one integrator step per output motion (sub-steps of ``dt`` where
+``dt`` would move the car more than 0.05 m), so that re-integrating the result's
+``controls`` over its ``times`` reproduces its states.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nhplan.collision.margin import motion_margin
+from nhplan.dynamics import KinematicCar, SecondOrderCar, get_integrator
+from nhplan.dynamics.base import DynamicsModel
+from nhplan.dynamics.integrators import wrap_yaw
+from nhplan.errors import InputError
+from nhplan.geometry import wrap_angle
+from nhplan.planning.backend import CheckerSource, ValidityChecker
+from nhplan.planning.problem import PlannerConfig, Problem
+from nhplan.trajectory import Trajectory, motion_gears, motion_lengths
+from nhplan.vehicles import VehicleModel
+
+__all__ = [
+    "DEFAULT_RESOLUTION",
+    "MODEL_OPTIONS",
+    "Edge",
+    "KinoSetup",
+    "build_setup",
+    "kinodynamic_margins",
+    "make_model",
+    "trajectory_of",
+]
+
+#: Longest step (m) the car may drive between two checks by default.
+DEFAULT_RESOLUTION = 0.05
+#: Default ``control_duration`` in propagation steps.
+DEFAULT_DURATION = (4, 40)
+#: Largest spacing (m) of the output states.
+OUTPUT_SPACING = 0.05
+#: Default speed (m/s) below which the second-order car counts as stopped at the goal.
+DEFAULT_GOAL_SPEED = 0.25
+#: Default rate limits of the second-order car.
+DEFAULT_MAX_ACCEL = 1.5
+DEFAULT_MAX_STEER_RATE = 1.0
+#: ``planner_options`` every kinodynamic planner knows (they shape the model and goal).
+MODEL_OPTIONS = frozenset({"v_max", "max_accel", "max_steer_rate", "goal_speed"})
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Edge:
+    """One constant control held for ``duration`` seconds, integrated in steps of ``dt``."""
+
+    control: FloatArray
+    duration: float
+
+
+def _option(config: PlannerConfig, name: str, default: float) -> float:
+    value = config.planner_options.get(name, default)
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"must be a number, got {value!r}", field=f"planner_options.{name}") from None
+    if not (math.isfinite(f) and f > 0):
+        raise InputError(f"must be > 0, got {value!r}", field=f"planner_options.{name}")
+    return f
+
+
+def make_model(vehicle: VehicleModel, config: PlannerConfig) -> DynamicsModel:
+    """The dynamics model ``config`` asks for, for ``vehicle`` (a one-body car).
+
+    ``metric == "dubins"`` drives forward only; otherwise the car may also reverse.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> make_model(vehicle("car"), PlannerConfig(dynamics="second_order")).state_names
+    ('x', 'y', 'yaw', 'v', 'steer')
+    """
+    from nhplan.vehicles import Car
+
+    if not isinstance(vehicle, Car):
+        raise InputError("kinodynamic planners need a car model (wheelbase, steering limit)",
+                         field="vehicle")
+    reverse = config.metric != "dubins"
+    v_max = _option(config, "v_max", vehicle.max_speed)
+    if (config.dynamics or "kinematic") == "kinematic":
+        return KinematicCar.for_car(vehicle, v_max=v_max, reverse=reverse)
+    return SecondOrderCar.for_car(
+        vehicle,
+        max_accel=_option(config, "max_accel", DEFAULT_MAX_ACCEL),
+        max_steer_rate=_option(config, "max_steer_rate", DEFAULT_MAX_STEER_RATE),
+        v_max=v_max,
+        reverse=reverse,
+    )
+
+
+def _step_and_length(model: DynamicsModel, config: PlannerConfig) -> tuple[float, float]:
+    """``(dt, longest step in metres)`` for ``config``."""
+    if config.propagation_step is not None:
+        dt = float(config.propagation_step)
+        return dt, model.max_speed * dt
+    step = config.resolution or DEFAULT_RESOLUTION
+    return step / model.max_speed, step
+
+
+def kinodynamic_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
+    """The footprint margin of a kinodynamic planner's checks (the backend's ``margins``).
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> m = kinodynamic_margins(vehicle("car"), PlannerConfig())
+    >>> 0 < m[0] < 0.1
+    True
+    """
+    model = make_model(vehicle, config)
+    _, length = _step_and_length(model, config)
+    return ((config.margin or 0.0) + motion_margin(vehicle, length) + 1e-3,)
+
+
+@dataclass
+class KinoSetup:
+    """The resolved kinodynamic problem a backend plans (local frame).
+
+    Attributes
+    ----------
+    model, method, dt
+        The dynamics model, the integrator name and the propagation step (s).
+    duration
+        ``(min, max)`` steps a sampled control is held.
+    samples
+        Controls tried per extension.
+    tree_metric
+        ``"se2"``, ``"dubins"`` or ``"reeds_shepp"``.
+    start
+        The start state ``(n,)`` (the second-order car starts stopped, wheels straight).
+    checker, step_length
+        The inflated checker and the longest step (m) it was inflated for.
+    goal_speed
+        Largest ``|v|`` at the goal (second-order car; ``inf`` for the kinematic car).
+    """
+
+    model: DynamicsModel
+    dynamics: str
+    method: str
+    dt: float
+    duration: tuple[int, int]
+    samples: int
+    tree_metric: str
+    start: FloatArray
+    goal_pose: FloatArray
+    position_tolerance: float
+    heading_tolerance: float
+    goal_speed: float
+    checker: ValidityChecker
+    step_length: float
+    bounds: tuple[float, float, float, float]
+
+    def in_goal(self, states: FloatArray) -> NDArray[np.bool_]:
+        """Which states ``(K, n)`` lie in the goal region (and are stopped, second order)."""
+        s = np.atleast_2d(states)
+        g = self.goal_pose
+        ok = np.hypot(s[:, 0] - g[0], s[:, 1] - g[1]) <= self.position_tolerance
+        ok &= np.abs(wrap_angle(s[:, 2] - g[2])) <= self.heading_tolerance
+        if s.shape[1] > 3:
+            ok &= np.abs(s[:, 3]) <= self.goal_speed
+        return np.asarray(ok, dtype=bool)
+
+    def info(self, edges: list[Edge]) -> dict[str, Any]:
+        """The JSON block describing the dynamics and the control segments of a path."""
+        return {
+            "dynamics": self.dynamics,
+            "integrator": self.method,
+            "propagation_step": self.dt,
+            "dynamic_state_names": list(self.model.state_names),
+            "control_names": list(self.model.control_names),
+            "control_segments": [[*map(float, e.control), float(e.duration)] for e in edges],
+            "goal_speed": None if math.isinf(self.goal_speed) else self.goal_speed,
+        }
+
+
+def build_setup(problem: Problem, checkers: CheckerSource, config: PlannerConfig,
+                default_samples: int) -> KinoSetup:
+    """Resolve the kinodynamic settings of ``config`` for ``problem`` (local frame)."""
+    model = make_model(problem.vehicle, config)
+    dynamics = config.dynamics or "kinematic"
+    method = config.integrator or "rk4"
+    if method == "exact" and dynamics != "kinematic":
+        raise InputError("'exact' integrates the kinematic car only", field="integrator")
+    get_integrator(method)
+    dt, length = _step_and_length(model, config)
+    checker = checkers.checker(kinodynamic_margins(problem.vehicle, config)[0])
+    start = np.zeros(len(model.state_names))
+    start[:3] = problem.start.as_array()
+    g = problem.goal
+    if g.polygon is not None or g.heading_interval is not None:
+        raise InputError("kinodynamic planners take a goal pose with tolerances",
+                         field="goal_region")
+    goal_speed = _option(config, "goal_speed", DEFAULT_GOAL_SPEED) if dynamics != "kinematic" \
+        else math.inf
+    b = problem.world.bounds
+    return KinoSetup(
+        model=model, dynamics=dynamics, method=method, dt=dt,
+        duration=config.control_duration or DEFAULT_DURATION,
+        samples=config.control_samples or default_samples,
+        tree_metric=config.tree_metric or "se2",
+        start=start, goal_pose=g.pose.as_array(),
+        position_tolerance=g.position_tolerance, heading_tolerance=g.heading_tolerance,
+        goal_speed=goal_speed, checker=checker, step_length=length,
+        bounds=(b.xmin, b.ymin, b.xmax, b.ymax),
+    )
+
+
+def trajectory_of(setup: KinoSetup, edges: list[Edge]) -> tuple[Trajectory, FloatArray]:
+    """Integrate ``edges`` from the start: the output path and its full dynamic states.
+
+    Each edge is cut into steps of at most ``dt`` (and at most :data:`OUTPUT_SPACING` metres);
+    the last step of an edge is shortened so it ends at the edge's duration.  Every output
+    motion is one step of the integrator with one control, so the result's ``controls`` and
+    ``times`` reproduce its states.
+
+    Returns
+    -------
+    (Trajectory, ndarray)
+        The configuration path (``x, y, yaw``, with ``times`` and per-motion ``controls``) and
+        the full states ``(N, n)``.
+    """
+    model = setup.model
+    step = get_integrator(setup.method)
+    sub = max(1, math.ceil(setup.step_length / OUTPUT_SPACING - 1e-9))
+    h = setup.dt / sub
+    x = setup.start.copy()
+    states = [x.copy()]
+    times = [0.0]
+    controls = []
+    t = 0.0
+    for e in edges:
+        n = max(1, math.ceil(e.duration / h - 1e-9))
+        for k in range(n):
+            hk = min(h, e.duration - k * h)
+            x = wrap_yaw(model, model.saturate(step(model, x[None, :], e.control[None, :], hk)))[0]
+            t += hk
+            states.append(x.copy())
+            times.append(t)
+            controls.append(e.control)
+    full = np.array(states)
+    cfg = full[:, :3].copy()
+    m = len(model.control_names)
+    traj = Trajectory(
+        cfg,
+        motion_gears(cfg) if len(cfg) > 1 else np.zeros(0, np.int8),
+        float(np.sum(motion_lengths(cfg))) if len(cfg) > 1 else 0.0,
+        np.array(times),
+        np.array(controls).reshape(-1, m),
+    )
+    return traj, full

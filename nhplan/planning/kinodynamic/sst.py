@@ -1,0 +1,213 @@
+"""nhplan's own SST (Stable Sparse RRT; Li, Littlefield and Bekris 2016) over batched propagation.
+
+SST grows a tree of integrated controls and keeps it sparse: **best-near selection** extends,
+for each random target, the cheapest active node within ``delta_bn`` of it (the nearest node
+when none is that close), and **witness-based pruning** keeps at most one active node per
+``delta_s``-ball around a witness state, the cheapest to reach; a node beaten by a cheaper one
+becomes inactive and, once it has no children, is removed with its inactive ancestors.  The
+tree thus stays small while its costs keep falling: SST is asymptotically near-optimal.
+
+Batching.  Each iteration draws ``batch`` targets, selects their nodes and integrates
+``control_samples`` random controls from each (random durations in ``control_duration``
+steps) in one :func:`~nhplan.dynamics.propagate_while_valid` call, which checks every step of
+every control with one batched validity call per chunk.  A control that hits an obstacle keeps
+its free prefix.  Of the controls of one target, the one ending nearest the target is kept
+(control-based sampling), then the witness test decides.  For the kinematic car, nodes that
+land near the goal also try the exact Reeds-Shepp (or Dubins, forward only) curve to the goal
+pose, integrated as its piecewise-constant controls (full lock or straight at full speed).
+
+Determinism: a seeded run draws from ``numpy.random.default_rng(seed)`` only, and stops by work
+(``improve_iterations`` batches after the first solution, default
+:data:`SEEDED_IMPROVE_ITERATIONS`) unless the clock stops it first (``stopped_by == "time"``).
+The cost is the path length (m).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nhplan.dynamics import propagate_while_valid
+from nhplan.errors import InputError
+from nhplan.planning.backend import CheckerSource, Outcome
+from nhplan.planning.kinodynamic.setup import (
+    DEFAULT_RESOLUTION,
+    Edge,
+    build_setup,
+    kinodynamic_margins,
+    trajectory_of,
+)
+from nhplan.planning.kinodynamic.tree import Tree, shoot_to_goal
+from nhplan.planning.problem import PlannerConfig, Problem
+from nhplan.trajectory import Trajectory
+from nhplan.vehicles import VehicleModel
+
+__all__ = ["BACKEND", "DEFAULT_RESOLUTION", "OPTIONS", "SEEDED_IMPROVE_ITERATIONS", "SST"]
+
+#: Batches a seeded run spends improving after its first solution (when no budget is given).
+SEEDED_IMPROVE_ITERATIONS = 400
+#: ``planner_options`` of control-sst (with the model options of the setup).
+OPTIONS = frozenset({"delta_bn", "delta_s", "goal_bias", "batch", "max_iterations",
+                     "improve_iterations", "shoot_radius"})
+
+FloatArray = NDArray[np.float64]
+
+
+def _num(options: dict[str, Any], name: str, default: float, *, integer: bool = False) -> Any:
+    value = options.get(name, default)
+    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+    if integer:
+        ok = ok and float(value).is_integer()
+    if not ok or not math.isfinite(float(value)) or float(value) < 0:
+        raise InputError(f"must be a non-negative number, got {value!r}",
+                         field=f"planner_options.{name}")
+    return int(value) if integer else float(value)
+
+
+class SST:
+    """The SST backend (``control-sst``); see the module documentation.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> world = nhplan.load_world("maps/open_field.yaml")
+    >>> r = nhplan.plan(world, planner="control-sst", seed=1, time_limit=20)
+    >>> r.status.value, r.feasible
+    ('exact', True)
+    """
+
+    def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
+        """The footprint margin of the checks: clearance plus the step's motion margin."""
+        return kinodynamic_margins(vehicle, config)
+
+    def solve(self, problem: Problem, checkers: CheckerSource, config: PlannerConfig,
+              deadline: float) -> Outcome:
+        """Plan ``problem`` (local frame) until ``deadline`` or the work budget."""
+        t_begin = time.perf_counter()
+        opts = dict(config.planner_options)
+        ks = build_setup(problem, checkers, config, default_samples=4)
+        r_min = float(ks.model.min_turning_radius)
+        delta_bn = _num(opts, "delta_bn", 1.0)
+        delta_s = _num(opts, "delta_s", 0.4)
+        goal_bias = _num(opts, "goal_bias", 0.05)
+        batch = max(1, _num(opts, "batch", 16, integer=True))
+        max_iter = opts.get("max_iterations")
+        max_iter = None if max_iter is None else _num(opts, "max_iterations", 0, integer=True)
+        improve = opts.get("improve_iterations")
+        if improve is not None:
+            improve = _num(opts, "improve_iterations", 0, integer=True)
+        elif config.seed is not None and max_iter is None:
+            improve = SEEDED_IMPROVE_ITERATIONS
+        shoot_radius = _num(opts, "shoot_radius", 8.0 * r_min)
+        rng = np.random.default_rng(config.seed)
+        tree = Tree(ks, r_min)
+        tree.add_witness(ks.start)
+        stats: dict[str, Any] = {"propagations": 0, "propagated_steps": 0, "shots": 0,
+                                 "pruned": 0, "rejected": 0}
+        best_cost = math.inf
+        best_edges: list[Edge] | None = None
+        first_time: float | None = None
+        first_cost: float | None = None
+        first_iter = 0
+        costs: list[tuple[float, float]] = []
+        stopped = "planner"
+        it = 0
+        t_search = time.perf_counter()
+        prop_time = 0.0
+        while True:
+            now = time.perf_counter()
+            if now >= deadline:
+                stopped = "time"
+                break
+            if max_iter is not None and it >= max_iter:
+                stopped = "budget"
+                break
+            if improve is not None and first_time is not None and it - first_iter >= improve:
+                stopped = "budget"
+                break
+            it += 1
+            targets = tree.sample_targets(rng, batch, goal_bias)
+            sel = tree.best_near(targets, delta_bn)
+            k = ks.samples
+            parents = np.repeat(sel, k)
+            u = rng.uniform(ks.model.low, ks.model.high, size=(len(parents), len(ks.model.low)))
+            steps = rng.integers(ks.duration[0], ks.duration[1] + 1, size=len(parents))
+            t0 = time.perf_counter()
+            prop = propagate_while_valid(
+                ks.model, tree.X[parents], u, steps * ks.dt, ks.dt, ks.method, ks.checker,
+                max_step=ks.step_length,
+            )
+            prop_time += time.perf_counter() - t0
+            stats["propagations"] += len(parents)
+            stats["propagated_steps"] += int(np.maximum(prop.last_valid, 0).sum())
+            ends = prop.final_states
+            used = np.maximum(prop.last_valid, 0)
+            gap = tree.target_distance(ends, np.repeat(targets, k, axis=0))
+            gap[used < 1] = np.inf
+            gap = gap.reshape(batch, k)
+            pick = np.argmin(gap, axis=1)
+            new_nodes = []
+            for b in range(batch):
+                j = b * k + int(pick[b])
+                if not math.isfinite(gap[b, pick[b]]):
+                    continue
+                duration = float(used[j]) * ks.dt
+                node = tree.try_add(int(parents[j]), ends[j], u[j], duration, delta_s, stats)
+                if node is None:
+                    continue
+                new_nodes.append(node)
+                if ks.in_goal(ends[j][None, :])[0] and tree.cost[node] < best_cost:
+                    best_cost = float(tree.cost[node])
+                    best_edges = tree.edges_to(node)
+            if ks.dynamics == "kinematic" and new_nodes:
+                t0 = time.perf_counter()
+                shot = shoot_to_goal(tree, new_nodes, shoot_radius, stats)
+                prop_time += time.perf_counter() - t0
+                if shot is not None and shot[0] < best_cost:
+                    best_cost, best_edges = shot
+            if best_edges is not None and (not costs or best_cost < costs[-1][1]):
+                costs.append((time.perf_counter() - t_begin, best_cost))
+                if first_time is None:
+                    first_time, first_cost, first_iter = costs[-1][0], best_cost, it
+        t_searched = time.perf_counter()
+        traj = Trajectory.empty()
+        full = None
+        info: dict[str, Any] = {}
+        if best_edges is not None:
+            traj, full = trajectory_of(ks, best_edges)
+            info = ks.info(best_edges)
+            info["dynamic_states"] = full
+        t_end = time.perf_counter()
+        status = "exact" if best_edges is not None else (
+            "timeout" if stopped == "time" else "no_solution")
+        stats.update({
+            "setup_time": t_search - t_begin,
+            "search_time": t_searched - t_search,
+            "first_solution_time": first_time,
+            "polish_time": t_end - t_searched,
+            "first_solution_length": first_cost,
+            "stopped_by": stopped,
+            "iterations": it,
+            "tree_vertices": tree.size,
+            "tree_active": int(tree.active[: tree.size].sum()),
+            "witnesses": tree.n_witness,
+            "cost_history": costs,
+            "propagation_time": prop_time,
+            "propagations_per_s": stats["propagations"] / prop_time if prop_time else 0.0,
+            "steps_per_s": stats["propagated_steps"] / prop_time if prop_time else 0.0,
+            "margin": ks.checker.margin,
+            "control_samples": ks.samples,
+            "tree_metric": ks.tree_metric,
+        })
+        if info:
+            stats["kinodynamic"] = info
+        edges = tree.edges_xy() if config.record_tree else None
+        return Outcome(status, traj, t_end - t_begin, stats, edges)
+
+
+#: The backend object the registry names.
+BACKEND = SST()

@@ -1,0 +1,284 @@
+"""The tree of integrated controls that :mod:`~nhplan.planning.kinodynamic.sst` grows.
+
+Flat numpy arrays (states, parents, costs, controls, durations, flags) that double when full;
+nearest-neighbour queries are brute force over the arrays (vectorized), which at the tree
+sizes SST keeps (a few ten thousand nodes) costs less than a kd-tree rebuild per batch.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nhplan.dynamics import propagate_while_valid
+from nhplan.geometry import wrap_angle
+from nhplan.planning.kinodynamic.setup import Edge, KinoSetup
+
+__all__ = ["Tree", "shoot_to_goal"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+#: Candidates by SE(2) distance that the Dubins/Reeds-Shepp tree metrics re-rank.
+_RERANK = 12
+
+
+class Tree:
+    """Nodes, witnesses and the queries SST needs.
+
+    Parameters
+    ----------
+    setup
+        The resolved kinodynamic problem (model, metric, bounds, start).
+    radius
+        The car's minimum turning radius (m): scales heading differences in the SE(2)
+        distance (a heading error of 1 rad counts as ``radius`` metres).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nhplan.planning.kinodynamic.setup import KinoSetup
+    >>> from nhplan.dynamics import KinematicCar
+    >>> ks = KinoSetup(KinematicCar(2.5, 0.5, -2, 2), "kinematic", "rk4", 0.025, (2, 4), 1,
+    ...                "se2", np.zeros(3), np.ones(3), 0.5, 0.2, np.inf, None, 0.05,
+    ...                (0, 0, 10, 10))
+    >>> t = Tree(ks, 4.6)
+    >>> t.size, t.best_near(np.array([[1.0, 0.0, 0.0]]), 1.0).tolist()
+    (1, [0])
+    """
+
+    def __init__(self, setup: KinoSetup, radius: float) -> None:
+        self.ks = setup
+        n = len(setup.start)
+        m = len(setup.model.low)
+        cap = 1024
+        self.X = np.zeros((cap, n))
+        self.parent = np.full(cap, -1, dtype=np.int64)
+        self.cost = np.zeros(cap)
+        self.U = np.zeros((cap, m))
+        self.D = np.zeros(cap)
+        self.active = np.zeros(cap, dtype=bool)
+        self.alive = np.zeros(cap, dtype=bool)
+        self.children = np.zeros(cap, dtype=np.int64)
+        self.X[0] = setup.start
+        self.active[0] = self.alive[0] = True
+        self.size = 1
+        self.radius = float(radius)
+        self.W = np.zeros((cap, n))
+        self.rep = np.full(cap, -1, dtype=np.int64)
+        self.n_witness = 0
+        lo = setup.model.state_low[3:] if n > 3 else np.zeros(0)
+        hi = setup.model.state_high[3:] if n > 3 else np.zeros(0)
+        self._rate_low, self._rate_high = lo, hi
+        from nhplan import metrics
+
+        self._metric: Any = (
+            metrics.dubins_distance if setup.tree_metric == "dubins"
+            else metrics.reeds_shepp_distance
+        )
+
+    # --- distances ----------------------------------------------------------------------------
+    def _se2(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        d = np.square(a[..., 0] - b[..., 0]) + np.square(a[..., 1] - b[..., 1])
+        d = d + np.square(self.radius * wrap_angle(a[..., 2] - b[..., 2]))
+        if a.shape[-1] > 3:
+            d = d + np.sum(np.square(a[..., 3:] - b[..., 3:]), axis=-1)
+        return np.asarray(np.sqrt(d), dtype=float)
+
+    def target_distance(self, ends: FloatArray, targets: FloatArray) -> FloatArray:
+        """Distance from each end state to its target (rows paired), in the tree metric."""
+        if self.ks.tree_metric == "se2":
+            return self._se2(ends, targets)
+        d = np.asarray(self._metric(ends[:, :3], targets[:, :3], self.radius), dtype=float)
+        if ends.shape[1] > 3:
+            d = d + np.sqrt(np.sum(np.square(ends[:, 3:] - targets[:, 3:]), axis=1))
+        return d
+
+    # --- sampling and selection ---------------------------------------------------------------
+    def sample_targets(self, rng: np.random.Generator, count: int, goal_bias: float) -> FloatArray:
+        """``count`` random states in the bounds; a fraction ``goal_bias`` is the goal (stopped)."""
+        x0, y0, x1, y1 = self.ks.bounds
+        n = self.X.shape[1]
+        t = np.empty((count, n))
+        t[:, 0] = rng.uniform(x0, x1, count)
+        t[:, 1] = rng.uniform(y0, y1, count)
+        t[:, 2] = rng.uniform(-math.pi, math.pi, count)
+        if n > 3:
+            t[:, 3:] = rng.uniform(self._rate_low, self._rate_high, size=(count, n - 3))
+        goal = rng.random(count) < goal_bias
+        if goal.any():
+            t[goal, :3] = self.ks.goal_pose
+            if n > 3:
+                t[goal, 3:] = 0.0
+        return t
+
+    def best_near(self, targets: FloatArray, delta_bn: float) -> IntArray:
+        """For each target, the cheapest active node within ``delta_bn`` (SE(2)), else the
+        nearest active node in the tree metric."""
+        idx = np.flatnonzero(self.active[: self.size])
+        X = self.X[idx]
+        d = self._se2(X[None, :, :], targets[:, None, :])  # (B, N)
+        out = np.empty(len(targets), dtype=np.int64)
+        near = d <= delta_bn
+        cost = np.where(near, self.cost[idx][None, :], np.inf)
+        has = near.any(axis=1)
+        out[has] = idx[np.argmin(cost[has], axis=1)]
+        for b in np.flatnonzero(~has):
+            if self.ks.tree_metric == "se2" or len(idx) <= 1:
+                out[b] = idx[int(np.argmin(d[b]))]
+                continue
+            k = min(_RERANK, len(idx))
+            cand = np.argpartition(d[b], k - 1)[:k]
+            dm = self.target_distance(X[cand], np.repeat(targets[b : b + 1], k, axis=0))
+            out[b] = idx[cand[int(np.argmin(dm))]]
+        return out
+
+    # --- insertion and pruning ----------------------------------------------------------------
+    def _grow(self) -> None:
+        cap = 2 * len(self.X)
+        for name in ("X", "parent", "cost", "U", "D", "active", "alive", "children"):
+            old = getattr(self, name)
+            new = np.zeros((cap, *old.shape[1:]), dtype=old.dtype)
+            if name == "parent":
+                new[:] = -1
+            new[: len(old)] = old
+            setattr(self, name, new)
+
+    def add_witness(self, x: FloatArray, rep: int = 0) -> int:
+        """A new witness at ``x`` represented by node ``rep``."""
+        if self.n_witness == len(self.W):
+            self.W = np.vstack([self.W, np.zeros_like(self.W)])
+            self.rep = np.concatenate([self.rep, np.full(len(self.rep), -1, dtype=np.int64)])
+        w = self.n_witness
+        self.W[w] = x
+        self.rep[w] = rep
+        self.n_witness += 1
+        return w
+
+    def try_add(self, parent: int, x: FloatArray, u: FloatArray, duration: float,
+                delta_s: float, stats: dict[str, Any]) -> int | None:
+        """Insert ``x`` reached from ``parent`` unless its witness has a cheaper node."""
+        seg = self._length(self.X[parent], x, u, duration)
+        c = self.cost[parent] + seg
+        if self.n_witness:
+            dw = self._se2(self.W[: self.n_witness], x[None, :])
+            w = int(np.argmin(dw))
+            if dw[w] > delta_s:
+                w = self.add_witness(x, -1)
+        else:
+            w = self.add_witness(x, -1)
+        peer = int(self.rep[w])
+        if peer >= 0 and self.cost[peer] <= c:
+            stats["rejected"] += 1
+            return None
+        if self.size == len(self.X):
+            self._grow()
+        i = self.size
+        self.size += 1
+        self.X[i], self.parent[i], self.cost[i], self.U[i], self.D[i] = x, parent, c, u, duration
+        self.active[i] = self.alive[i] = True
+        self.children[parent] += 1
+        self.rep[w] = i
+        if peer >= 0:
+            self.active[peer] = False
+            while peer > 0 and not self.active[peer] and self.children[peer] == 0 \
+                    and self.alive[peer]:
+                self.alive[peer] = False
+                stats["pruned"] += 1
+                up = int(self.parent[peer])
+                self.children[up] -= 1
+                peer = up
+        return i
+
+    def _length(self, a: FloatArray, b: FloatArray, u: FloatArray, duration: float) -> float:
+        if len(a) > 3:  # second-order car: speed changes linearly (trapezoid on |v|)
+            return 0.5 * (abs(a[3]) + abs(b[3])) * duration
+        return abs(float(u[0])) * duration
+
+    def edges_to(self, node: int) -> list[Edge]:
+        """The controls from the root to ``node``."""
+        out = []
+        while node > 0:
+            out.append(Edge(self.U[node].copy(), float(self.D[node])))
+            node = int(self.parent[node])
+        return out[::-1]
+
+    def edges_xy(self) -> FloatArray:
+        """``(E, 2, 2)`` straight parent-child segments of the alive nodes (for drawing)."""
+        i = np.flatnonzero(self.alive[1 : self.size]) + 1
+        p = self.parent[i]
+        return np.stack([self.X[p, :2], self.X[i, :2]], axis=1)
+
+
+def _curve_edges(path: Any, v_max: float, max_steer: float) -> list[Edge]:
+    """A Dubins/Reeds-Shepp path as constant controls at full speed and full lock."""
+    out = []
+    for kind, seg in zip(path.kinds, path.segments, strict=True):
+        if abs(seg) < 1e-12:
+            continue
+        steer = {"L": max_steer, "R": -max_steer, "S": 0.0}[kind]
+        v = v_max if seg > 0 else -v_max
+        out.append(Edge(np.array([v, steer]), abs(seg) / v_max))
+    return out
+
+
+def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
+                  stats: dict[str, Any]) -> tuple[float, list[Edge]] | None:
+    """Try the exact curve from the new nodes near the goal to the goal pose (kinematic car).
+
+    The curve's segments are the controls (full speed, full lock or straight); each is
+    integrated from the curve's own segment start and checked, all in one batched call.
+    Returns the cheapest ``(cost, edges)`` that is free, or None.
+    """
+    from nhplan import metrics
+
+    ks = tree.ks
+    model: Any = ks.model
+    g = ks.goal_pose
+    cand = [i for i in nodes if math.hypot(tree.X[i, 0] - g[0], tree.X[i, 1] - g[1]) <= radius]
+    if not cand:
+        return None
+    reverse = model.v_min < 0
+    curve = metrics.reeds_shepp_path if reverse else metrics.dubins_path
+    dist = metrics.reeds_shepp_distance if reverse else metrics.dubins_distance
+    X = tree.X[cand]
+    d = np.asarray(dist(X, g, tree.radius), dtype=float).reshape(-1)
+    order = np.argsort(tree.cost[cand] + d)[:4]
+    best: tuple[float, list[Edge]] | None = None
+    for o in order:
+        i = cand[int(o)]
+        path = curve(tuple(tree.X[i]), tuple(g), tree.radius)
+        if path is None or path.length <= 0:
+            continue
+        edges = _curve_edges(path, model.v_max, model.max_steer)
+        if not edges:
+            continue
+        starts = [tree.X[i].copy()]
+        q = tree.X[i].copy()
+        for e in edges[:-1]:  # segment starts along the exact curve
+            v, steer = e.control
+            k = v * math.tan(steer) / model.wheelbase
+            s = e.duration
+            if abs(k) < 1e-12:
+                q = np.array([q[0] + v * s * math.cos(q[2]), q[1] + v * s * math.sin(q[2]), q[2]])
+            else:
+                yaw1 = q[2] + k * s
+                q = np.array([q[0] + (math.sin(yaw1) - math.sin(q[2])) * v / k,
+                              q[1] - (math.cos(yaw1) - math.cos(q[2])) * v / k,
+                              float(wrap_angle(yaw1))])
+            starts.append(q)
+        stats["shots"] += 1
+        prop = propagate_while_valid(
+            model, np.array(starts), np.array([e.control for e in edges]),
+            np.array([e.duration for e in edges]), ks.dt, ks.method, ks.checker,
+            max_step=ks.step_length,
+        )
+        if not prop.completed.all():
+            continue
+        cost = float(tree.cost[i] + path.length)
+        if best is None or cost < best[0]:
+            best = (cost, tree.edges_to(i) + edges)
+    return best
