@@ -189,8 +189,11 @@ def _control(name: str, description: str) -> PlannerSpec:
     return PlannerSpec(
         name=name, description=description, family="ompl-control", kind="kinodynamic",
         metrics=("reeds_shepp", "dubins"), anytime=False, deterministic=True,
-        symmetric_metric=False, vehicles=("car",), settings=_KINO_SETTINGS,
-        options=_MODEL_OPTIONS | {"goal_bias", "range", "max_iterations"},
+        symmetric_metric=False, vehicles=("car",),
+        # OMPL 2.0.1 cannot build a SimpleDirectedControlSampler (k controls per extension)
+        # from Python, so control_samples is refused rather than ignored.
+        settings=_KINO_SETTINGS - {"control_samples"},
+        options=_MODEL_OPTIONS | {"goal_bias"},
         backend="nhplan.planning.ompl.control:BACKEND", isolated=True,
     )
 
