@@ -46,7 +46,9 @@ __all__ = [
     "build_setup",
     "kinodynamic_margins",
     "make_model",
+    "sample_controls",
     "trajectory_of",
+    "within_limits",
 ]
 
 #: Longest step (m) the car may drive between two checks by default.
@@ -120,7 +122,7 @@ def _step_and_length(model: DynamicsModel, config: PlannerConfig) -> tuple[float
         dt = float(config.propagation_step)
         return dt, model.max_speed * dt
     step = config.resolution or DEFAULT_RESOLUTION
-    return step / model.max_speed, step
+    return step / model.max_speed, step  # the planners never let v pass its limit in a step
 
 
 def kinodynamic_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
@@ -229,6 +231,64 @@ def build_setup(problem: Problem, checkers: CheckerSource, config: PlannerConfig
         goal_speed=goal_speed, checker=checker, step_length=length,
         bounds=(b.xmin, b.ymin, b.xmax, b.ymax),
     )
+
+
+def sample_controls(model: DynamicsModel, rng: np.random.Generator, count: int) -> FloatArray:
+    """``count`` random controls within the model's bounds.
+
+    The kinematic car drives at 25-100 % of its top speed (either way when it may reverse):
+    the path does not depend on the speed, only its timing does, and near-standstill controls
+    would only add steps too short to carry their turning measurably.
+
+    Examples
+    --------
+    >>> from nhplan.dynamics import KinematicCar
+    >>> u = sample_controls(KinematicCar(2.0, 0.5, -2.0, 2.0), np.random.default_rng(0), 100)
+    >>> bool(np.all(np.abs(u[:, 0]) >= 0.5))
+    True
+    """
+    u = rng.uniform(model.low, model.high, size=(count, len(model.low)))
+    if isinstance(model, KinematicCar):
+        speed = rng.uniform(0.25, 1.0, count)
+        forward = np.ones(count, dtype=bool) if model.v_min >= 0 else rng.random(count) < 0.5
+        u[:, 0] = np.where(forward, speed * model.v_max, -speed * -model.v_min)
+    return u
+
+
+def within_limits(model: DynamicsModel, x: FloatArray, u: FloatArray, steps: NDArray[np.int64],
+                  dt: float) -> tuple[FloatArray, NDArray[np.int64]]:
+    """Controls and step counts that never drive ``v`` or ``steer`` into their limits.
+
+    The models saturate states after each step but not within it, so a step that crosses a
+    limit would overshoot it (a curvature above ``1 / r_min`` for a moment).  Each row is cut
+    to the whole steps that stay within the limits; a rate that cannot run one such step is
+    set to 0 (hold).  The kinematic car has no state limits: ``(u, steps)`` unchanged.
+
+    Examples
+    --------
+    >>> from nhplan.dynamics import SecondOrderCar
+    >>> car = SecondOrderCar(2.0, 0.5, 0.0, 2.0, max_accel=1.0, max_steer_rate=1.0)
+    >>> u, n = within_limits(car, np.array([[0, 0, 0, 1.0, 0.45]]), np.array([[1.0, 1.0]]),
+    ...                      np.array([100]), 0.1)
+    >>> u.tolist(), n.tolist()
+    ([[1.0, 0.0]], [10])
+    """
+    if x.shape[1] <= 3:
+        return u, steps
+    u = u.copy()
+    steps = steps.copy()
+    lo, hi = model.state_low, model.state_high
+    for j, col in enumerate((3, 4)):
+        rate = u[:, j]
+        room = np.where(rate > 0, hi[col] - x[:, col],
+                        np.where(rate < 0, x[:, col] - lo[col], np.inf))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            n = np.floor(room / (np.abs(rate) * dt))
+        n = np.where(np.isfinite(n), n, np.iinfo(np.int64).max // 2)
+        hold = n < 1
+        u[hold, j] = 0.0
+        steps = np.where(hold, steps, np.minimum(steps, n)).astype(np.int64)
+    return u, steps
 
 
 def trajectory_of(setup: KinoSetup, edges: list[Edge]) -> tuple[Trajectory, FloatArray]:

@@ -39,7 +39,9 @@ from nhplan.planning.kinodynamic.setup import (
     Edge,
     build_setup,
     kinodynamic_margins,
+    sample_controls,
     trajectory_of,
+    within_limits,
 )
 from nhplan.planning.kinodynamic.tree import Tree, shoot_to_goal
 from nhplan.planning.problem import PlannerConfig, Problem
@@ -134,8 +136,9 @@ class SST:
             sel = tree.best_near(targets, delta_bn)
             k = ks.samples
             parents = np.repeat(sel, k)
-            u = rng.uniform(ks.model.low, ks.model.high, size=(len(parents), len(ks.model.low)))
+            u = sample_controls(ks.model, rng, len(parents))
             steps = rng.integers(ks.duration[0], ks.duration[1] + 1, size=len(parents))
+            u, steps = within_limits(ks.model, tree.X[parents], u, steps, ks.dt)
             t0 = time.perf_counter()
             prop = propagate_while_valid(
                 ks.model, tree.X[parents], u, steps * ks.dt, ks.dt, ks.method, ks.checker,
@@ -163,7 +166,7 @@ class SST:
                 if ks.in_goal(ends[j][None, :])[0] and tree.cost[node] < best_cost:
                     best_cost = float(tree.cost[node])
                     best_edges = tree.edges_to(node)
-            if ks.dynamics == "kinematic" and new_nodes:
+            if new_nodes:
                 t0 = time.perf_counter()
                 shot = shoot_to_goal(tree, new_nodes, shoot_radius, stats)
                 prop_time += time.perf_counter() - t0

@@ -225,13 +225,105 @@ def _curve_edges(path: Any, v_max: float, max_steer: float) -> list[Edge]:
     return out
 
 
-def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
-                  stats: dict[str, Any]) -> tuple[float, list[Edge]] | None:
-    """Try the exact curve from the new nodes near the goal to the goal pose (kinematic car).
+def _along(q: FloatArray, s: float, curvature: float) -> FloatArray:
+    """The pose ``s`` metres (signed) along the arc of ``curvature`` from ``q``."""
+    x, y, yaw = float(q[0]), float(q[1]), float(q[2])
+    if abs(curvature) < 1e-12:
+        return np.array([x + s * math.cos(yaw), y + s * math.sin(yaw), yaw])
+    yaw1 = yaw + curvature * s
+    return np.array([x + (math.sin(yaw1) - math.sin(yaw)) / curvature,
+                     y - (math.cos(yaw1) - math.cos(yaw)) / curvature,
+                     float(wrap_angle(yaw1))])
 
-    The curve's segments are the controls (full speed, full lock or straight); each is
-    integrated from the curve's own segment start and checked, all in one batched call.
-    Returns the cheapest ``(cost, edges)`` that is free, or None.
+
+def _kinematic_plan(tree: Tree, i: int, curve: Any) -> tuple[list[Edge], list[FloatArray],
+                                                              float] | None:
+    """Controls, their analytic start states and the length of the curve from node ``i``."""
+    model: Any = tree.ks.model
+    path = curve(tuple(tree.X[i]), tuple(tree.ks.goal_pose), tree.radius)
+    if path is None or path.length <= 0:
+        return None
+    edges = _curve_edges(path, model.v_max, model.max_steer)
+    starts = [tree.X[i].copy()]
+    for e in edges[:-1]:
+        v, steer = e.control
+        k = math.tan(steer) / model.wheelbase
+        starts.append(_along(starts[-1], v * e.duration, k))
+    return edges, starts, float(path.length)
+
+
+def _second_order_plan(tree: Tree, i: int, curve: Any) -> tuple[list[Edge], list[FloatArray],
+                                                                 float] | None:
+    """Brake, then drive the curve from the stopping pose to the goal, stopping at every
+    segment end: wheels are turned while standing still (``v = 0``: the car does not move),
+    then each segment is driven with constant steer under a trapezoidal speed profile (full
+    acceleration, cruise at most at ``v_max``, full braking).  Constant steer keeps the car on
+    the segment's arc whatever its speed, so the path is the curve itself and ends stopped."""
+    model: Any = tree.ks.model
+    a, rate, L = model.max_accel, model.max_steer_rate, model.wheelbase
+    x = tree.X[i].copy()
+    edges: list[Edge] = []
+    starts: list[FloatArray] = []
+    v, steer = float(x[3]), float(x[4])
+    length = 0.0
+    dt = tree.ks.dt
+    if abs(v) > 1e-12:  # brake on the current arc, in whole steps (no sliver of a last step)
+        n = math.ceil(abs(v) / (a * dt) - 1e-9)
+        t = n * dt
+        edges.append(Edge(np.array([-v / t, 0.0]), t))
+        starts.append(x.copy())
+        s = 0.5 * v * t
+        length += abs(s)
+        x = np.concatenate([_along(x, s, math.tan(steer) / L), [0.0, steer]])
+    path = curve(tuple(x[:3]), tuple(tree.ks.goal_pose), tree.radius)
+    if path is None:
+        return None
+    length += float(path.length)
+    for kind, seg in zip(path.kinds, path.segments, strict=True):
+        if abs(seg) < 1e-9:
+            continue
+        want = {"L": model.max_steer, "R": -model.max_steer, "S": 0.0}[kind]
+        if abs(want - x[4]) > 1e-12:  # turn the wheels standing still
+            edges.append(Edge(np.array([0.0, math.copysign(rate, want - x[4])]),
+                              abs(want - x[4]) / rate))
+            starts.append(x.copy())
+            x = x.copy()
+            x[4] = want
+        d, sign = abs(seg), math.copysign(1.0, seg)
+        vp = min(model.v_max if sign > 0 else -model.v_min, math.sqrt(a * d))
+        # whole steps of full acceleration: slivers of steps would leave chords too short for
+        # the verifier to measure the turning they carry
+        n_acc = math.floor(vp / (a * dt) + 1e-9)
+        if n_acc < 1:
+            return None
+        t_acc = n_acc * dt
+        vp = a * t_acc
+        cruise = d - vp * vp / a
+        k = math.tan(want) / L
+        phases = [(sign * a, t_acc, vp * vp / (2 * a))]
+        if cruise > 1e-9:
+            phases.append((0.0, cruise / vp, cruise))
+        phases.append((-sign * a, t_acc, vp * vp / (2 * a)))
+        for acc, t, dist in phases:
+            edges.append(Edge(np.array([acc, 0.0]), t))
+            starts.append(x.copy())
+            v_end = x[3] + acc * t
+            x = np.concatenate([_along(x, sign * dist, k), [v_end, want]])
+        x[3] = 0.0
+    if not edges:
+        return None
+    return edges, starts, length
+
+
+def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
+                  stats: dict[str, Any], tries: int = 4) -> tuple[float, list[Edge]] | None:
+    """Try the exact curve from the new nodes near the goal to the goal pose.
+
+    Kinematic car: the curve's segments are the controls (full speed, full lock or straight).
+    Second-order car: brake, then drive the curve stopping at every segment end (see
+    :func:`_second_order_plan`); the path ends stopped at the goal.  Every control is
+    integrated from its analytic start state and checked, all in one batched call; the
+    cheapest free ``(cost, edges)`` is returned, or None.
     """
     from nhplan import metrics
 
@@ -245,31 +337,16 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
     curve = metrics.reeds_shepp_path if reverse else metrics.dubins_path
     dist = metrics.reeds_shepp_distance if reverse else metrics.dubins_distance
     X = tree.X[cand]
-    d = np.asarray(dist(X, g, tree.radius), dtype=float).reshape(-1)
-    order = np.argsort(tree.cost[cand] + d)[:4]
+    d = np.asarray(dist(X[:, :3], g, tree.radius), dtype=float).reshape(-1)
+    order = np.argsort(tree.cost[cand] + d)[:tries]
+    plan = _second_order_plan if len(ks.start) > 3 else _kinematic_plan
     best: tuple[float, list[Edge]] | None = None
     for o in order:
         i = cand[int(o)]
-        path = curve(tuple(tree.X[i]), tuple(g), tree.radius)
-        if path is None or path.length <= 0:
+        got = plan(tree, i, curve)
+        if got is None:
             continue
-        edges = _curve_edges(path, model.v_max, model.max_steer)
-        if not edges:
-            continue
-        starts = [tree.X[i].copy()]
-        q = tree.X[i].copy()
-        for e in edges[:-1]:  # segment starts along the exact curve
-            v, steer = e.control
-            k = v * math.tan(steer) / model.wheelbase
-            s = e.duration
-            if abs(k) < 1e-12:
-                q = np.array([q[0] + v * s * math.cos(q[2]), q[1] + v * s * math.sin(q[2]), q[2]])
-            else:
-                yaw1 = q[2] + k * s
-                q = np.array([q[0] + (math.sin(yaw1) - math.sin(q[2])) * v / k,
-                              q[1] - (math.cos(yaw1) - math.cos(q[2])) * v / k,
-                              float(wrap_angle(yaw1))])
-            starts.append(q)
+        edges, starts, length = got
         stats["shots"] += 1
         prop = propagate_while_valid(
             model, np.array(starts), np.array([e.control for e in edges]),
@@ -278,7 +355,7 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
         )
         if not prop.completed.all():
             continue
-        cost = float(tree.cost[i] + path.length)
+        cost = float(tree.cost[i] + length)
         if best is None or cost < best[0]:
             best = (cost, tree.edges_to(i) + edges)
     return best
