@@ -60,6 +60,16 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
         "--no-simplify", action="store_true", help="keep the raw planner path (no shortcutting)"
     )
     p.add_argument("-v", "--verbose", action="store_true", help="print progress on stderr")
+    k = p.add_argument_group("kinodynamic planners (control-*)")
+    k.add_argument("--dynamics", metavar="NAME", help="kinematic (default) or second_order")
+    k.add_argument("--integrator", metavar="NAME", help="euler, semi_implicit_euler, verlet, "
+                   "rk4 (default) or exact (kinematic car)")
+    k.add_argument("--propagation-step", type=float, metavar="S", help="integration step (s)")
+    k.add_argument("--control-duration", metavar="MIN,MAX", help="steps a control is held")
+    k.add_argument("--control-samples", type=int, metavar="K", help="controls per extension")
+    k.add_argument("--tree-metric", metavar="NAME", help="se2, dubins or reeds_shepp")
+    k.add_argument("--goal-tolerance", metavar="M,RAD",
+                   help="goal region (kinodynamic default 0.5,0.2)")
     p.set_defaults(run=run_plan)
 
     q = sub.add_parser("planners", help="list the planners and metrics, one line each")
@@ -100,7 +110,30 @@ _OPTIONS = {
     "seed": "--seed",
     "simplify": "--no-simplify",
     "record_tree": "--tree",
+    "dynamics": "--dynamics",
+    "integrator": "--integrator",
+    "propagation_step": "--propagation-step",
+    "control_duration": "--control-duration",
+    "control_samples": "--control-samples",
+    "tree_metric": "--tree-metric",
+    "goal_tolerance": "--goal-tolerance",
+    "goal_tolerance.position": "--goal-tolerance",
+    "goal_tolerance.heading": "--goal-tolerance",
 }
+
+
+def _pair(text: str | None, option: str, kind: type) -> tuple[int, int] | tuple[float, float] | None:
+    """``"A,B"`` as a pair of ``kind``, or an error naming ``option``."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        return (kind(parts[0]), kind(parts[1]))  # type: ignore[return-value]
+    except ValueError:
+        raise InputError(f"expected two {kind.__name__} values A,B, got {text!r}",
+                         source=CMDLINE, field=option) from None
 
 
 def _as_option(err: InputError) -> InputError:
@@ -146,7 +179,14 @@ def run_plan(args: argparse.Namespace) -> int:
             simplify=False if args.no_simplify else None,
             record_tree=args.tree,
             verbose=args.verbose,
+            dynamics=args.dynamics,
+            integrator=args.integrator,
+            propagation_step=args.propagation_step,
+            control_duration=_pair(args.control_duration, "--control-duration", int),
+            control_samples=args.control_samples,
+            tree_metric=args.tree_metric,
         )
+        tolerance = _pair(args.goal_tolerance, "--goal-tolerance", float)
     except InputError as err:
         raise _as_option(err) from None
     if args.out is not None:
@@ -177,7 +217,10 @@ def run_plan(args: argparse.Namespace) -> int:
     say(f"planning with {spec.name} over {resolved.metric} for up to {args.time:g} s "
         f"(seed {args.seed}, vehicle {vehicle.name}, r_min {vehicle.min_turning_radius:.3g} m)")
     with stdout_to_stderr(args.verbose):  # OMPL's progress log goes to stdout otherwise
-        result = planner.plan(start, goal)
+        try:
+            result = planner.plan(start, goal, goal_tolerance=tolerance)
+        except InputError as err:
+            raise _as_option(err) from None
     if args.verbose:
         stats = ", ".join(
             f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in result.stats.items()

@@ -20,6 +20,7 @@ the declared integrator, one integrator step per output motion (sub-steps of ``d
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -194,6 +195,7 @@ class KinoSetup:
             "dynamics": self.dynamics,
             "integrator": self.method,
             "propagation_step": self.dt,
+            "model": {"name": type(self.model).__name__, **dataclasses.asdict(self.model)},  # type: ignore[call-overload]
             "dynamic_state_names": list(self.model.state_names),
             "control_names": list(self.model.control_names),
             "control_segments": [[*map(float, e.control), float(e.duration)] for e in edges],

@@ -22,6 +22,8 @@ __all__ = ["Tree", "shoot_to_goal"]
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
+#: Spacing (m) of the cheap first check of a goal shot along its curve.
+_COARSE = 0.5
 #: Candidates by SE(2) distance that the Dubins/Reeds-Shepp tree metrics re-rank.
 _RERANK = 12
 
@@ -236,8 +238,10 @@ def _along(q: FloatArray, s: float, curvature: float) -> FloatArray:
                      float(wrap_angle(yaw1))])
 
 
-def _kinematic_plan(tree: Tree, i: int, curve: Any) -> tuple[list[Edge], list[FloatArray],
-                                                              float] | None:
+_Plan = tuple[list[Edge], list[FloatArray], float, Any]
+
+
+def _kinematic_plan(tree: Tree, i: int, curve: Any) -> _Plan | None:
     """Controls, their analytic start states and the length of the curve from node ``i``."""
     model: Any = tree.ks.model
     path = curve(tuple(tree.X[i]), tuple(tree.ks.goal_pose), tree.radius)
@@ -249,11 +253,10 @@ def _kinematic_plan(tree: Tree, i: int, curve: Any) -> tuple[list[Edge], list[Fl
         v, steer = e.control
         k = math.tan(steer) / model.wheelbase
         starts.append(_along(starts[-1], v * e.duration, k))
-    return edges, starts, float(path.length)
+    return edges, starts, float(path.length), path
 
 
-def _second_order_plan(tree: Tree, i: int, curve: Any) -> tuple[list[Edge], list[FloatArray],
-                                                                 float] | None:
+def _second_order_plan(tree: Tree, i: int, curve: Any) -> _Plan | None:
     """Brake, then drive the curve from the stopping pose to the goal, stopping at every
     segment end: wheels are turned while standing still (``v = 0``: the car does not move),
     then each segment is driven with constant steer under a trapezoidal speed profile (full
@@ -312,7 +315,7 @@ def _second_order_plan(tree: Tree, i: int, curve: Any) -> tuple[list[Edge], list
         x[3] = 0.0
     if not edges:
         return None
-    return edges, starts, length
+    return edges, starts, length, path
 
 
 def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
@@ -346,8 +349,12 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
         got = plan(tree, i, curve)
         if got is None:
             continue
-        edges, starts, length = got
+        edges, starts, length, path = got
         stats["shots"] += 1
+        coarse, _ = path.sample(_COARSE)  # most shots hit something: find out cheaply first
+        if not np.all(ks.checker.is_valid(np.asarray(coarse, dtype=float))):
+            continue
+        stats["full_shots"] = stats.get("full_shots", 0) + 1
         prop = propagate_while_valid(
             model, np.array(starts), np.array([e.control for e in edges]),
             np.array([e.duration for e in edges]), ks.dt, ks.method, ks.checker,
