@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from typing import Any
 
 from nhplan_cli.common import (
     CMDLINE,
@@ -122,7 +123,7 @@ _OPTIONS = {
 }
 
 
-def _pair(text: str | None, option: str, kind: type) -> tuple[int, int] | tuple[float, float] | None:
+def _pair(text: str | None, option: str, kind: type) -> Any:
     """``"A,B"`` as a pair of ``kind``, or an error naming ``option``."""
     if text is None:
         return None
@@ -130,7 +131,7 @@ def _pair(text: str | None, option: str, kind: type) -> tuple[int, int] | tuple[
     try:
         if len(parts) != 2:
             raise ValueError
-        return (kind(parts[0]), kind(parts[1]))  # type: ignore[return-value]
+        return (kind(parts[0]), kind(parts[1]))
     except ValueError:
         raise InputError(f"expected two {kind.__name__} values A,B, got {text!r}",
                          source=CMDLINE, field=option) from None

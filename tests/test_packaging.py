@@ -32,7 +32,7 @@ def test_import_nhplan_does_not_load_heavy_adapters() -> None:
 
 def test_adapters_are_imported_in_one_module_each() -> None:
     owners = {
-        "ompl": {"nhplan/planning/ompl/geometric.py"},
+        "ompl": {"nhplan/planning/ompl/geometric.py", "nhplan/planning/ompl/control.py"},
         "fcl": {"nhplan/collision/fcl_model.py"},
         "matplotlib": {"nhplan/render/mpl.py"},
     }

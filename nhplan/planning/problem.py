@@ -437,7 +437,8 @@ def _check_kinodynamic(config: PlannerConfig) -> None:
 
         if config.integrator not in INTEGRATORS:
             raise InputError(
-                f"unknown integrator {config.integrator!r} (known: {', '.join(sorted(INTEGRATORS))})",
+                f"unknown integrator {config.integrator!r} "
+                f"(known: {', '.join(sorted(INTEGRATORS))})",
                 field="integrator",
             )
         if config.integrator == "exact" and config.dynamics == "second_order":

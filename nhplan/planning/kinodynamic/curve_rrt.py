@@ -40,7 +40,8 @@ def _opt(options: dict[str, Any], name: str, default: float) -> float:
     try:
         f = float(value)
     except (TypeError, ValueError):
-        raise InputError(f"must be a number, got {value!r}", field=f"planner_options.{name}") from None
+        raise InputError(f"must be a number, got {value!r}",
+                         field=f"planner_options.{name}") from None
     if not (math.isfinite(f) and f >= 0):
         raise InputError(f"must be a finite number >= 0, got {value!r}",
                          field=f"planner_options.{name}")

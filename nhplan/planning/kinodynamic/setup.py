@@ -82,7 +82,8 @@ def _option(config: PlannerConfig, name: str, default: float) -> float:
     try:
         f = float(value)
     except (TypeError, ValueError):
-        raise InputError(f"must be a number, got {value!r}", field=f"planner_options.{name}") from None
+        raise InputError(f"must be a number, got {value!r}",
+                         field=f"planner_options.{name}") from None
     if not (math.isfinite(f) and f > 0):
         raise InputError(f"must be > 0, got {value!r}", field=f"planner_options.{name}")
     return f

@@ -5,10 +5,11 @@ the planner's nearest-neighbour queries use), compounded with a real vector ``(v
 the second-order car.  OMPL calls the Python propagator once per step of ``dt`` (the compiled
 chunk kernel of :mod:`nhplan.dynamics` with one step, or the closed-form arc for ``exact``)
 and the checker once per propagated state (inflated for the step, see
-:mod:`nhplan.planning.kinodynamic.setup`).  ``control_samples`` is refused: OMPL 2.0.1 cannot build
-a ``SimpleDirectedControlSampler(si, k)`` from Python, so these planners sample one control per
-extension (``control-sst`` does control-based sampling with k controls).  The goal is a Python ``GoalRegion`` whose distance is the largest
-of position, heading (and, second-order car, speed) errors relative to their tolerances.
+:mod:`nhplan.planning.kinodynamic.setup`).  ``control_samples`` is refused:
+OMPL 2.0.1 cannot build a ``SimpleDirectedControlSampler(si, k)`` from Python, so these
+planners sample one control per extension (``control-sst`` samples k).  The goal is a
+Python ``GoalRegion`` whose distance is the largest of position, heading (and, second-order
+car, speed) errors relative to their tolerances.
 
 Each call runs in a forked child (``isolated``): OMPL's RNG is seeded once per process.  The
 path's controls are integrated again from the start by
@@ -274,7 +275,7 @@ class OmplControl:
             "tree_metric": ks.tree_metric,
         })
         status_value = "exact" if exact else ("timeout" if stopped[0] == "time" else "no_solution")
-        del ptc, planner, goal, start, ss, si, cspace, space, pdef
+        del ptc, planner, goal, start, ss, si, cspace, space
         gc.collect()
         return Outcome(status_value, traj, t_end - t_begin, stats, None)
 
