@@ -40,6 +40,7 @@ bench: warm
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/tpcap.py
+	$(BIN)/python benchmarks/kinodynamic.py
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache
