@@ -151,8 +151,8 @@ def _median(values: list[float]) -> float | None:
     return statistics.median(values) if values else None
 
 
-def plan_row(planner: nhplan.Planner, **settings: Any) -> dict[str, Any]:
-    r = planner.plan(**settings)
+def plan_row(obj: nhplan.Planner, **settings: Any) -> dict[str, Any]:
+    r = obj.plan(**settings)
     s = r.stats
     search = s.get("search_time") or r.planning_time
     return {
