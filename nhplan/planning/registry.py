@@ -212,8 +212,8 @@ def _curve_rrt(name: str, metric: str, description: str) -> PlannerSpec:
 SPECS.update({
     s.name: s
     for s in (
-        _control("control-rrt", "OMPL's control RRT: integrated controls (control-based "
-                 "sampling), goal region; not optimal"),
+        _control("control-rrt", "OMPL's control RRT: one random control integrated from the "
+                 "nearest node per extension, goal region; not optimal"),
         _control("control-est", "OMPL's control EST: expands sparse regions of its tree of "
                  "integrated controls"),
         _control("control-kpiece", "OMPL's control KPIECE: expands the tree's exterior cells of "
