@@ -14,7 +14,10 @@ every control with one batched validity call per chunk.  A control that hits an 
 its free prefix.  Of the controls of one target, the one ending nearest the target is kept
 (control-based sampling), then the witness test decides.  For the kinematic car, nodes that
 land near the goal also try the exact Reeds-Shepp (or Dubins, forward only) curve to the goal
-pose, integrated as its piecewise-constant controls (full lock or straight at full speed).
+pose, integrated as its piecewise-constant controls (full lock or straight at full speed); for
+the second-order car (brake, turn the wheels standing, drive each segment with a trapezoidal
+speed profile) the same curves, cut after ``steer_reach`` metres, also serve as the controls of
+a fraction ``steer_fraction`` of the extensions (default 0.5; 0 for the kinematic car).
 
 Determinism: a seeded run draws from ``numpy.random.default_rng(seed)`` only, and stops by work
 (``improve_iterations`` batches after the first solution, default
@@ -43,7 +46,7 @@ from nhplan.planning.kinodynamic.setup import (
     trajectory_of,
     within_limits,
 )
-from nhplan.planning.kinodynamic.tree import Tree, shoot_to_goal
+from nhplan.planning.kinodynamic.tree import Tree, shoot_to_goal, steer_toward
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import VehicleModel
@@ -54,7 +57,7 @@ __all__ = ["BACKEND", "DEFAULT_RESOLUTION", "OPTIONS", "SEEDED_IMPROVE_ITERATION
 SEEDED_IMPROVE_ITERATIONS = 400
 #: ``planner_options`` of control-sst (with the model options of the setup).
 OPTIONS = frozenset({"delta_bn", "delta_s", "goal_bias", "batch", "max_iterations",
-                     "improve_iterations", "shoot_radius"})
+                     "improve_iterations", "shoot_radius", "steer_fraction", "steer_reach"})
 
 FloatArray = NDArray[np.float64]
 
@@ -104,7 +107,13 @@ class SST:
             improve = _num(opts, "improve_iterations", 0, integer=True)
         elif config.seed is not None and max_iter is None:
             improve = SEEDED_IMPROVE_ITERATIONS
-        shoot_radius = _num(opts, "shoot_radius", 8.0 * r_min)
+        second = ks.dynamics == "second_order"
+        # measured on the maze (second order): shots from far away and no steered extensions
+        # found nothing in 30 s; steering half the extensions and shooting from 2.5 r_min
+        # solved it in 15-17 s
+        shoot_radius = _num(opts, "shoot_radius", (2.5 if second else 8.0) * r_min)
+        steer_fraction = _num(opts, "steer_fraction", 0.5 if second else 0.0)
+        steer_reach = _num(opts, "steer_reach", 2.0 * r_min)
         rng = np.random.default_rng(config.seed)
         tree = Tree(ks, r_min)
         tree.add_witness(ks.start)
@@ -166,6 +175,16 @@ class SST:
                 if ks.in_goal(ends[j][None, :])[0] and tree.cost[node] < best_cost:
                     best_cost = float(tree.cost[node])
                     best_edges = tree.edges_to(node)
+            steer = (rng.random(batch) < steer_fraction) if steer_fraction > 0 else None
+            if steer is not None and steer.any():
+                t0 = time.perf_counter()
+                for node in steer_toward(tree, sel[steer], targets[steer], steer_reach, delta_s,
+                                         stats):
+                    new_nodes.append(node)
+                    if ks.in_goal(tree.X[node][None, :])[0] and tree.cost[node] < best_cost:
+                        best_cost = float(tree.cost[node])
+                        best_edges = tree.edges_to(node)
+                prop_time += time.perf_counter() - t0
             if new_nodes:
                 t0 = time.perf_counter()
                 shot = shoot_to_goal(tree, new_nodes, shoot_radius, stats)

@@ -241,22 +241,43 @@ def _along(q: FloatArray, s: float, curvature: float) -> FloatArray:
 _Plan = tuple[list[Edge], list[FloatArray], float, Any]
 
 
-def _kinematic_plan(tree: Tree, i: int, curve: Any) -> _Plan | None:
-    """Controls, their analytic start states and the length of the curve from node ``i``."""
+def _segments(path: Any, reach: float) -> list[tuple[str, float]]:
+    """The path's non-empty ``(kind, signed length)`` segments, cut after ``reach`` metres."""
+    out, left = [], reach
+    for kind, seg in zip(path.kinds, path.segments, strict=True):
+        if abs(seg) < 1e-9 or left <= 1e-9:
+            continue
+        cut = math.copysign(min(abs(seg), left), seg)
+        out.append((kind, cut))
+        left -= abs(cut)
+    return out
+
+
+def _kinematic_plan(tree: Tree, i: int, curve: Any, target: FloatArray | None = None,
+                    reach: float = math.inf) -> _Plan | None:
+    """Controls, their analytic start states and the length of the curve from node ``i`` to
+    ``target`` (the goal pose by default), cut after ``reach`` metres."""
     model: Any = tree.ks.model
-    path = curve(tuple(tree.X[i]), tuple(tree.ks.goal_pose), tree.radius)
+    goal = tree.ks.goal_pose if target is None else target
+    path = curve(tuple(tree.X[i]), tuple(goal[:3]), tree.radius)
     if path is None or path.length <= 0:
         return None
-    edges = _curve_edges(path, model.v_max, model.max_steer)
+    segs = _segments(path, reach)
+    edges = [Edge(np.array([math.copysign(model.v_max, seg),
+                            {"L": model.max_steer, "R": -model.max_steer, "S": 0.0}[kind]]),
+                  abs(seg) / model.v_max) for kind, seg in segs]
+    if not edges:
+        return None
     starts = [tree.X[i].copy()]
     for e in edges[:-1]:
         v, steer = e.control
         k = math.tan(steer) / model.wheelbase
         starts.append(_along(starts[-1], v * e.duration, k))
-    return edges, starts, float(path.length), path
+    return edges, starts, float(sum(abs(seg) for _, seg in segs)), path
 
 
-def _second_order_plan(tree: Tree, i: int, curve: Any) -> _Plan | None:
+def _second_order_plan(tree: Tree, i: int, curve: Any, target: FloatArray | None = None,
+                       reach: float = math.inf) -> _Plan | None:
     """Brake, then drive the curve from the stopping pose to the goal, stopping at every
     segment end: wheels are turned while standing still (``v = 0``: the car does not move),
     then each segment is driven with constant steer under a trapezoidal speed profile (full
@@ -273,18 +294,18 @@ def _second_order_plan(tree: Tree, i: int, curve: Any) -> _Plan | None:
     if abs(v) > 1e-12:  # brake on the current arc, in whole steps (no sliver of a last step)
         n = math.ceil(abs(v) / (a * dt) - 1e-9)
         t = n * dt
-        edges.append(Edge(np.array([-v / t, 0.0]), t))
+        edges.append(Edge(np.array([min(a, max(-a, -v / t)), 0.0]), t))
         starts.append(x.copy())
         s = 0.5 * v * t
         length += abs(s)
         x = np.concatenate([_along(x, s, math.tan(steer) / L), [0.0, steer]])
-    path = curve(tuple(x[:3]), tuple(tree.ks.goal_pose), tree.radius)
+    goal = tree.ks.goal_pose if target is None else target
+    path = curve(tuple(x[:3]), tuple(goal[:3]), tree.radius)
     if path is None:
         return None
-    length += float(path.length)
-    for kind, seg in zip(path.kinds, path.segments, strict=True):
-        if abs(seg) < 1e-9:
-            continue
+    segs = _segments(path, reach)
+    length += float(sum(abs(seg) for _, seg in segs))
+    for kind, seg in segs:
         want = {"L": model.max_steer, "R": -model.max_steer, "S": 0.0}[kind]
         if abs(want - x[4]) > 1e-12:  # turn the wheels standing still
             edges.append(Edge(np.array([0.0, math.copysign(rate, want - x[4])]),
@@ -366,3 +387,47 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
         if best is None or cost < best[0]:
             best = (cost, tree.edges_to(i) + edges)
     return best
+
+
+def steer_toward(tree: Tree, nodes: NDArray[np.int64], targets: FloatArray, reach: float,
+                 delta_s: float, stats: dict[str, Any]) -> list[int]:
+    """Extend ``nodes`` along the exact curve towards ``targets`` for at most ``reach`` metres.
+
+    The curve's controls (see :func:`_kinematic_plan` and :func:`_second_order_plan`) of all
+    the extensions are integrated and checked in one batched call; each extension keeps its
+    leading phases that are free, every phase end a node (subject to the witness test).
+    Returns the nodes added.
+    """
+    from nhplan import metrics
+
+    ks = tree.ks
+    model: Any = ks.model
+    curve = metrics.reeds_shepp_path if model.v_min < 0 else metrics.dubins_path
+    plan = _second_order_plan if len(ks.start) > 3 else _kinematic_plan
+    plans = []
+    for i, t in zip(nodes, targets, strict=True):
+        got = plan(tree, int(i), curve, t, reach)
+        if got is not None:
+            plans.append((int(i), got[0], got[1]))
+    if not plans:
+        return []
+    rows_u = np.array([e.control for _, edges, _ in plans for e in edges])
+    rows_d = np.array([e.duration for _, edges, _ in plans for e in edges])
+    rows_x = np.array([s for _, _, starts in plans for s in starts])
+    prop = propagate_while_valid(model, rows_x, rows_u, rows_d, ks.dt, ks.method, ks.checker,
+                                 max_step=ks.step_length)
+    stats["propagations"] += len(rows_u)
+    stats["propagated_steps"] += int(np.maximum(prop.last_valid, 0).sum())
+    added = []
+    k = 0
+    for i, edges, _ in plans:
+        node: int | None = i
+        for j, e in enumerate(edges):
+            if node is None or not prop.completed[k + j]:
+                break
+            node = tree.try_add(node, prop.final_states[k + j], e.control, e.duration, delta_s,
+                                stats)
+            if node is not None:
+                added.append(node)
+        k += len(edges)
+    return added
