@@ -74,7 +74,11 @@ def test_every_planner_name_plans() -> None:
         r = nhplan.plan(w, planner=name, time_limit=1.5, seed=2, **budget)
         assert r.status in (Status.EXACT, Status.APPROXIMATE, Status.TIMEOUT,
                             Status.NO_SOLUTION), name
-        if r.status is Status.EXACT:
+        if r.status is Status.EXACT and spec.kind == "kinodynamic":
+            # integrated controls end inside the goal region, not at the goal pose
+            assert r.feasible, (name, r.violations)
+            assert r.goal_region is not None and r.goal_region.contains(r.states[-1:])[0]
+        elif r.status is Status.EXACT:
             check_path(r)
         if name != "aorrtc":  # OMPL's AORRTC exports no planner data
             assert r.stats["tree_vertices"] > 0, name

@@ -222,6 +222,7 @@ class SST:
             "propagations_per_s": stats["propagations"] / prop_time if prop_time else 0.0,
             "steps_per_s": stats["propagated_steps"] / prop_time if prop_time else 0.0,
             "margin": ks.checker.margin,
+            "resolution": ks.step_length,
             "control_samples": ks.samples,
             "tree_metric": ks.tree_metric,
         })

@@ -271,6 +271,7 @@ class OmplControl:
             "ompl_seed": int(ou.RNG.getSeed()),
             "seed_applied": bool(seed_applied),
             "margin": ks.checker.margin,
+            "resolution": ks.step_length,
             "control_samples": k,
             "tree_metric": ks.tree_metric,
         })
