@@ -47,6 +47,7 @@ bench: warm
 	$(BIN)/python benchmarks/tpcap.py
 	$(BIN)/python benchmarks/replanning.py
 	$(BIN)/python benchmarks/soak.py
+	$(BIN)/python benchmarks/kinodynamic.py
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache

@@ -1,0 +1,433 @@
+"""The tree of integrated controls that :mod:`~nhplan.planning.kinodynamic.sst` grows.
+
+Flat numpy arrays (states, parents, costs, controls, durations, flags) that double when full;
+nearest-neighbour queries are brute force over the arrays (vectorized), which at the tree
+sizes SST keeps (a few ten thousand nodes) costs less than a kd-tree rebuild per batch.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nhplan.dynamics import propagate_while_valid
+from nhplan.geometry import wrap_angle
+from nhplan.planning.kinodynamic.setup import Edge, KinoSetup
+
+__all__ = ["Tree", "shoot_to_goal"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+#: Spacing (m) of the cheap first check of a goal shot along its curve.
+_COARSE = 0.5
+#: Candidates by SE(2) distance that the Dubins/Reeds-Shepp tree metrics re-rank.
+_RERANK = 12
+
+
+class Tree:
+    """Nodes, witnesses and the queries SST needs.
+
+    Parameters
+    ----------
+    setup
+        The resolved kinodynamic problem (model, metric, bounds, start).
+    radius
+        The car's minimum turning radius (m): scales heading differences in the SE(2)
+        distance (a heading error of 1 rad counts as ``radius`` metres).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nhplan.planning.kinodynamic.setup import KinoSetup
+    >>> from nhplan.dynamics import KinematicCar
+    >>> ks = KinoSetup(KinematicCar(2.5, 0.5, -2, 2), "kinematic", "rk4", 0.025, (2, 4), 1,
+    ...                "se2", np.zeros(3), np.ones(3), 0.5, 0.2, np.inf, None, 0.05,
+    ...                (0, 0, 10, 10))
+    >>> t = Tree(ks, 4.6)
+    >>> t.size, t.best_near(np.array([[1.0, 0.0, 0.0]]), 1.0).tolist()
+    (1, [0])
+    """
+
+    def __init__(self, setup: KinoSetup, radius: float) -> None:
+        self.ks = setup
+        n = len(setup.start)
+        m = len(setup.model.low)
+        cap = 1024
+        self.X = np.zeros((cap, n))
+        self.parent = np.full(cap, -1, dtype=np.int64)
+        self.cost = np.zeros(cap)
+        self.U = np.zeros((cap, m))
+        self.D = np.zeros(cap)
+        self.active = np.zeros(cap, dtype=bool)
+        self.alive = np.zeros(cap, dtype=bool)
+        self.children = np.zeros(cap, dtype=np.int64)
+        self.X[0] = setup.start
+        self.active[0] = self.alive[0] = True
+        self.size = 1
+        self.radius = float(radius)
+        self.W = np.zeros((cap, n))
+        self.rep = np.full(cap, -1, dtype=np.int64)
+        self.n_witness = 0
+        lo = setup.model.state_low[3:] if n > 3 else np.zeros(0)
+        hi = setup.model.state_high[3:] if n > 3 else np.zeros(0)
+        self._rate_low, self._rate_high = lo, hi
+        from nhplan import metrics
+
+        self._metric: Any = (
+            metrics.dubins_distance if setup.tree_metric == "dubins"
+            else metrics.reeds_shepp_distance
+        )
+
+    # --- distances ----------------------------------------------------------------------------
+    def _se2(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        d = np.square(a[..., 0] - b[..., 0]) + np.square(a[..., 1] - b[..., 1])
+        d = d + np.square(self.radius * wrap_angle(a[..., 2] - b[..., 2]))
+        if a.shape[-1] > 3:
+            d = d + np.sum(np.square(a[..., 3:] - b[..., 3:]), axis=-1)
+        return np.asarray(np.sqrt(d), dtype=float)
+
+    def target_distance(self, ends: FloatArray, targets: FloatArray) -> FloatArray:
+        """Distance from each end state to its target (rows paired), in the tree metric."""
+        if self.ks.tree_metric == "se2":
+            return self._se2(ends, targets)
+        d = np.asarray(self._metric(ends[:, :3], targets[:, :3], self.radius), dtype=float)
+        if ends.shape[1] > 3:
+            d = d + np.sqrt(np.sum(np.square(ends[:, 3:] - targets[:, 3:]), axis=1))
+        return d
+
+    # --- sampling and selection ---------------------------------------------------------------
+    def sample_targets(self, rng: np.random.Generator, count: int, goal_bias: float) -> FloatArray:
+        """``count`` random states in the bounds; a fraction ``goal_bias`` is the goal (stopped)."""
+        x0, y0, x1, y1 = self.ks.bounds
+        n = self.X.shape[1]
+        t = np.empty((count, n))
+        t[:, 0] = rng.uniform(x0, x1, count)
+        t[:, 1] = rng.uniform(y0, y1, count)
+        t[:, 2] = rng.uniform(-math.pi, math.pi, count)
+        if n > 3:
+            t[:, 3:] = rng.uniform(self._rate_low, self._rate_high, size=(count, n - 3))
+        goal = rng.random(count) < goal_bias
+        if goal.any():
+            t[goal, :3] = self.ks.goal_pose
+            if n > 3:
+                t[goal, 3:] = 0.0
+        return t
+
+    def best_near(self, targets: FloatArray, delta_bn: float) -> IntArray:
+        """For each target, the cheapest active node within ``delta_bn`` (SE(2)), else the
+        nearest active node in the tree metric."""
+        idx = np.flatnonzero(self.active[: self.size])
+        X = self.X[idx]
+        d = self._se2(X[None, :, :], targets[:, None, :])  # (B, N)
+        out = np.empty(len(targets), dtype=np.int64)
+        near = d <= delta_bn
+        cost = np.where(near, self.cost[idx][None, :], np.inf)
+        has = near.any(axis=1)
+        out[has] = idx[np.argmin(cost[has], axis=1)]
+        for b in np.flatnonzero(~has):
+            if self.ks.tree_metric == "se2" or len(idx) <= 1:
+                out[b] = idx[int(np.argmin(d[b]))]
+                continue
+            k = min(_RERANK, len(idx))
+            cand = np.argpartition(d[b], k - 1)[:k]
+            dm = self.target_distance(X[cand], np.repeat(targets[b : b + 1], k, axis=0))
+            out[b] = idx[cand[int(np.argmin(dm))]]
+        return out
+
+    # --- insertion and pruning ----------------------------------------------------------------
+    def _grow(self) -> None:
+        cap = 2 * len(self.X)
+        for name in ("X", "parent", "cost", "U", "D", "active", "alive", "children"):
+            old = getattr(self, name)
+            new = np.zeros((cap, *old.shape[1:]), dtype=old.dtype)
+            if name == "parent":
+                new[:] = -1
+            new[: len(old)] = old
+            setattr(self, name, new)
+
+    def add_witness(self, x: FloatArray, rep: int = 0) -> int:
+        """A new witness at ``x`` represented by node ``rep``."""
+        if self.n_witness == len(self.W):
+            self.W = np.vstack([self.W, np.zeros_like(self.W)])
+            self.rep = np.concatenate([self.rep, np.full(len(self.rep), -1, dtype=np.int64)])
+        w = self.n_witness
+        self.W[w] = x
+        self.rep[w] = rep
+        self.n_witness += 1
+        return w
+
+    def try_add(self, parent: int, x: FloatArray, u: FloatArray, duration: float,
+                delta_s: float, stats: dict[str, Any]) -> int | None:
+        """Insert ``x`` reached from ``parent`` unless its witness has a cheaper node."""
+        seg = self._length(self.X[parent], x, u, duration)
+        c = self.cost[parent] + seg
+        if self.n_witness:
+            dw = self._se2(self.W[: self.n_witness], x[None, :])
+            w = int(np.argmin(dw))
+            if dw[w] > delta_s:
+                w = self.add_witness(x, -1)
+        else:
+            w = self.add_witness(x, -1)
+        peer = int(self.rep[w])
+        if peer >= 0 and self.cost[peer] <= c:
+            stats["rejected"] += 1
+            return None
+        if self.size == len(self.X):
+            self._grow()
+        i = self.size
+        self.size += 1
+        self.X[i], self.parent[i], self.cost[i], self.U[i], self.D[i] = x, parent, c, u, duration
+        self.active[i] = self.alive[i] = True
+        self.children[parent] += 1
+        self.rep[w] = i
+        if peer >= 0:
+            self.active[peer] = False
+            while peer > 0 and not self.active[peer] and self.children[peer] == 0 \
+                    and self.alive[peer]:
+                self.alive[peer] = False
+                stats["pruned"] += 1
+                up = int(self.parent[peer])
+                self.children[up] -= 1
+                peer = up
+        return i
+
+    def _length(self, a: FloatArray, b: FloatArray, u: FloatArray, duration: float) -> float:
+        if len(a) > 3:  # second-order car: speed changes linearly (trapezoid on |v|)
+            return 0.5 * (abs(a[3]) + abs(b[3])) * duration
+        return abs(float(u[0])) * duration
+
+    def edges_to(self, node: int) -> list[Edge]:
+        """The controls from the root to ``node``."""
+        out = []
+        while node > 0:
+            out.append(Edge(self.U[node].copy(), float(self.D[node])))
+            node = int(self.parent[node])
+        return out[::-1]
+
+    def edges_xy(self) -> FloatArray:
+        """``(E, 2, 2)`` straight parent-child segments of the alive nodes (for drawing)."""
+        i = np.flatnonzero(self.alive[1 : self.size]) + 1
+        p = self.parent[i]
+        return np.stack([self.X[p, :2], self.X[i, :2]], axis=1)
+
+
+def _curve_edges(path: Any, v_max: float, max_steer: float) -> list[Edge]:
+    """A Dubins/Reeds-Shepp path as constant controls at full speed and full lock."""
+    out = []
+    for kind, seg in zip(path.kinds, path.segments, strict=True):
+        if abs(seg) < 1e-12:
+            continue
+        steer = {"L": max_steer, "R": -max_steer, "S": 0.0}[kind]
+        v = v_max if seg > 0 else -v_max
+        out.append(Edge(np.array([v, steer]), abs(seg) / v_max))
+    return out
+
+
+def _along(q: FloatArray, s: float, curvature: float) -> FloatArray:
+    """The pose ``s`` metres (signed) along the arc of ``curvature`` from ``q``."""
+    x, y, yaw = float(q[0]), float(q[1]), float(q[2])
+    if abs(curvature) < 1e-12:
+        return np.array([x + s * math.cos(yaw), y + s * math.sin(yaw), yaw])
+    yaw1 = yaw + curvature * s
+    return np.array([x + (math.sin(yaw1) - math.sin(yaw)) / curvature,
+                     y - (math.cos(yaw1) - math.cos(yaw)) / curvature,
+                     float(wrap_angle(yaw1))])
+
+
+_Plan = tuple[list[Edge], list[FloatArray], float, Any]
+
+
+def _segments(path: Any, reach: float) -> list[tuple[str, float]]:
+    """The path's non-empty ``(kind, signed length)`` segments, cut after ``reach`` metres."""
+    out, left = [], reach
+    for kind, seg in zip(path.kinds, path.segments, strict=True):
+        if abs(seg) < 1e-9 or left <= 1e-9:
+            continue
+        cut = math.copysign(min(abs(seg), left), seg)
+        out.append((kind, cut))
+        left -= abs(cut)
+    return out
+
+
+def _kinematic_plan(tree: Tree, i: int, curve: Any, target: FloatArray | None = None,
+                    reach: float = math.inf) -> _Plan | None:
+    """Controls, their analytic start states and the length of the curve from node ``i`` to
+    ``target`` (the goal pose by default), cut after ``reach`` metres."""
+    model: Any = tree.ks.model
+    goal = tree.ks.goal_pose if target is None else target
+    path = curve(tuple(tree.X[i]), tuple(goal[:3]), tree.radius)
+    if path is None or path.length <= 0:
+        return None
+    segs = _segments(path, reach)
+    edges = [Edge(np.array([math.copysign(model.v_max, seg),
+                            {"L": model.max_steer, "R": -model.max_steer, "S": 0.0}[kind]]),
+                  abs(seg) / model.v_max) for kind, seg in segs]
+    if not edges:
+        return None
+    starts = [tree.X[i].copy()]
+    for e in edges[:-1]:
+        v, steer = e.control
+        k = math.tan(steer) / model.wheelbase
+        starts.append(_along(starts[-1], v * e.duration, k))
+    return edges, starts, float(sum(abs(seg) for _, seg in segs)), path
+
+
+def _second_order_plan(tree: Tree, i: int, curve: Any, target: FloatArray | None = None,
+                       reach: float = math.inf) -> _Plan | None:
+    """Brake, then drive the curve from the stopping pose to the goal, stopping at every
+    segment end: wheels are turned while standing still (``v = 0``: the car does not move),
+    then each segment is driven with constant steer under a trapezoidal speed profile (full
+    acceleration, cruise at most at ``v_max``, full braking).  Constant steer keeps the car on
+    the segment's arc whatever its speed, so the path is the curve itself and ends stopped."""
+    model: Any = tree.ks.model
+    a, rate, L = model.max_accel, model.max_steer_rate, model.wheelbase
+    x = tree.X[i].copy()
+    edges: list[Edge] = []
+    starts: list[FloatArray] = []
+    v, steer = float(x[3]), float(x[4])
+    length = 0.0
+    dt = tree.ks.dt
+    if abs(v) > 1e-12:  # brake on the current arc, in whole steps (no sliver of a last step)
+        n = math.ceil(abs(v) / (a * dt) - 1e-9)
+        t = n * dt
+        edges.append(Edge(np.array([min(a, max(-a, -v / t)), 0.0]), t))
+        starts.append(x.copy())
+        s = 0.5 * v * t
+        length += abs(s)
+        x = np.concatenate([_along(x, s, math.tan(steer) / L), [0.0, steer]])
+    goal = tree.ks.goal_pose if target is None else target
+    path = curve(tuple(x[:3]), tuple(goal[:3]), tree.radius)
+    if path is None:
+        return None
+    segs = _segments(path, reach)
+    length += float(sum(abs(seg) for _, seg in segs))
+    for kind, seg in segs:
+        want = {"L": model.max_steer, "R": -model.max_steer, "S": 0.0}[kind]
+        if abs(want - x[4]) > 1e-12:  # turn the wheels standing still
+            edges.append(Edge(np.array([0.0, math.copysign(rate, want - x[4])]),
+                              abs(want - x[4]) / rate))
+            starts.append(x.copy())
+            x = x.copy()
+            x[4] = want
+        d, sign = abs(seg), math.copysign(1.0, seg)
+        vp = min(model.v_max if sign > 0 else -model.v_min, math.sqrt(a * d))
+        # whole steps of full acceleration: slivers of steps would leave chords too short for
+        # the verifier to measure the turning they carry
+        n_acc = math.floor(vp / (a * dt) + 1e-9)
+        if n_acc < 1:
+            return None
+        t_acc = n_acc * dt
+        vp = a * t_acc
+        cruise = d - vp * vp / a
+        k = math.tan(want) / L
+        phases = [(sign * a, t_acc, vp * vp / (2 * a))]
+        if cruise > 1e-9:
+            phases.append((0.0, cruise / vp, cruise))
+        phases.append((-sign * a, t_acc, vp * vp / (2 * a)))
+        for acc, t, dist in phases:
+            edges.append(Edge(np.array([acc, 0.0]), t))
+            starts.append(x.copy())
+            v_end = x[3] + acc * t
+            x = np.concatenate([_along(x, sign * dist, k), [v_end, want]])
+        x[3] = 0.0
+    if not edges:
+        return None
+    return edges, starts, length, path
+
+
+def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
+                  stats: dict[str, Any], tries: int = 4) -> tuple[float, list[Edge]] | None:
+    """Try the exact curve from the new nodes near the goal to the goal pose.
+
+    Kinematic car: the curve's segments are the controls (full speed, full lock or straight).
+    Second-order car: brake, then drive the curve stopping at every segment end (see
+    :func:`_second_order_plan`); the path ends stopped at the goal.  Every control is
+    integrated from its analytic start state and checked, all in one batched call; the
+    cheapest free ``(cost, edges)`` is returned, or None.
+    """
+    from nhplan import metrics
+
+    ks = tree.ks
+    model: Any = ks.model
+    g = ks.goal_pose
+    cand = [i for i in nodes if math.hypot(tree.X[i, 0] - g[0], tree.X[i, 1] - g[1]) <= radius]
+    if not cand:
+        return None
+    reverse = model.v_min < 0
+    curve = metrics.reeds_shepp_path if reverse else metrics.dubins_path
+    dist = metrics.reeds_shepp_distance if reverse else metrics.dubins_distance
+    X = tree.X[cand]
+    d = np.asarray(dist(X[:, :3], g, tree.radius), dtype=float).reshape(-1)
+    order = np.argsort(tree.cost[cand] + d)[:tries]
+    plan = _second_order_plan if len(ks.start) > 3 else _kinematic_plan
+    best: tuple[float, list[Edge]] | None = None
+    for o in order:
+        i = cand[int(o)]
+        got = plan(tree, i, curve)
+        if got is None:
+            continue
+        edges, starts, length, path = got
+        stats["shots"] += 1
+        coarse, _ = path.sample(_COARSE)  # most shots hit something: find out cheaply first
+        if not np.all(ks.checker.is_valid(np.asarray(coarse, dtype=float))):
+            continue
+        stats["full_shots"] = stats.get("full_shots", 0) + 1
+        prop = propagate_while_valid(
+            model, np.array(starts), np.array([e.control for e in edges]),
+            np.array([e.duration for e in edges]), ks.dt, ks.method, ks.checker,
+            max_step=ks.step_length,
+        )
+        if not prop.completed.all():
+            continue
+        cost = float(tree.cost[i] + length)
+        if best is None or cost < best[0]:
+            best = (cost, tree.edges_to(i) + edges)
+    return best
+
+
+def steer_toward(tree: Tree, nodes: NDArray[np.int64], targets: FloatArray, reach: float,
+                 delta_s: float, stats: dict[str, Any]) -> list[int]:
+    """Extend ``nodes`` along the exact curve towards ``targets`` for at most ``reach`` metres.
+
+    The curve's controls (see :func:`_kinematic_plan` and :func:`_second_order_plan`) of all
+    the extensions are integrated and checked in one batched call; each extension keeps its
+    leading phases that are free, every phase end a node (subject to the witness test).
+    Returns the nodes added.
+    """
+    from nhplan import metrics
+
+    ks = tree.ks
+    model: Any = ks.model
+    curve = metrics.reeds_shepp_path if model.v_min < 0 else metrics.dubins_path
+    plan = _second_order_plan if len(ks.start) > 3 else _kinematic_plan
+    plans = []
+    for i, t in zip(nodes, targets, strict=True):
+        got = plan(tree, int(i), curve, t, reach)
+        if got is not None:
+            plans.append((int(i), got[0], got[1]))
+    if not plans:
+        return []
+    rows_u = np.array([e.control for _, edges, _ in plans for e in edges])
+    rows_d = np.array([e.duration for _, edges, _ in plans for e in edges])
+    rows_x = np.array([s for _, _, starts in plans for s in starts])
+    prop = propagate_while_valid(model, rows_x, rows_u, rows_d, ks.dt, ks.method, ks.checker,
+                                 max_step=ks.step_length)
+    stats["propagations"] += len(rows_u)
+    stats["propagated_steps"] += int(np.maximum(prop.last_valid, 0).sum())
+    added = []
+    k = 0
+    for i, edges, _ in plans:
+        node: int | None = i
+        for j, e in enumerate(edges):
+            if node is None or not prop.completed[k + j]:
+                break
+            node = tree.try_add(node, prop.final_states[k + j], e.control, e.duration, delta_s,
+                                stats)
+            if node is not None:
+                added.append(node)
+        k += len(edges)
+    return added
