@@ -24,7 +24,7 @@ from nhplan.world import World
 if TYPE_CHECKING:  # pragma: no cover
     from nhplan.verify import Verification
 
-__all__ = ["Result", "Status"]
+__all__ = ["GearSegment", "Result", "Status"]
 
 
 class Status(enum.StrEnum):
@@ -73,6 +73,29 @@ def vehicle_dict(vehicle: VehicleModel) -> dict[str, Any]:
     out["min_turning_radius"] = float(vehicle.min_turning_radius)
     out["bodies"] = [{"name": b.name, "rectangle": b.rectangle.as_list()} for b in vehicle.bodies]
     return out
+
+
+@dataclass(frozen=True)
+class GearSegment:
+    """A stretch of a path driven in one gear: states ``start`` to ``end`` (both included).
+
+    Consecutive segments share a state, the cusp where the gear changes.
+
+    Examples
+    --------
+    >>> seg = GearSegment(0, 20, -1, 1.0)
+    >>> seg.gear, seg.end - seg.start, seg.to_dict()["length"]
+    (-1, 20, 1.0)
+    """
+
+    start: int
+    end: int
+    gear: int
+    length: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form: ``{"start", "end", "gear", "length"}``."""
+        return {"start": self.start, "end": self.end, "gear": self.gear, "length": self.length}
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,6 +192,94 @@ class Result:
             return {}
         return dict(self.verification.violations)
 
+    @property
+    def s(self) -> NDArray[np.float64]:
+        """``(N,)`` arc length (m) of the rear-axle centre from the start to each state.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> r = _example_result([[0, 0, 0], [1, 0, 0], [0.5, 0, 0]])
+        >>> r.s.tolist()
+        [0.0, 1.0, 1.5]
+        """
+        return np.asarray(self.trajectory.arc_lengths(), dtype=float)
+
+    @property
+    def curvature(self) -> NDArray[np.float64]:
+        """``(N,)`` signed curvature (1/m) of the motion leaving each state.
+
+        Positive means the wheels are turned left (the car turns counter-clockwise when it
+        drives forward), whatever the gear: it is ``d(yaw) / (gear * ds)``, the steering
+        curvature, bounded by ``1 / vehicle.min_turning_radius`` on a drivable path.  The last
+        state repeats the last motion's value; a state repeated at a cusp takes the next one.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> yaw = np.linspace(0, 0.5, 11)
+        >>> r = _example_result(np.column_stack([4 * np.sin(yaw), 4 - 4 * np.cos(yaw), yaw]))
+        >>> np.round(r.curvature, 3).tolist() == [0.25] * 11
+        True
+        """
+        st = np.asarray(self.states, dtype=float)
+        n = len(st)
+        if n < 2:
+            return np.zeros(n)
+        ds = np.asarray(self.trajectory.arc_lengths(), dtype=float)
+        step = np.diff(ds)
+        dyaw = np.angle(np.exp(1j * np.diff(st[:, 2])))
+        gears = np.asarray(self.directions[:-1], dtype=float)
+        kappa = np.full(n - 1, np.nan)
+        moving = step > 1e-12
+        kappa[moving] = dyaw[moving] / (gears[moving] * step[moving])
+        # Zero-length motions (a cusp repeats its pose) take the next motion's value, else the
+        # previous one's.
+        idx = np.where(moving, np.arange(n - 1), n - 1)
+        nxt = np.minimum.accumulate(idx[::-1])[::-1]
+        fill = np.where(nxt < n - 1, kappa[np.minimum(nxt, n - 2)], np.nan)
+        kappa = np.where(moving, kappa, fill)
+        if np.any(np.isnan(kappa)):
+            prev = np.where(~np.isnan(kappa), np.arange(n - 1), 0)
+            prev = np.maximum.accumulate(prev)
+            kappa = np.where(np.isnan(kappa), kappa[prev], kappa)
+            kappa = np.nan_to_num(kappa, nan=0.0)
+        return np.append(kappa, kappa[-1])
+
+    @property
+    def cusp_indices(self) -> NDArray[np.intp]:
+        """Indices of the states where the gear changes (``len == cusps``).
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]]).cusp_indices.tolist()
+        [1]
+        """
+        return np.asarray(self.trajectory.cusp_indices, dtype=np.intp)
+
+    @property
+    def segments(self) -> list[GearSegment]:
+        """The path split at its cusps into stretches of one gear (empty without a path).
+
+        Examples
+        --------
+        >>> r = _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]])
+        >>> [(g.start, g.end, g.gear, g.length) for g in r.segments]
+        [(0, 1, 1, 1.0), (1, 2, -1, 1.0)]
+        """
+        n = len(self.states)
+        if n == 0:
+            return []
+        s = self.s
+        dirs = self.directions
+        cuts = [0, *self.cusp_indices.tolist(), n - 1]
+        out = []
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            if b <= a and n > 1:
+                continue
+            out.append(GearSegment(int(a), int(b), int(dirs[a]), float(s[b] - s[a])))
+        return out
+
     def body_poses(self) -> NDArray[np.float64]:
         """``(N, n_bodies, 3)`` world poses of every vehicle body along the path."""
         if len(self.states) == 0:
@@ -208,6 +319,10 @@ class Result:
             "states": np.asarray(traj.states, dtype=float).tolist(),
             "directions": [int(d) for d in traj.directions],
             "body_poses": self.body_poses().tolist(),
+            "s": self.s.tolist(),
+            "curvature": self.curvature.tolist(),
+            "cusp_indices": self.cusp_indices.tolist(),
+            "segments": [seg.to_dict() for seg in self.segments],
         }
         if traj.times is not None:
             out["times"] = np.asarray(traj.times, dtype=float).tolist()
@@ -222,6 +337,20 @@ class Result:
             f"states={len(self.states)}, planning_time={self.planning_time:.3f}, "
             f"feasible={self.feasible})"
         )
+
+
+def _example_result(states: Any) -> Result:
+    """A result holding ``states`` (for the examples)."""
+    import shapely  # noqa: F401  (World needs it loaded)
+
+    from nhplan.vehicles import vehicle
+    from nhplan.world import Bounds
+
+    traj = Trajectory.of(np.asarray(states, dtype=float))
+    world = World(Bounds(-10, -10, 10, 10), ())
+    p0, p1 = Pose(*traj.states[0]), Pose(*traj.states[-1])
+    return Result(Status.EXACT, traj, 0.0, "example", "reeds_shepp", None, world,
+                  vehicle("car"), p0, p1)
 
 
 def _jsonable(value: Any) -> Any:
