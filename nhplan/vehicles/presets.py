@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -60,13 +61,15 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
     if isinstance(spec, Car):
         return spec
     if isinstance(spec, str):
-        try:
-            return PRESETS[spec]
-        except KeyError:
-            known = ", ".join(sorted(PRESETS))
-            raise InputError(
-                f"unknown vehicle preset '{spec}' (known: {known})", source=source, field="vehicle"
-            ) from None
+        found = PRESETS.get(spec) or PRESETS.get(spec.strip().lower().replace("_", "-"))
+        if found is not None:
+            return found
+        known = ", ".join(sorted(PRESETS))
+        raise InputError(
+            f"unknown vehicle preset '{spec}'{_did_you_mean(spec, PRESETS)} (known: {known})",
+            source=source,
+            field="vehicle",
+        )
     if not isinstance(spec, Mapping):
         raise InputError(
             f"must be a preset name or a mapping, got {type(spec).__name__}",
@@ -97,7 +100,9 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
             _fail(f"must be a preset name, got {describe(preset_name)}", "vehicle.preset", source)
         preset = vehicle(preset_name, source=source)
         base = {k: getattr(preset, k) for k in ("wheelbase", "length", "width", "rear_overhang")}
-        base["name"] = preset.name
+        overrides = [k for k in params if k not in ("name", "max_speed")]
+        # A preset with changed dimensions is no longer that preset: say so in its name.
+        base["name"] = f"{preset.name} (modified)" if overrides else preset.name
         if "max_steer" not in params and "min_turning_radius" not in params and (
             "max_steer_deg" not in params
         ):
@@ -122,6 +127,22 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
         raise InputError(err.message, source=source, field=field) from None
     except (OverflowError, ValueError, ArithmeticError) as err:  # e.g. huge sizes multiplied
         raise InputError(f"invalid vehicle: {err}", source=source, field="vehicle") from None
+
+
+def _did_you_mean(name: str, known: Mapping[str, Any]) -> str:
+    """``"; did you mean 'car'?"`` for the closest known name, or ``""``.
+
+    Examples
+    --------
+    >>> _did_you_mean("cr", PRESETS)
+    "; did you mean 'car'?"
+    >>> _did_you_mean("zzzzzz", PRESETS)
+    ''
+    """
+    import difflib
+
+    match = difflib.get_close_matches(name.lower(), list(known), n=1, cutoff=0.5)
+    return f"; did you mean '{match[0]}'?" if match else ""
 
 
 def _fail(message: str, field: str, source: str | None) -> Any:
@@ -159,7 +180,11 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
         prefix = ("vehicle",)
     if not isinstance(data, Mapping):
         doc.fail(f"a vehicle file must be a mapping of Car fields, got {describe(data)}", prefix)
-    return _vehicle_from_doc(doc, data, prefix)
+    car = _vehicle_from_doc(doc, data, prefix)
+    if "name" not in data and set(data) != {"preset"}:
+        # The file's own vehicle (a preset with overrides, or all fields): named after the file.
+        car = dataclasses.replace(car, name=path.stem)
+    return car
 
 
 def _vehicle_from_doc(doc: YamlDoc, data: Mapping[str, Any], prefix: tuple[str, ...]) -> Car:
