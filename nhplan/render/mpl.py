@@ -42,6 +42,7 @@ __all__ = [
     "COLORS",
     "draw_background",
     "draw_footprints",
+    "draw_geometry",
     "draw_lines",
     "draw_markers",
     "draw_obstacles",
@@ -49,9 +50,12 @@ __all__ = [
     "draw_pose",
     "finish_picture",
     "image_format",
+    "legend",
     "legend_handle",
     "new_axes",
+    "picture_metadata",
     "save_figure",
+    "unknown_cells",
 ]
 
 #: Colours used by every picture (hex RGB), so tests and users can rely on them.
@@ -67,6 +71,8 @@ COLORS: dict[str, str] = {
     "tree": "#8fb3d9",
     "cusp": "#000000",
     "violation": "#ff0000",
+    "unknown": "#b0c4de",
+    "overlap": "#8b0000",
 }
 
 IMAGE_FORMATS = ("png", "svg")
@@ -159,12 +165,16 @@ def draw_obstacles(world: World, ax: Axes | None = None, *, color: str | None = 
     if world.grid is not None:
         g = world.grid
         ext = g.extent
-        cmap = ListedColormap([COLORS["free"], color])
+        cells = np.asarray(g.occupied, dtype=np.uint8)
+        unknown = unknown_cells(world)
+        if unknown is not None:
+            cells = np.where(unknown, 2, cells).astype(np.uint8)
+        cmap = ListedColormap([COLORS["free"], color, COLORS["unknown"]])
         ax.imshow(
-            np.asarray(g.occupied, dtype=np.uint8),
+            cells,
             cmap=cmap,
             vmin=0,
-            vmax=1,
+            vmax=2,
             origin="lower",
             extent=(ext.xmin, ext.xmax, ext.ymin, ext.ymax),
             interpolation="nearest",
@@ -326,15 +336,83 @@ def draw_pose(
     return ax
 
 
-def _problem_handles(has_obstacles: bool) -> list[Any]:
-    if has_obstacles:
-        return [Patch(facecolor=COLORS["obstacle"], label="obstacle")]
-    return []
+def unknown_cells(world: World) -> NDArray[np.bool_] | None:
+    """The grid's unknown cells (row 0 = lowest y), or ``None`` when it marks none.
+
+    From the grid's ``unknown`` array, or for a ROS map that reports unknown cells (its
+    ``metadata["unknown_cells"]``) from its image, read again with the YAML's thresholds.
+    Unknown cells are also in ``occupied``: they are obstacles to the planner.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nhplan import Bounds, OccupancyGrid, World
+    >>> grid = OccupancyGrid(np.zeros((2, 2), bool), 1.0, (0.0, 0.0))
+    >>> unknown_cells(World(Bounds(0, 0, 2, 2), (), grid=grid)) is None
+    True
+    """
+    g = world.grid
+    if g is None:
+        return None
+    mask = g.unknown
+    if mask is None:
+        mask = _ros_unknown(world)
+    if mask is None:
+        return None
+    arr = np.asarray(mask, dtype=bool)
+    if arr.shape != g.shape or not arr.any():
+        return None
+    return arr
 
 
-def _legend(ax: Axes, handles: list[Any]) -> None:
+def _ros_unknown(world: World) -> NDArray[np.bool_] | None:
+    """The unknown cells of a ROS map, from its image and YAML (``None`` if not available)."""
+    meta = world.metadata or {}
+    if world.format not in ("ros", "ros-image") or not meta.get("unknown_cells"):
+        return None
+    from nhplan._input import read_yaml
+    from nhplan.world.io.ros_map import image_occupancy
+
+    try:
+        params: dict[str, Any] = {}
+        if world.format == "ros":
+            data = read_yaml(Path(str(meta["yaml"]))).data
+            params = {
+                "negate": bool(data.get("negate", 0)),
+                "occupied_thresh": float(data.get("occupied_thresh", 0.65)),
+                "free_thresh": float(data.get("free_thresh", 0.196)),
+                "mode": str(data.get("mode", "trinary")),
+            }
+            image = Path(str(meta["image"]))
+        else:
+            image = Path(str(world.source))
+        _, unknown = image_occupancy(image, **params)
+    except (OSError, ValueError, KeyError, TypeError):  # the file changed since: draw without
+        return None
+    out = np.flipud(unknown)
+    return out if world.grid is not None and out.shape == world.grid.shape else None
+
+
+def _problem_handles(world: World) -> list[Any]:
+    handles: list[Any] = []
+    if bool(world.obstacles) or world.grid is not None:
+        handles.append(Patch(facecolor=COLORS["obstacle"], label="obstacle"))
+    if unknown_cells(world) is not None:
+        handles.append(Patch(facecolor=COLORS["unknown"], label="unknown (an obstacle)"))
+    return handles
+
+
+def legend(ax: Axes, handles: list[Any]) -> None:
     """The legend under the axes, below the x label (a fixed distance in inches, whatever the
-    axes' size)."""
+    axes' size); replaces any legend the axes had.
+
+    Examples
+    --------
+    >>> ax = new_axes()
+    >>> legend(ax, [legend_handle("forward", COLORS["forward"])])
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['forward']
+    """
     below = offset_copy(ax.transAxes, fig=ax.get_figure(root=True), y=-0.5, units="inches")
     ax.legend(
         handles=handles,
@@ -388,7 +466,7 @@ def draw_lines(
 
 
 def draw_polyline(
-    xy: ArrayLike, ax: Axes, *, color: str, lw: float = 1.0, zorder: float = 4
+    xy: ArrayLike, ax: Axes, *, color: str, lw: float = 1.0, zorder: float = 4, ls: Any = "-"
 ) -> Axes:
     """Draw one connected line through the points ``(N, 2)`` (smooth joins, round caps).
 
@@ -400,7 +478,7 @@ def draw_polyline(
     """
     pts = np.asarray(xy, dtype=float).reshape(-1, 2)
     ax.plot(pts[:, 0], pts[:, 1], color=color, lw=lw, zorder=zorder, solid_capstyle="round",
-            solid_joinstyle="round")
+            solid_joinstyle="round", ls=ls)
     return ax
 
 
@@ -413,8 +491,10 @@ def draw_markers(
     size: float = 6.0,
     mew: float = 1.0,
     zorder: float = 6,
+    face: str | None = None,
 ) -> Axes:
-    """Draw a marker at each point of ``(N, 2)`` ``xy``.
+    """Draw a marker at each point of ``(N, 2)`` ``xy`` (filled with ``face``, default
+    ``color``).
 
     Examples
     --------
@@ -424,7 +504,26 @@ def draw_markers(
     """
     pts = np.asarray(xy, dtype=float).reshape(-1, 2)
     ax.plot(pts[:, 0], pts[:, 1], marker=marker, ls="", color=color, ms=size, mew=mew,
-            zorder=zorder)
+            zorder=zorder, markerfacecolor=face or color)
+    return ax
+
+
+def draw_geometry(
+    geom: BaseGeometry, ax: Axes, *, color: str, hatch: str | None = None, zorder: float = 6
+) -> Axes:
+    """Draw the polygons of a shapely geometry as one patch (outlined, optionally hatched).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> ax = draw_geometry(shapely.box(0, 0, 1, 1), new_axes(), color="red", hatch="xx")
+    >>> ax.patches[0].get_hatch()
+    'xx'
+    """
+    polys = _polygons(geom)
+    if polys:
+        ax.add_patch(PathPatch(_polygon_path(polys), facecolor="none", edgecolor=color,
+                               hatch=hatch, lw=1.2, zorder=zorder))
     return ax
 
 
@@ -462,7 +561,7 @@ def draw_background(world: World, ax: Axes | None = None) -> tuple[Axes, list[An
     ax = _axes(ax, world.bounds)
     draw_obstacles(world, ax)
     _draw_bounds(world.bounds, ax)
-    return ax, _problem_handles(bool(world.obstacles) or world.grid is not None)
+    return ax, _problem_handles(world)
 
 
 def finish_picture(
@@ -474,11 +573,13 @@ def finish_picture(
     title: str,
     handles: list[Any],
     states: tuple[ArrayLike | None, ArrayLike | None] = (None, None),
+    view: Bounds | None = None,
 ) -> Axes:
     """Start and goal with arrows, scale bar, title and legend.
 
     ``states`` are the full vehicle states at start and goal when they hold more than
-    ``(x, y, yaw)`` (e.g. hitch angles), so that every body is drawn where it is.
+    ``(x, y, yaw)`` (e.g. hitch angles), so that every body is drawn where it is.  ``view`` is
+    the region to show (a crop), by default the whole world.
 
     Examples
     --------
@@ -497,15 +598,43 @@ def finish_picture(
         for name, pose in (("start", start), ("goal", goal))
         if pose is not None
     ]
-    n = 1 if handles and handles[0].get_label() == "obstacle" else 0
+    n = 0
+    while n < len(handles) and handles[n].get_label() in ("obstacle", "unknown (an obstacle)"):
+        n += 1
     handles = [*handles[:n], *first, *handles[n:]]
-    _add_scale_bar(world.bounds, ax)
-    ax.set_title(title, loc="left", fontsize="medium")
-    _legend(ax, handles)
+    if view is not None:
+        ax.set_xlim(view.xmin, view.xmax)
+        ax.set_ylim(view.ymin, view.ymax)
+    _add_scale_bar(view if view is not None else world.bounds, ax)
+    ax.set_title(title, loc="left", fontsize="medium", wrap=True)
+    legend(ax, handles)
     return ax
 
 
 # --- output -----------------------------------------------------------------------------------
+def picture_metadata(figure: Figure) -> dict[str, str]:
+    """``Title`` (the first axes' title) and ``Description`` (``"legend: a; b"``) of a figure.
+
+    Examples
+    --------
+    >>> ax = new_axes()
+    >>> _ = ax.set_title("demo", loc="left")
+    >>> legend(ax, [legend_handle("forward", COLORS["forward"])])
+    >>> picture_metadata(ax.get_figure(root=True))
+    {'Title': 'demo', 'Description': 'legend: forward'}
+    """
+    meta: dict[str, str] = {}
+    if figure.axes:
+        ax = figure.axes[0]
+        title = ax.get_title(loc="left") or ax.get_title()
+        if title:
+            meta["Title"] = title
+        leg = ax.get_legend()
+        if leg is not None:
+            meta["Description"] = "legend: " + "; ".join(t.get_text() for t in leg.get_texts())
+    return meta
+
+
 def image_format(path: str | os.PathLike[str]) -> str:
     """The image format of ``path`` from its extension (``png`` or ``svg``).
 
@@ -531,7 +660,9 @@ def save_figure(fig: Figure | Axes, path: str | os.PathLike[str], *, dpi: int = 
     """Save a figure as PNG or SVG (chosen by the extension), atomically.
 
     The picture is written to a temporary file in the same folder and renamed over ``path``,
-    so an existing file is never left half-written.
+    so an existing file is never left half-written.  The first axes' title and legend entries
+    are stored in the file's metadata (``Title``, ``Description``), so that programs can read
+    what a picture shows (``PIL.Image.open(path).info["Title"]``).
 
     Raises
     ------
@@ -557,7 +688,9 @@ def save_figure(fig: Figure | Axes, path: str | os.PathLike[str], *, dpi: int = 
         raise TypeError("save_figure needs a Figure or an Axes placed in one")
     fmt = image_format(path)
 
+    meta = picture_metadata(figure)
+
     def write(fh: BinaryIO) -> None:
-        figure.savefig(fh, format=fmt, dpi=dpi)
+        figure.savefig(fh, format=fmt, dpi=dpi, metadata=meta)
 
     return atomic_write(path, write)

@@ -151,6 +151,9 @@ class OccupancyGrid:
     occupied: NDArray[np.bool_]
     resolution: float
     origin: tuple[float, float]
+    #: Which cells are unknown rather than seen occupied (same shape, row 0 = lowest y), when
+    #: the map says; they are in ``occupied`` too.  ``None``: the map does not distinguish.
+    unknown: NDArray[np.bool_] | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -194,7 +197,8 @@ class OccupancyGrid:
         (0.0, 0.0)
         """
         return OccupancyGrid(
-            self.occupied, self.resolution, (self.origin[0] + dx, self.origin[1] + dy)
+            self.occupied, self.resolution, (self.origin[0] + dx, self.origin[1] + dy),
+            self.unknown,
         )
 
 
