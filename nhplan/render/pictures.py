@@ -19,19 +19,24 @@ from nhplan.render.mpl import (
     Vehicle,
     draw_background,
     draw_footprints,
+    draw_geometry,
     draw_lines,
     draw_markers,
+    draw_obstacles,
     draw_polyline,
     finish_picture,
+    legend,
     legend_handle,
+    new_axes,
 )
-from nhplan.world import World
+from nhplan.world import Bounds, World
 
 if TYPE_CHECKING:  # pragma: no cover
     from nhplan.planning.result import Result
     from nhplan.render.mpl import Axes
 
-__all__ = ["draw_result", "draw_world", "footprint_indices"]
+__all__ = ["AUTO_CROP_SHARE", "crop_view", "draw_result", "draw_world", "footprint_indices",
+           "plan_title"]
 
 
 def draw_world(
@@ -133,23 +138,91 @@ def _spread(xy: NDArray[np.float64], idx: NDArray[np.intp], spacing: float) -> N
     return np.asarray(keep, dtype=np.intp)
 
 
+def plan_title(result: Result) -> str:
+    """The title of a result picture: map and vehicle, planner and metric, then the outcome.
+
+    Examples
+    --------
+    >>> from nhplan.planning.result import _example_result
+    >>> plan_title(_example_result([[0, 0, 0], [1, 0, 0]]))
+    'world, vehicle car: example / reeds_shepp: exact, length 1.00 m, 0 cusps, 0.00 s'
+    """
+    head = (f"{result.world.name}, vehicle {result.vehicle.name}: "
+            f"{result.planner} / {result.metric}: ")
+    status = result.status.value
+    if status in ("invalid_start", "invalid_goal"):
+        which = status.split("_")[1]
+        return head + f"INVALID {which} (in collision, red): no path"
+    if len(result.states) == 0:
+        return head + f"no path ({status}, {result.planning_time:.2f} s)"
+    text = (
+        f"{status}, length {result.length:.2f} m, "
+        f"{result.cusps} cusp{'' if result.cusps == 1 else 's'}, {result.planning_time:.2f} s"
+    )
+    if result.verification is not None and not result.feasible:
+        text += ", NOT drivable (verifier)"
+    return head + text
+
+
+def crop_view(result: Result, margin: float | None = None) -> Bounds:
+    """The region around start, goal and path, ``margin`` metres wider on every side (default:
+    1.5 vehicle lengths, at least 1 m), kept within the world's bounds.
+
+    Examples
+    --------
+    >>> from nhplan.planning.result import _example_result
+    >>> crop_view(_example_result([[0, 0, 0], [1, 0, 0]]), margin=1.0).as_list()
+    [-1.0, -1.0, 2.0, 1.0]
+    """
+    pts = [(result.start.x, result.start.y), (result.goal.x, result.goal.y)]
+    xy = np.asarray(result.states, dtype=float)[:, :2] if len(result.states) else np.zeros((0, 2))
+    allpts = np.vstack([np.asarray(pts, dtype=float), xy])
+    if margin is None:
+        margin = max(1.5 * _vehicle_length(result.vehicle), 1.0)
+    lo, hi = allpts.min(axis=0) - margin, allpts.max(axis=0) + margin
+    b = result.world.bounds
+    return Bounds(max(lo[0], b.xmin), max(lo[1], b.ymin), min(hi[0], b.xmax), min(hi[1], b.ymax))
+
+
+#: ``crop=None`` crops when the region of start, goal and path is less than this share of the map.
+AUTO_CROP_SHARE = 0.25
+
+
+def _vehicle_length(vehicle: Vehicle) -> float:
+    rects = [b.rectangle for b in vehicle.bodies]
+    return max((r.length for r in rects), default=1.0)
+
+
+def _view(result: Result, crop: bool | float | None) -> Bounds | None:
+    if crop is False:
+        return None
+    margin = None if crop is None or crop is True else float(crop)
+    view = crop_view(result, margin)
+    if crop is None:
+        b = result.world.bounds
+        if view.width * view.height >= AUTO_CROP_SHARE * b.width * b.height:
+            return None
+    return view
+
+
 def draw_result(
     result: Result,
     ax: Axes | None = None,
     tree: bool = False,
     *,
-    footprint_every: float = 1.0,
+    footprint_every: float | None = None,
     max_footprints: int = 150,
     title: str | None = None,
-) -> Axes:
+    crop: bool | float | None = None,
+) -> Any:
     """Draw a planning result over its world.
 
-    Shows obstacles, bounds, the path coloured by gear (forward blue, reverse orange), the
-    vehicle footprint about every ``footprint_every`` metres, start and goal with arrows, cusps
-    (black diamonds), the states the verifier flagged (red x, about one per half metre of a
-    flagged stretch) when the path is not feasible,
-    optionally the search tree or roadmap, a title with planner, metric, status, length, cusps
-    and planning time, and a legend.
+    Shows obstacles (unknown cells of an occupancy map apart), bounds, the path coloured by
+    gear (forward solid blue, reverse dashed orange), the vehicle footprint about one vehicle
+    length apart and at every cusp, start and goal with arrows, the cusps as numbered
+    diamonds, the states the verifier flagged (red x) when the path is not drivable, a start or
+    goal in collision in red with the overlap hatched, optionally the search tree or roadmap,
+    a title (map, vehicle, planner, metric, outcome) and a legend.
 
     Parameters
     ----------
@@ -160,15 +233,21 @@ def draw_result(
     tree
         Also draw ``result.tree`` (recorded with ``plan(..., record_tree=True)``), if present.
     footprint_every
-        Arc-length spacing of the drawn footprints (m); widened so that at most
-        ``max_footprints`` are drawn.
+        Arc-length spacing of the drawn footprints (m; default: the vehicle's length); widened
+        so that at most ``max_footprints`` are drawn.
     title
-        Title text instead of the default.
+        Title text instead of :func:`plan_title`'s.
+    crop
+        Show only the region of start, goal and path: ``True`` (margin: 1.5 vehicle lengths),
+        a margin in metres, ``False`` (never), or ``None`` (the default: crop when that region
+        is less than a quarter of the map).
 
     Returns
     -------
-    Axes
-        The axes drawn into.
+    Figure or list of Artist
+        Without ``ax``, the new :class:`matplotlib.figure.Figure` (save it with
+        :func:`~nhplan.render.save_figure`); with ``ax``, the artists added to it, as
+        shapely's ``plot_polygon`` does.
 
     Examples
     --------
@@ -178,20 +257,32 @@ def draw_result(
 
     >>> import numpy as np, shapely
     >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle, verify
-    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+    >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),), name="yard")
     >>> car, start, goal = vehicle("car"), Pose(12, 7), Pose(4, 7)
     >>> trajectory = Trajectory.of(np.column_stack([np.linspace(12, 4, 161), np.full(161, 7.0),
     ...                                             np.zeros(161)]))
     >>> check = verify(trajectory.states, trajectory.directions, world, car, start, goal)
     >>> result = Result(Status.EXACT, trajectory, 0.0, "by hand", "reeds_shepp", None, world, car,
     ...                 start, goal, verification=check)
-    >>> ax = draw_result(result)
-    >>> ax.get_title(loc="left")
-    'by hand / reeds_shepp: exact, length 8.00 m, 0 cusps, 0.00 s'
-    >>> [t.get_text() for t in ax.get_legend().get_texts()]
-    ['obstacle', 'start', 'goal', 'footprint', 'forward', 'reverse']
+    >>> fig = draw_result(result)
+    >>> fig.axes[0].get_title(loc="left")
+    'yard, vehicle car: by hand / reeds_shepp: exact, length 8.00 m, 0 cusps, 0.00 s'
+    >>> [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    ['obstacle', 'start', 'goal', 'footprint', 'reverse']
+
+    Into axes of your own, getting the artists back:
+
+    >>> from nhplan.render import new_axes
+    >>> artists = draw_result(result, ax=new_axes(world.bounds))
+    >>> len(artists) > 5
+    True
     """
     world, vehicle = result.world, result.vehicle
+    own = ax is None
+    view = _view(result, crop)
+    if ax is None:
+        ax = new_axes(view if view is not None else world.bounds)
+    before = set(ax.get_children())
     ax, handles = draw_background(world, ax)
     handles = list(handles)
 
@@ -202,22 +293,107 @@ def draw_result(
 
     states = np.asarray(result.states, dtype=float)
     if len(states):
-        handles.extend(_draw_path(result, states, ax, footprint_every, max_footprints))
+        every = footprint_every if footprint_every is not None else _vehicle_length(vehicle)
+        handles.extend(_draw_path(result, states, ax, every, max_footprints))
 
-    if title is None:
-        title = (
-            f"{result.planner} / {result.metric}: {result.status.value}, "
-            f"length {result.length:.2f} m, {result.cusps} cusp{'' if result.cusps == 1 else 's'}, "
-            f"{result.planning_time:.2f} s"
-        )
-        if len(states) and not result.feasible:
-            title += ", NOT feasible"
     full: tuple[NDArray[np.float64] | None, NDArray[np.float64] | None] = (None, None)
     if len(states) and states.shape[1] > 3:  # trailers: draw every body at start and goal
         full = (states[0], states[-1] if result.solved else None)
-    return finish_picture(
-        ax, world, vehicle, result.start, result.goal, title, handles, states=full
+    finish_picture(
+        ax, world, vehicle, result.start, result.goal,
+        title if title is not None else plan_title(result), handles, states=full, view=view,
     )
+    invalid = {"invalid_start": result.start, "invalid_goal": result.goal}.get(
+        result.status.value
+    )
+    if invalid is not None:
+        _draw_invalid(result, invalid, ax)
+    if own:
+        return ax.get_figure(root=True)
+    return [a for a in ax.get_children() if a not in before]
+
+
+def _draw_invalid(result: Result, pose: Pose, ax: Axes) -> None:
+    """A start or goal in collision: its footprint in red, the overlap hatched dark red."""
+    from nhplan.world.clearance import footprint_conflicts
+
+    which = "start" if result.status.value == "invalid_start" else "goal"
+    draw_footprints(result.vehicle, np.array([pose.x, pose.y, pose.yaw]), ax,
+                    color=COLORS["violation"], fill=True, alpha=0.45, lw=0, zorder=6)
+    draw_footprints(result.vehicle, np.array([pose.x, pose.y, pose.yaw]), ax,
+                    color=COLORS["violation"], lw=2.0, zorder=6)
+    conflicts = footprint_conflicts(result.world, result.vehicle, pose)
+    for c in conflicts:
+        draw_geometry(c.overlap, ax, color=COLORS["overlap"], hatch="xxxx", zorder=7)
+    old = ax.get_legend()
+    handles = [h for h in (old.legend_handles if old is not None else [])
+               if h is not None and h.get_label() != which]
+    handles.append(legend_handle(f"{which} in collision", COLORS["violation"], "patch"))
+    if conflicts:
+        handles.append(legend_handle("overlap", COLORS["overlap"], "patch", hatch="xxxx"))
+    legend(ax, handles)
+
+
+def _draw_gears(xy: NDArray[np.float64], dirs: NDArray[Any], cusp_idx: NDArray[np.intp],
+                ax: Axes, *, numbers: bool = True) -> None:
+    """One polyline per run of equal gear (forward solid, reverse dashed, so that they stay
+    apart over the same ground), and the cusps as white diamonds numbered in order."""
+    change = np.flatnonzero(dirs[1:-1] != dirs[:-2]) + 1 if len(dirs) > 2 else np.zeros(0, int)
+    cuts = [0, *change.tolist(), len(xy) - 1]
+    for a, b in itertools.pairwise(cuts):
+        if dirs[a] < 0:
+            draw_polyline(xy[a : b + 1], ax, color=COLORS["reverse"], lw=2.0, zorder=4.6,
+                          ls=(0, (3, 1.5)))
+        else:
+            draw_polyline(xy[a : b + 1], ax, color=COLORS["forward"], lw=2.2, zorder=4.5)
+    if len(cusp_idx):
+        draw_markers(xy[cusp_idx], ax, marker="D", color=COLORS["cusp"], size=7, zorder=8,
+                     face="white", mew=1.4)
+        if numbers and len(cusp_idx) <= 40:
+            for n, i in enumerate(cusp_idx, start=1):
+                ax.annotate(str(n), xy[i], xytext=(4, 4), textcoords="offset points",
+                            fontsize=6.5, zorder=9, color=COLORS["cusp"])
+
+
+def _tight_region(xy: NDArray[np.float64], cusp_idx: NDArray[np.intp],
+                  result: Result) -> Bounds | None:
+    """The box of a tight manoeuvre (3 or more cusps within a vehicle length or so), with a
+    margin, when it is small against the picture; else ``None``."""
+    if len(cusp_idx) < 3:
+        return None
+    pts = xy[cusp_idx[0] - 1 if cusp_idx[0] > 0 else 0 : cusp_idx[-1] + 1]
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    span = float(max(hi - lo))
+    b = result.world.bounds
+    if span > 0.15 * max(b.width, b.height) or span > _vehicle_length(result.vehicle):
+        return None
+    pad = max(0.15 * span, 0.05)
+    half = 0.5 * span + pad
+    c = 0.5 * (lo + hi)
+    return Bounds(c[0] - half, c[1] - half, c[0] + half, c[1] + half)
+
+
+def _draw_inset(result: Result, xy: NDArray[np.float64], dirs: NDArray[Any],
+                cusp_idx: NDArray[np.intp], zoom: Bounds, ax: Axes) -> None:
+    """A zoomed inset of a tight manoeuvre, in the picture's corner farthest from it."""
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    cx = (0.5 * (zoom.xmin + zoom.xmax) - x0) / (x1 - x0)
+    cy = (0.5 * (zoom.ymin + zoom.ymax) - y0) / (y1 - y0)
+    size = 0.36
+    left = 0.02 if cx > 0.5 else 0.98 - size
+    bottom = 0.02 if cy > 0.5 else 0.98 - size
+    inset = ax.inset_axes((left, bottom, size, size))
+    draw_obstacles(result.world, inset)
+    _draw_gears(xy, dirs, cusp_idx, inset)
+    inset.set_xlim(zoom.xmin, zoom.xmax)
+    inset.set_ylim(zoom.ymin, zoom.ymax)
+    inset.set_aspect("equal", adjustable="box")
+    inset.set_xticks([])
+    inset.set_yticks([])
+    inset.text(0.02, 0.02, f"zoom, {zoom.width:.2g} m wide", transform=inset.transAxes,
+               fontsize="x-small", va="bottom")
+    ax.indicate_inset_zoom(inset, edgecolor="black")
 
 
 def _draw_path(
@@ -234,23 +410,21 @@ def _draw_path(
         dirs = np.ones(len(xy), dtype=int)
     length = float(result.length) if math.isfinite(result.length) else 0.0
     step = max(footprint_every, length / max(max_footprints, 1))
+    cusp_idx = np.flatnonzero(dirs[1:] != dirs[:-1]) + 1
     draw_footprints(result.vehicle, states[footprint_indices(xy, step)], ax, lw=0.6)
     handles.append(legend_handle("footprint", COLORS["footprint"], lw=1.0))
 
-    # One polyline per run of equal gear; a run ends at the state where the gear changes.
-    change = np.flatnonzero(dirs[1:-1] != dirs[:-2]) + 1 if len(dirs) > 2 else np.zeros(0, int)
-    bounds = [0, *change.tolist(), len(xy) - 1]
-    for a, b in itertools.pairwise(bounds):
-        color = COLORS["reverse"] if dirs[a] < 0 else COLORS["forward"]
-        draw_polyline(xy[a : b + 1], ax, color=color, lw=2.2, zorder=4.5)
-    handles.append(legend_handle("forward", COLORS["forward"], lw=2.2))
+    _draw_gears(xy, dirs, cusp_idx, ax)
+    if np.any(dirs > 0):
+        handles.append(legend_handle("forward", COLORS["forward"], lw=2.2))
     if np.any(dirs < 0):
-        handles.append(legend_handle("reverse", COLORS["reverse"], lw=2.2))
-
-    cusp_idx = np.flatnonzero(dirs[1:] != dirs[:-1]) + 1
+        handles.append(legend_handle("reverse", COLORS["reverse"], lw=2.0, ls=(0, (3, 1.5))))
     if len(cusp_idx):
-        draw_markers(xy[cusp_idx], ax, marker="D", color=COLORS["cusp"], size=6, zorder=8)
-        handles.append(legend_handle(f"cusp ({len(cusp_idx)})", COLORS["cusp"], kind="D"))
+        handles.append(legend_handle(f"cusp ({len(cusp_idx)}, numbered in order)",
+                                     COLORS["cusp"], kind="D", markerfacecolor="white"))
+        zoom = _tight_region(xy, cusp_idx, result)
+        if zoom is not None:
+            _draw_inset(result, xy, dirs, cusp_idx, zoom, ax)
 
     ver = result.verification
     if ver is not None and not ver.feasible:
