@@ -3,19 +3,31 @@
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 import time
 
 from nhplan_cli.common import (
+    CELL_SIZE_HELP,
     CMDLINE,
+    VEHICLE_HELP,
+    add_pose_options,
     check_output,
-    parse_pose,
+    epilog,
+    load_problem,
     positive_float,
     progress,
     resolve_vehicle,
     stdout_to_stderr,
     write_bytes_atomic,
     write_output,
+)
+from nhplan_cli.report import (
+    OUT_TYPES,
+    encode_result,
+    invalid_reason,
+    not_drivable_reason,
+    stats_table,
+    summary_line,
 )
 
 from nhplan.errors import InputError
@@ -26,8 +38,22 @@ __all__ = ["add_parsers", "run_plan", "run_planners"]
 
 PLAN_DESCRIPTION = """\
 Plan a path for the vehicle from start to goal over the map and print a one-line summary.
---out writes the path as JSON, --image draws it. Exit status: 0 an exact solution was found,
-1 none was found in time (the JSON is still written, with its status), 2 bad input."""
+--out writes the path (JSON, CSV or GeoJSON), --image draws it. Exit status 0 only for an exact
+path that the independent verifier accepts (see below)."""
+
+PLAN_EPILOG = epilog(
+    "nhplan plan maps/parallel_parking.yaml --seed 1 --image parking.png",
+    "nhplan plan maps/maze.yaml --planner rrtstar --metric dubins --time 10 --out maze.json",
+    "nhplan plan data/maps/ros/turtlebot3/map.yaml --vehicle robot \\\n"
+    "      --start -1.5,-0.5,0deg --goal 1.5,0.5,90deg --image tb3.png",
+    "nhplan plan bench.scen --problem 3 --cell-size 0.5 --out path.csv",
+)
+
+PLANNERS_EPILOG = """\
+example:
+  nhplan planners
+
+exit status: 0"""
 
 
 def _seed(text: str) -> int:
@@ -41,20 +67,34 @@ def _seed(text: str) -> int:
 
 
 def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser("plan", help="plan a path over a map", description=PLAN_DESCRIPTION)
+    p = sub.add_parser("plan", help="plan a path over a map", description=PLAN_DESCRIPTION,
+                       epilog=PLAN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("map", metavar="MAP", help="map file (any supported format)")
-    p.add_argument("--start", metavar="X,Y,YAW", help="start pose (m, m, rad); default: the map's")
-    p.add_argument("--goal", metavar="X,Y,YAW", help="goal pose (m, m, rad); default: the map's")
-    p.add_argument("--vehicle", metavar="NAME|FILE", help="preset name or vehicle YAML file")
-    p.add_argument("--planner", default=None, metavar="NAME", help="see `nhplan planners`")
-    p.add_argument("--metric", default=None, metavar="NAME", help="dubins, reeds_shepp or se2")
+    add_pose_options(p)
+    p.add_argument("--vehicle", metavar="NAME|FILE", help=VEHICLE_HELP)
+    p.add_argument("--planner", default=None, metavar="NAME",
+                   help="default: auto (Hybrid A* for reeds_shepp, RRT* for dubins, AORRTC for "
+                        "se2); `nhplan planners` lists all; case and -/_ variants accepted")
+    p.add_argument("--metric", default=None, metavar="NAME",
+                   help="reeds_shepp (forward and reverse; the default), dubins (forward only) "
+                        "or se2 (ignores the car's constraints: a baseline, not drivable)")
     p.add_argument(
-        "--time", type=positive_float, default=2.0, metavar="SECONDS", help="time limit (2 s)"
+        "--time", type=positive_float, default=2.0, metavar="SECONDS",
+        help="time limit in seconds, up to 1e6 (default: 2)",
     )
-    p.add_argument("--seed", type=_seed, default=None, metavar="N", help="random seed")
-    p.add_argument("--cell-size", type=positive_float, metavar="M", help="metres per cell")
-    p.add_argument("--out", metavar="PATH.json", help="write the result as JSON")
+    p.add_argument("--seed", type=_seed, default=None, metavar="N",
+                   help="random seed, 0 or more: repeatable runs (default: none, not repeatable)")
+    p.add_argument("--cell-size", type=positive_float, metavar="M", help=CELL_SIZE_HELP)
+    p.add_argument("--out", metavar="PATH.json|csv|geojson",
+                   help="write the result: .json (everything, docs/result.schema.json), .csv "
+                        "(x, y, yaw, gear, s, curvature per state) or .geojson")
     p.add_argument("--image", metavar="PATH.png|svg", help="draw the result")
+    p.add_argument("--crop", type=positive_float, nargs="?", const=0.0, default=None,
+                   metavar="MARGIN",
+                   help="draw only the region of start, goal and path, MARGIN metres wider "
+                        "(default margin: 1.5 vehicle lengths, at least 1 m); without --crop "
+                        "the picture is cropped when that region is under a quarter of the map")
+    p.add_argument("--no-crop", action="store_true", help="always draw the whole map")
     p.add_argument("--tree", action="store_true", help="also draw the search tree or roadmap")
     p.add_argument(
         "--no-simplify", action="store_true", help="keep the raw planner path (no shortcutting)"
@@ -62,7 +102,10 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
     p.add_argument("-v", "--verbose", action="store_true", help="print progress on stderr")
     p.set_defaults(run=run_plan)
 
-    q = sub.add_parser("planners", help="list the planners and metrics, one line each")
+    q = sub.add_parser("planners", help="list the planners and metrics, one line each",
+                       description="List the planners with their capabilities, what auto "
+                       "picks for each metric, and the metrics.", epilog=PLANNERS_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     q.set_defaults(run=run_planners)
 
 
@@ -83,8 +126,9 @@ def run_planners(args: argparse.Namespace) -> int:
         print(f"  {name:<{width}}  {text}{mark}")
         if name in SPECS:
             print(f"  {'':<{width}}    {SPECS[name].capabilities()}")
-    picks = ", ".join(f"{metric} -> {planner}" for metric, planner in AUTO_PLANNERS.items())
-    print(f"what auto picks, per metric: {picks}")
+    print("what auto (the default --planner) picks, per metric:")
+    for metric, planner in AUTO_PLANNERS.items():
+        print(f"  --metric {metric:<{width}}  -> {planner}")
     print("metrics (--metric):")
     for name, text in METRICS.items():
         mark = " (default)" if name == DEFAULT_METRIC else ""
@@ -112,22 +156,12 @@ def _as_option(err: InputError) -> InputError:
 
 
 def _pose(text: str | None, world: World, which: str, map_path: str) -> Pose:
+    """The world's start or goal (``--start``/``--goal`` are already applied to it)."""
     option = f"--{which}"
-    if text is None:
-        pose = world.start if which == "start" else world.goal
-        if pose is None:
-            raise InputError(
-                f"the map gives no {which}; pass {option} X,Y,YAW", source=map_path, field=which
-            )
-        return pose
-    pose = parse_pose(text, option)
-    if not bool(world.bounds.contains([[pose.x, pose.y]])[0]):
-        b = world.bounds
+    pose = world.start if which == "start" else world.goal
+    if pose is None:
         raise InputError(
-            f"({pose.x:g}, {pose.y:g}) lies outside the map's bounds "
-            f"[{b.xmin:g}, {b.ymin:g}, {b.xmax:g}, {b.ymax:g}]",
-            source=CMDLINE,
-            field=option,
+            f"the map gives no {which}; pass {option} X,Y,YAW", source=map_path, field=which
         )
     return pose
 
@@ -150,19 +184,17 @@ def run_plan(args: argparse.Namespace) -> int:
     except InputError as err:
         raise _as_option(err) from None
     if args.out is not None:
-        check_output(args.out, "--out", (".json",))
+        check_output(args.out, "--out", OUT_TYPES)
     if args.image is not None:
         check_output(args.image, "--image", (".png", ".svg"))
     vehicle = resolve_vehicle(args.vehicle)
 
-    from nhplan.world.loader import load_world
-
     t0 = time.perf_counter()
-    world = load_world(args.map, cell_size=args.cell_size)
+    world, unit = load_problem(args, args.map)
     say(f"read {args.map} ({world.format}, {len(world.obstacles)} obstacles) "
         f"in {time.perf_counter() - t0:.2f} s")
-    start = _pose(args.start, world, "start", args.map)
-    goal = _pose(args.goal, world, "goal", args.map)
+    start = _pose(None, world, "start", args.map)
+    goal = _pose(None, world, "goal", args.map)
     vehicle = vehicle if vehicle is not None else world.vehicle
     if vehicle is None:
         raise InputError(
@@ -179,36 +211,30 @@ def run_plan(args: argparse.Namespace) -> int:
     with stdout_to_stderr(args.verbose):  # OMPL's progress log goes to stdout otherwise
         result = planner.plan(start, goal)
     if args.verbose:
-        stats = ", ".join(
-            f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in result.stats.items()
-        )
-        say(f"stats: {stats}")
+        say("stats (all of them are in the --out JSON):")
+        for line in stats_table(result.stats):
+            say(line)
 
-    feasible = "feasible" if result.feasible else "NOT feasible"
-    if len(result.states):
-        viol = ", ".join(f"{k} {v}" for k, v in result.violations.items() if v)
-        print(
-            f"{result.status.value}: length {result.length:.2f} m, "
-            f"{result.cusps} cusp{'' if result.cusps == 1 else 's'}, "
-            f"{len(result.states)} states, {result.planning_time:.2f} s, {feasible}"
-            + (f" ({viol})" if viol else "")
-            + f" [{result.planner}, {result.metric}]"
-        )
-    else:
-        print(
-            f"{result.status.value}: no path ({result.planning_time:.2f} s) "
-            f"[{result.planner}, {result.metric}]"
-        )
+    print(summary_line(result, unit))
+    reason = invalid_reason(result)
+    if reason is not None:
+        print(f"nhplan: {reason}", file=sys.stderr)
+    drivable = not (result.solved and not result.feasible)
+    if not drivable:
+        print(f"nhplan: the path is not drivable: {not_drivable_reason(result)}"
+              + (" (se2 ignores the car's constraints)" if result.metric == "se2" else ""),
+              file=sys.stderr)
 
     if args.out is not None:
-        data = json.dumps(result.to_dict(args.map), allow_nan=False).encode("utf-8") + b"\n"
+        data = encode_result(result, args.out, args.map)
         write_output(args.out, "--out", lambda path: write_bytes_atomic(path, data))
         print(f"wrote {args.out}")
     if args.image is not None:
         from nhplan.render import draw_result, save_figure
 
-        ax = draw_result(result, tree=args.tree)
-        write_output(args.image, "--image", lambda path: save_figure(ax, path))
+        crop = False if args.no_crop else (None if args.crop is None else (args.crop or True))
+        fig = draw_result(result, tree=args.tree, crop=crop)
+        write_output(args.image, "--image", lambda path: save_figure(fig, path))
         print(f"wrote {args.image}")
 
-    return 0 if result.solved else 1
+    return 0 if result.solved and drivable else 1
