@@ -8,6 +8,7 @@ exact steering curves, so they can be checked, drawn and tracked as they are.
 from __future__ import annotations
 
 import enum
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -94,7 +95,13 @@ class GearSegment:
     length: float
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form: ``{"start", "end", "gear", "length"}``."""
+        """The JSON form: ``{"start", "end", "gear", "length"}``.
+
+        Examples
+        --------
+        >>> GearSegment(0, 20, 1, 1.0).to_dict()
+        {'start': 0, 'end': 20, 'gear': 1, 'length': 1.0}
+        """
         return {"start": self.start, "end": self.end, "gear": self.gear, "length": self.length}
 
 
@@ -274,7 +281,7 @@ class Result:
         dirs = self.directions
         cuts = [0, *self.cusp_indices.tolist(), n - 1]
         out = []
-        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        for a, b in itertools.pairwise(cuts):
             if b <= a and n > 1:
                 continue
             out.append(GearSegment(int(a), int(b), int(dirs[a]), float(s[b] - s[a])))

@@ -156,15 +156,30 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
     ``length``, ``width``, ``rear_overhang``, ``max_steer`` or ``max_steer_deg`` or
     ``min_turning_radius``, ``max_speed``), optionally under one top-level ``vehicle:`` key.
 
+    A file without a ``name`` that changes a preset (or gives all fields) names the vehicle
+    after the file.
+
     Raises
     ------
     InputError
         Unknown preset, or a missing or invalid file; the message names the file, the field
         and its line.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> load_vehicle("Car").name
+    'car'
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp, "wide_car.yaml")
+    ...     _ = path.write_text("preset: car\\nwidth: 2.1\\n")
+    ...     car = load_vehicle(path)
+    >>> car.name, car.width, car.length
+    ('wide_car', 2.1, 4.5)
     """
     text_spec = str(spec)
-    if text_spec in PRESETS:
-        return PRESETS[text_spec]
+    if text_spec in PRESETS or text_spec.lower() in PRESETS:
+        return PRESETS[text_spec.lower()]
     path = Path(text_spec)
     try:
         exists = path.exists()

@@ -40,6 +40,13 @@ class Conflict:
         the vehicle must move to clear it.
     overlap
         The overlapping region, a shapely geometry (for drawing).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> c = Conflict("obstacle", "obstacle 3", 0.5, 0.25, shapely.box(0, 0, 1, 0.5))
+    >>> str(c)
+    'obstacle 3 (overlap 0.5 m², 0.25 m deep)'
     """
 
     kind: str
@@ -96,8 +103,10 @@ def footprint_conflicts(
     >>> import shapely
     >>> from nhplan import Bounds, World, vehicle
     >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
-    >>> [str(c) for c in footprint_conflicts(world, vehicle("car"), Pose(6, 0.5))]
-    ['obstacle 0 (overlap 0.91 m², 0.65 m deep)', 'the bounds (ymin 0) (overlap 1.8 m², 0.4 m deep)']
+    >>> for c in footprint_conflicts(world, vehicle("car"), Pose(6, 0.5)):
+    ...     print(c)
+    obstacle 0 (overlap 0.91 m², 0.65 m deep)
+    the bounds (ymin 0) (overlap 1.8 m², 0.4 m deep)
     >>> footprint_conflicts(world, vehicle("car"), Pose(4, 6))
     []
     """
