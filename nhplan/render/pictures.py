@@ -139,15 +139,16 @@ def _spread(xy: NDArray[np.float64], idx: NDArray[np.intp], spacing: float) -> N
 
 
 def plan_title(result: Result) -> str:
-    """The title of a result picture: map and vehicle, planner and metric, then the outcome.
+    """The title of a result picture: map and vehicle, then planner, metric and the outcome.
 
     Examples
     --------
     >>> from nhplan.planning.result import _example_result
-    >>> plan_title(_example_result([[0, 0, 0], [1, 0, 0]]))
-    'world, vehicle car: example / reeds_shepp: exact, length 1.00 m, 0 cusps, 0.00 s'
+    >>> print(plan_title(_example_result([[0, 0, 0], [1, 0, 0]])))
+    world, vehicle car
+    example / reeds_shepp: exact, length 1.00 m, 0 cusps, 0.00 s
     """
-    head = (f"{result.world.name}, vehicle {result.vehicle.name}: "
+    head = (f"{result.world.name}, vehicle {result.vehicle.name}\n"
             f"{result.planner} / {result.metric}: ")
     status = result.status.value
     if status in ("invalid_start", "invalid_goal"):
@@ -265,8 +266,9 @@ def draw_result(
     >>> result = Result(Status.EXACT, trajectory, 0.0, "by hand", "reeds_shepp", None, world, car,
     ...                 start, goal, verification=check)
     >>> fig = draw_result(result)
-    >>> fig.axes[0].get_title(loc="left")
-    'yard, vehicle car: by hand / reeds_shepp: exact, length 8.00 m, 0 cusps, 0.00 s'
+    >>> print(fig.axes[0].get_title(loc="left"))
+    yard, vehicle car
+    by hand / reeds_shepp: exact, length 8.00 m, 0 cusps, 0.00 s
     >>> [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     ['obstacle', 'start', 'goal', 'footprint', 'reverse']
 
