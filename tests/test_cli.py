@@ -273,7 +273,8 @@ def test_plan_se2_prm_is_marked_infeasible(open_map: Path, tmp_path: Path) -> No
     data = json.loads(out.read_text())
     assert data["states"], proc.stdout
     assert data["feasible"] is False and sum(data["violations"].values()) > 0
-    assert "NOT feasible" in proc.stdout
+    assert "NOT drivable" in proc.stdout and proc.returncode == 1
+    assert "the path is not drivable" in proc.stderr
     assert _count(_open_png(png), COLORS["violation"], tol=30) > 10
 
 
@@ -290,11 +291,13 @@ def test_planners_lists_the_registry() -> None:
     lines = proc.stdout.splitlines()
     for name in (*PLANNERS, *METRICS):
         assert sum(1 for ln in lines if ln.split()[0] == name) == 1, name
-    from nhplan.planning.registry import SPECS
+    from nhplan.planning.registry import AUTO_PLANNERS, SPECS
 
-    assert len(lines) == len(PLANNERS) + len(SPECS) + len(METRICS) + 3
-    auto = "what auto picks, per metric: reeds_shepp -> hybrid-astar"
-    assert any(ln.startswith(auto) for ln in lines)
+    assert len(lines) == len(PLANNERS) + len(SPECS) + len(METRICS) + 3 + len(AUTO_PLANNERS)
+    assert "what auto (the default --planner) picks, per metric:" in lines
+    for metric, planner in AUTO_PLANNERS.items():  # stated plainly, one line per metric
+        assert any(ln.split() == ["--metric", metric, "->", planner] for ln in lines), metric
+    assert AUTO_PLANNERS == {"reeds_shepp": "hybrid-astar", "dubins": "rrtstar", "se2": "aorrtc"}
     assert sum("deterministic" in ln for ln in lines) == len(SPECS)
 
 

@@ -164,7 +164,7 @@ def _hand_result(world: World) -> Result:
 def test_result_picture_shows_gears_cusps_violations_tree(world: World, tmp_path: Path) -> None:
     res = _hand_result(world)
     assert not res.feasible and res.violations["sideways"] > 0
-    ax = draw_result(res, tree=True)
+    ax = draw_result(res, tree=True).axes[0]
     img = _png(ax, tmp_path / "r.png")
     assert _count(img, COLORS["forward"]) > 100
     assert _count(img, COLORS["reverse"]) > 20
@@ -184,9 +184,11 @@ def test_result_without_a_path_still_draws(world: World, tmp_path: Path) -> None
         metric="dubins", seed=None,
         world=world, vehicle=vehicle("car"), start=world.start, goal=world.goal,  # type: ignore[arg-type]
     )
-    ax = draw_result(res)
+    ax = draw_result(res).axes[0]
     img = _png(ax, tmp_path / "none.png")
-    assert "timeout" in ax.get_title(loc="left")
+    title = ax.get_title(loc="left")
+    assert "no path (timeout" in title and "inf" not in title and "0.00 m" not in title
+    assert "three_obstacles" in title and "vehicle car" in title
     assert _pixel(ax, img, 7.0, 1.0) == _rgb(COLORS["obstacle"])
 
 
