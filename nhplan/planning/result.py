@@ -29,7 +29,13 @@ __all__ = ["GearSegment", "Result", "Status"]
 
 
 class Status(enum.StrEnum):
-    """How a planning call ended."""
+    """How a planning call ended.
+
+    Examples
+    --------
+    >>> Status("exact") is Status.EXACT, str(Status.INVALID_START)
+    (True, 'invalid_start')
+    """
 
     #: A path that reaches the goal exactly (within the goal tolerance).
     EXACT = "exact"
@@ -144,6 +150,12 @@ class Result:
     tree
         ``None`` or an ``(E, 2, 2)`` array of tree/roadmap edges ``[[x0, y0], [x1, y1]]`` for
         drawing (only with ``record_tree=True``).
+
+    Examples
+    --------
+    >>> r = _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]])
+    >>> r.status.value, r.length, r.cusps, len(r.segments)
+    ('exact', 2.0, 1, 2)
     """
 
     status: Status
@@ -164,37 +176,80 @@ class Result:
 
     @property
     def states(self) -> NDArray[np.float64]:
-        """``(N, len(vehicle.state_names))`` states (empty when there is no path)."""
+        """``(N, len(vehicle.state_names))`` states (empty when there is no path).
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).states.shape
+        (2, 3)
+        """
         return self.trajectory.states
 
     @property
     def directions(self) -> NDArray[np.int8]:
-        """``(N,)`` gear of the motion leaving each state (+1 forward, -1 reverse)."""
+        """``(N,)`` gear of the motion leaving each state (+1 forward, -1 reverse).
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]]).directions.tolist()
+        [1, -1, -1]
+        """
         return self.trajectory.directions
 
     @property
     def length(self) -> float:
-        """Path length in metres (``inf`` when there is no path)."""
+        """Path length in metres (``inf`` when there is no path).
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).length
+        1.0
+        """
         return self.trajectory.length if len(self.trajectory) else math.inf
 
     @property
     def cusps(self) -> int:
-        """Number of gear changes along the path."""
+        """Number of gear changes along the path.
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]]).cusps
+        1
+        """
         return self.trajectory.cusps
 
     @property
     def solved(self) -> bool:
-        """True only for an exact solution."""
+        """True only for an exact solution.
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).solved
+        True
+        """
         return self.status is Status.EXACT
 
     @property
     def feasible(self) -> bool:
-        """Whether the verifier accepted the path (False when there is no path)."""
+        """Whether the verifier accepted the path (False when there is no path, or when it was
+        not verified).
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).feasible  # made by hand: not verified
+        False
+        """
         return bool(self.verification is not None and self.verification.feasible)
 
     @property
     def violations(self) -> dict[str, int]:
-        """Violation counts by name (empty when feasible or when there is no path)."""
+        """Violation counts by name (empty when there is no path or it was not verified).
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).violations
+        {}
+        """
         if self.verification is None:
             return {}
         return dict(self.verification.violations)
@@ -288,7 +343,13 @@ class Result:
         return out
 
     def body_poses(self) -> NDArray[np.float64]:
-        """``(N, n_bodies, 3)`` world poses of every vehicle body along the path."""
+        """``(N, n_bodies, 3)`` world poses of every vehicle body along the path.
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).body_poses().shape
+        (2, 1, 3)
+        """
         if len(self.states) == 0:
             return np.zeros((0, len(self.vehicle.bodies), 3))
         return np.asarray(self.vehicle.body_poses(self.states), dtype=float)
@@ -300,6 +361,12 @@ class Result:
         ----------
         map_path
             The map file to record under ``"map"`` (defaults to ``world.source``).
+
+        Examples
+        --------
+        >>> d = _example_result([[0, 0, 0], [1, 0, 0]]).to_dict("m.yaml")
+        >>> d["status"], d["map"], d["s"], d["segments"]
+        ('exact', 'm.yaml', [0.0, 1.0], [{'start': 0, 'end': 1, 'gear': 1, 'length': 1.0}])
         """
         from nhplan import __version__
 
