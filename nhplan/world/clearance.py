@@ -31,8 +31,8 @@ class Conflict:
         ``"obstacle"`` (a vector obstacle), ``"cells"`` (occupied cells of an occupancy map) or
         ``"bounds"`` (the footprint reaches outside the world's bounds).
     what
-        A short text naming it: ``"obstacle 3"``, ``"14 occupied map cells in x 2-4 m,
-        y 0-1.5 m"``, ``"the bounds (xmin 0)"``.
+        A short text naming it: ``"obstacle 3"``, ``"14 blocked map cells (occupied or
+        unknown) in x 2..4 m, y 0..1.5 m"``, ``"the bounds (xmin 0)"``.
     area
         Area of the overlap (m²): the part inside the obstacle or cells, or outside the bounds.
     depth
@@ -170,8 +170,8 @@ def _cell_conflicts(world: World, fp: BaseGeometry) -> list[Conflict]:
     cells = shapely.union_all(boxes[hit])
     ov = shapely.intersection(fp, cells)
     cx0, cy0, cx1, cy1 = cells.bounds
-    what = (f"{int(hit.sum())} occupied map cell{'s' if hit.sum() != 1 else ''} "
-            f"in x {cx0:.4g}..{cx1:.4g} m, y {cy0:.4g}..{cy1:.4g} m")
+    what = (f"{int(hit.sum())} blocked map cell{'s' if hit.sum() != 1 else ''} "
+            f"(occupied or unknown) in x {cx0:.4g}..{cx1:.4g} m, y {cy0:.4g}..{cy1:.4g} m")
     return [Conflict("cells", what, float(ov.area), _depth(ov, fp, cells), ov)]
 
 
