@@ -8,6 +8,7 @@ exact steering curves, so they can be checked, drawn and tracked as they are.
 from __future__ import annotations
 
 import enum
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -24,20 +25,16 @@ from nhplan.world import World
 if TYPE_CHECKING:  # pragma: no cover
     from nhplan.verify import Verification
 
-__all__ = ["Result", "Status"]
+__all__ = ["GearSegment", "Result", "Status"]
 
 
 class Status(enum.StrEnum):
     """How a planning call ended.
 
-    A string enum: members compare equal to their values, which the JSON output uses.
-
     Examples
     --------
-    >>> Status("no_solution") is Status.NO_SOLUTION
-    True
-    >>> Status.EXACT == "exact", [s.value for s in Status][:3]
-    (True, ['exact', 'approximate', 'timeout'])
+    >>> Status("exact") is Status.EXACT, str(Status.INVALID_START)
+    (True, 'invalid_start')
     """
 
     #: A path that reaches the goal exactly (within the goal tolerance).
@@ -85,6 +82,35 @@ def vehicle_dict(vehicle: VehicleModel) -> dict[str, Any]:
     return out
 
 
+@dataclass(frozen=True)
+class GearSegment:
+    """A stretch of a path driven in one gear: states ``start`` to ``end`` (both included).
+
+    Consecutive segments share a state, the cusp where the gear changes.
+
+    Examples
+    --------
+    >>> seg = GearSegment(0, 20, -1, 1.0)
+    >>> seg.gear, seg.end - seg.start, seg.to_dict()["length"]
+    (-1, 20, 1.0)
+    """
+
+    start: int
+    end: int
+    gear: int
+    length: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form: ``{"start", "end", "gear", "length"}``.
+
+        Examples
+        --------
+        >>> GearSegment(0, 20, 1, 1.0).to_dict()
+        {'start': 0, 'end': 20, 'gear': 1, 'length': 1.0}
+        """
+        return {"start": self.start, "end": self.end, "gear": self.gear, "length": self.length}
+
+
 @dataclass(frozen=True, eq=False)
 class Result:
     """The outcome of :func:`nhplan.plan` and :meth:`nhplan.Planner.plan`.
@@ -127,16 +153,9 @@ class Result:
 
     Examples
     --------
-    Planners build results; here is one made by hand for a path that drives 1 m forward and
-    0.5 m back (no verification, so not ``feasible``):
-
-    >>> from nhplan import Bounds, Pose, Trajectory, World, vehicle
-    >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])
-    >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-    ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-    >>> r
-    Result(status='exact', planner='hybrid-astar', metric='reeds_shepp', length=1.500, cusps=1,
-           states=3, planning_time=0.010, feasible=False)
+    >>> r = _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]])
+    >>> r.status.value, r.length, r.cusps, len(r.segments)
+    ('exact', 2.0, 1, 2)
     """
 
     status: Status
@@ -161,12 +180,8 @@ class Result:
 
         Examples
         --------
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-        >>> r.states.tolist()
-        [[2.0, 5.0, 0.0], [3.0, 5.0, 0.0], [2.5, 5.0, 0.0]]
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).states.shape
+        (2, 3)
         """
         return self.trajectory.states
 
@@ -176,11 +191,7 @@ class Result:
 
         Examples
         --------
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-        >>> r.directions.tolist()
+        >>> _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]]).directions.tolist()
         [1, -1, -1]
         """
         return self.trajectory.directions
@@ -191,15 +202,8 @@ class Result:
 
         Examples
         --------
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-        >>> r.length
-        1.5
-        >>> import dataclasses
-        >>> dataclasses.replace(r, status=Status.TIMEOUT, trajectory=Trajectory.empty()).length
-        inf
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).length
+        1.0
         """
         return self.trajectory.length if len(self.trajectory) else math.inf
 
@@ -209,11 +213,7 @@ class Result:
 
         Examples
         --------
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-        >>> r.cusps
+        >>> _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]]).cusps
         1
         """
         return self.trajectory.cusps
@@ -224,71 +224,131 @@ class Result:
 
         Examples
         --------
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-        >>> r.solved
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).solved
         True
-        >>> import dataclasses
-        >>> dataclasses.replace(r, status=Status.APPROXIMATE).solved
-        False
         """
         return self.status is Status.EXACT
 
     @property
     def feasible(self) -> bool:
-        """Whether the verifier accepted the path (False when there is no path).
+        """Whether the verifier accepted the path (False when there is no path, or when it was
+        not verified).
 
         Examples
         --------
-        A dense straight 1 m drive, checked by :func:`nhplan.verify`:
-
-        >>> import numpy as np
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle, verify
-        >>> world, car = World(Bounds(0, 0, 20, 10)), vehicle("car")
-        >>> traj = Trajectory.of(np.column_stack([np.linspace(2, 3, 21), np.full(21, 5.0),
-        ...                                       np.zeros(21)]))
-        >>> v = verify(traj.states, traj.directions, world, car, traj.states[0], traj.states[-1])
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1, world, car,
-        ...            Pose(2, 5, 0), Pose(3, 5, 0), verification=v)
-        >>> r.feasible
-        True
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).feasible  # made by hand: not verified
+        False
         """
         return bool(self.verification is not None and self.verification.feasible)
 
     @property
     def violations(self) -> dict[str, int]:
-        """Violation counts by name (all zero when feasible; empty when there is no path).
+        """Violation counts by name (empty when there is no path or it was not verified).
 
         Examples
         --------
-        Three states 0.5-1 m apart break the verifier's 0.05 m spacing twice (``gap``):
-
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle, verify
-        >>> world, car = World(Bounds(0, 0, 20, 10)), vehicle("car")
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])
-        >>> v = verify(traj.states, traj.directions, world, car, traj.states[0], traj.states[-1])
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1, world, car,
-        ...            Pose(2, 5, 0), Pose(2.5, 5, 0), verification=v)
-        >>> r.feasible, {k: n for k, n in r.violations.items() if n}
-        (False, {'gap': 2})
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).violations
+        {}
         """
         if self.verification is None:
             return {}
         return dict(self.verification.violations)
+
+    @property
+    def s(self) -> NDArray[np.float64]:
+        """``(N,)`` arc length (m) of the rear-axle centre from the start to each state.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> r = _example_result([[0, 0, 0], [1, 0, 0], [0.5, 0, 0]])
+        >>> r.s.tolist()
+        [0.0, 1.0, 1.5]
+        """
+        return np.asarray(self.trajectory.arc_lengths(), dtype=float)
+
+    @property
+    def curvature(self) -> NDArray[np.float64]:
+        """``(N,)`` signed curvature (1/m) of the motion leaving each state.
+
+        Positive means the wheels are turned left (the car turns counter-clockwise when it
+        drives forward), whatever the gear: it is ``d(yaw) / (gear * ds)``, the steering
+        curvature, bounded by ``1 / vehicle.min_turning_radius`` on a drivable path.  The last
+        state repeats the last motion's value; a state repeated at a cusp takes the next one.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> yaw = np.linspace(0, 0.5, 11)
+        >>> r = _example_result(np.column_stack([4 * np.sin(yaw), 4 - 4 * np.cos(yaw), yaw]))
+        >>> np.round(r.curvature, 3).tolist() == [0.25] * 11
+        True
+        """
+        st = np.asarray(self.states, dtype=float)
+        n = len(st)
+        if n < 2:
+            return np.zeros(n)
+        ds = np.asarray(self.trajectory.arc_lengths(), dtype=float)
+        step = np.diff(ds)
+        dyaw = np.angle(np.exp(1j * np.diff(st[:, 2])))
+        gears = np.asarray(self.directions[:-1], dtype=float)
+        kappa = np.full(n - 1, np.nan)
+        moving = step > 1e-12
+        kappa[moving] = dyaw[moving] / (gears[moving] * step[moving])
+        # Zero-length motions (a cusp repeats its pose) take the next motion's value, else the
+        # previous one's.
+        idx = np.where(moving, np.arange(n - 1), n - 1)
+        nxt = np.minimum.accumulate(idx[::-1])[::-1]
+        fill = np.where(nxt < n - 1, kappa[np.minimum(nxt, n - 2)], np.nan)
+        kappa = np.where(moving, kappa, fill)
+        if np.any(np.isnan(kappa)):
+            prev = np.where(~np.isnan(kappa), np.arange(n - 1), 0)
+            prev = np.maximum.accumulate(prev)
+            kappa = np.where(np.isnan(kappa), kappa[prev], kappa)
+            kappa = np.nan_to_num(kappa, nan=0.0)
+        return np.append(kappa, kappa[-1])
+
+    @property
+    def cusp_indices(self) -> NDArray[np.intp]:
+        """Indices of the states where the gear changes (``len == cusps``).
+
+        Examples
+        --------
+        >>> _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]]).cusp_indices.tolist()
+        [1]
+        """
+        return np.asarray(self.trajectory.cusp_indices, dtype=np.intp)
+
+    @property
+    def segments(self) -> list[GearSegment]:
+        """The path split at its cusps into stretches of one gear (empty without a path).
+
+        Examples
+        --------
+        >>> r = _example_result([[0, 0, 0], [1, 0, 0], [0, 0, 0]])
+        >>> [(g.start, g.end, g.gear, g.length) for g in r.segments]
+        [(0, 1, 1, 1.0), (1, 2, -1, 1.0)]
+        """
+        n = len(self.states)
+        if n == 0:
+            return []
+        s = self.s
+        dirs = self.directions
+        cuts = [0, *self.cusp_indices.tolist(), n - 1]
+        out = []
+        for a, b in itertools.pairwise(cuts):
+            if b <= a and n > 1:
+                continue
+            out.append(GearSegment(int(a), int(b), int(dirs[a]), float(s[b] - s[a])))
+        return out
 
     def body_poses(self) -> NDArray[np.float64]:
         """``(N, n_bodies, 3)`` world poses of every vehicle body along the path.
 
         Examples
         --------
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-        >>> r.body_poses().shape
-        (3, 1, 3)
+        >>> _example_result([[0, 0, 0], [1, 0, 0]]).body_poses().shape
+        (2, 1, 3)
         """
         if len(self.states) == 0:
             return np.zeros((0, len(self.vehicle.bodies), 3))
@@ -304,13 +364,9 @@ class Result:
 
         Examples
         --------
-        >>> from nhplan import Bounds, Pose, Result, Status, Trajectory, World, vehicle
-        >>> traj = Trajectory.of([[2, 5, 0], [3, 5, 0], [2.5, 5, 0]])  # 1 m on, 0.5 m back
-        >>> r = Result(Status.EXACT, traj, 0.01, "hybrid-astar", "reeds_shepp", 1,
-        ...            World(Bounds(0, 0, 20, 10)), vehicle("car"), Pose(2, 5, 0), Pose(2.5, 5, 0))
-        >>> d = r.to_dict(map_path="maps/example.yaml")
-        >>> d["status"], d["map"], d["length"], d["directions"]
-        ('exact', 'maps/example.yaml', 1.5, [1, -1, -1])
+        >>> d = _example_result([[0, 0, 0], [1, 0, 0]]).to_dict("m.yaml")
+        >>> d["status"], d["map"], d["s"], d["segments"]
+        ('exact', 'm.yaml', [0.0, 1.0], [{'start': 0, 'end': 1, 'gear': 1, 'length': 1.0}])
         """
         from nhplan import __version__
 
@@ -332,18 +388,20 @@ class Result:
             "start": [self.start.x, self.start.y, self.start.yaw],
             "goal": [self.goal.x, self.goal.y, self.goal.yaw],
             "goal_tolerance": (self.goal_region or GoalRegion(self.goal)).to_dict(),
-            "stats": _jsonable({k: v for k, v in self.stats.items() if k != "kinodynamic"}),
+            "stats": _jsonable(self.stats),
             "state_names": list(self.vehicle.state_names),
             "states": np.asarray(traj.states, dtype=float).tolist(),
             "directions": [int(d) for d in traj.directions],
             "body_poses": self.body_poses().tolist(),
+            "s": self.s.tolist(),
+            "curvature": self.curvature.tolist(),
+            "cusp_indices": self.cusp_indices.tolist(),
+            "segments": [seg.to_dict() for seg in self.segments],
         }
         if traj.times is not None:
             out["times"] = np.asarray(traj.times, dtype=float).tolist()
         if traj.controls is not None:
             out["controls"] = np.asarray(traj.controls, dtype=float).tolist()
-        # Kinodynamic planners: dynamics, integrator, control segments, full dynamic states.
-        out.update(_jsonable(self.stats.get("kinodynamic") or {}))
         return out
 
     def __repr__(self) -> str:
@@ -355,14 +413,26 @@ class Result:
         )
 
 
+def _example_result(states: Any) -> Result:
+    """A result holding ``states`` (for the examples)."""
+    import shapely  # noqa: F401  (World needs it loaded)
+
+    from nhplan.vehicles import vehicle
+    from nhplan.world import Bounds
+
+    traj = Trajectory.of(np.asarray(states, dtype=float))
+    world = World(Bounds(-10, -10, 10, 10), ())
+    p0, p1 = Pose(*traj.states[0]), Pose(*traj.states[-1])
+    return Result(Status.EXACT, traj, 0.0, "example", "reeds_shepp", None, world,
+                  vehicle("car"), p0, p1)
+
+
 def _jsonable(value: Any) -> Any:
     """Plain JSON values: numpy scalars to Python, non-finite floats to ``None``."""
     if isinstance(value, dict):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -60,13 +61,15 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
     if isinstance(spec, Car):
         return spec
     if isinstance(spec, str):
-        try:
-            return PRESETS[spec]
-        except KeyError:
-            known = ", ".join(sorted(PRESETS))
-            raise InputError(
-                f"unknown vehicle preset '{spec}' (known: {known})", source=source, field="vehicle"
-            ) from None
+        found = PRESETS.get(spec) or PRESETS.get(spec.strip().lower().replace("_", "-"))
+        if found is not None:
+            return found
+        known = ", ".join(sorted(PRESETS))
+        raise InputError(
+            f"unknown vehicle preset '{spec}'{_did_you_mean(spec, PRESETS)} (known: {known})",
+            source=source,
+            field="vehicle",
+        )
     if not isinstance(spec, Mapping):
         raise InputError(
             f"must be a preset name or a mapping, got {type(spec).__name__}",
@@ -97,7 +100,9 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
             _fail(f"must be a preset name, got {describe(preset_name)}", "vehicle.preset", source)
         preset = vehicle(preset_name, source=source)
         base = {k: getattr(preset, k) for k in ("wheelbase", "length", "width", "rear_overhang")}
-        base["name"] = preset.name
+        overrides = [k for k in params if k not in ("name", "max_speed")]
+        # A preset with changed dimensions is no longer that preset: say so in its name.
+        base["name"] = f"{preset.name} (modified)" if overrides else preset.name
         if "max_steer" not in params and "min_turning_radius" not in params and (
             "max_steer_deg" not in params
         ):
@@ -124,6 +129,22 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
         raise InputError(f"invalid vehicle: {err}", source=source, field="vehicle") from None
 
 
+def _did_you_mean(name: str, known: Mapping[str, Any]) -> str:
+    """``"; did you mean 'car'?"`` for the closest known name, or ``""``.
+
+    Examples
+    --------
+    >>> _did_you_mean("cr", PRESETS)
+    "; did you mean 'car'?"
+    >>> _did_you_mean("zzzzzz", PRESETS)
+    ''
+    """
+    import difflib
+
+    match = difflib.get_close_matches(name.lower(), list(known), n=1, cutoff=0.5)
+    return f"; did you mean '{match[0]}'?" if match else ""
+
+
 def _fail(message: str, field: str, source: str | None) -> Any:
     raise InputError(message, source=source, field=field)
 
@@ -134,6 +155,9 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
     The file is a mapping of the keys in :data:`KEYS` (``preset``, ``name``, ``wheelbase``,
     ``length``, ``width``, ``rear_overhang``, ``max_steer`` or ``max_steer_deg`` or
     ``min_turning_radius``, ``max_speed``), optionally under one top-level ``vehicle:`` key.
+
+    A file without a ``name`` that changes a preset (or gives all fields) names the vehicle
+    after the file.
 
     Raises
     ------
@@ -168,15 +192,20 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
     Traceback (most recent call last):
     ...
     nhplan.errors.InputError: .../van.yaml:2: field 'width': must be > 0, got -1.9
-    >>> load_vehicle("truck")
-    Traceback (most recent call last):
-    ...
-    nhplan.errors.InputError: field 'vehicle': unknown vehicle preset 'truck' (known: car,
-    robot, tpcap)
+
+    >>> import pathlib, tempfile
+    >>> load_vehicle("Car").name
+    'car'
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = pathlib.Path(tmp, "wide_car.yaml")
+    ...     _ = path.write_text("preset: car\\nwidth: 2.1\\n")
+    ...     car = load_vehicle(path)
+    >>> car.name, car.width, car.length
+    ('wide_car', 2.1, 4.5)
     """
     text_spec = str(spec)
-    if text_spec in PRESETS:
-        return PRESETS[text_spec]
+    if text_spec in PRESETS or text_spec.lower() in PRESETS:
+        return PRESETS[text_spec.lower()]
     path = Path(text_spec)
     try:
         exists = path.exists()
@@ -192,7 +221,11 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
         prefix = ("vehicle",)
     if not isinstance(data, Mapping):
         doc.fail(f"a vehicle file must be a mapping of Car fields, got {describe(data)}", prefix)
-    return _vehicle_from_doc(doc, data, prefix)
+    car = _vehicle_from_doc(doc, data, prefix)
+    if "name" not in data and set(data) != {"preset"}:
+        # The file's own vehicle (a preset with overrides, or all fields): named after the file.
+        car = dataclasses.replace(car, name=path.stem)
+    return car
 
 
 def _vehicle_from_doc(doc: YamlDoc, data: Mapping[str, Any], prefix: tuple[str, ...]) -> Car:
