@@ -109,7 +109,7 @@ def plan(
     --------
     >>> import nhplan
     >>> world = nhplan.load_world("maps/parallel_parking.yaml")
-    >>> r = nhplan.plan(world, seed=1)
+    >>> r = nhplan.plan(world, seed=1, time_limit=5.0)
     >>> r.status.value, r.planner, r.feasible
     ('exact', 'hybrid-astar', True)
     """
