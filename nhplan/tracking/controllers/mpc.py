@@ -1,0 +1,176 @@
+"""Linear time-varying MPC with steering and steering-rate limits, solved by OSQP.
+
+Over a horizon of ``horizon`` steps of ``step`` seconds the state ``(e, psi, steer)`` follows
+the path-error model linearized about the reference at each predicted step (its speed from the
+profile, its curvature at the predicted arc length, its feed-forward steer ``atan(L kappa)``)::
+
+    e[k+1]     = e[k] + h v[k] psi[k]
+    psi[k+1]   = psi[k] + h v[k] / (L cos^2 ff[k]) (steer[k] - ff[k])
+    steer[k+1] = steer[k] + h rate[k]
+
+The input is the steering rate.  The states are eliminated (condensed form), leaving a QP in
+the ``horizon`` rates: quadratic cost on ``e``, ``psi``, ``steer - ff`` and the rates; bounds
+``|rate| <= max_steer_rate`` and ``|steer[k]| <= max_steer``.  The constraint matrix does not
+change between calls, so one OSQP problem is set up once and only its cost and bounds are
+updated, warm-started from the last solution.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse
+from numpy.typing import NDArray
+
+from nhplan.errors import InputError
+from nhplan.tracking.controllers.base import Observation
+
+__all__ = ["MPC"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class MPC:
+    """LTV-MPC steering through OSQP (see the module documentation).
+
+    Parameters
+    ----------
+    horizon
+        Prediction steps.
+    step
+        Prediction step (s); by default the control period.
+    q_e, q_psi, q_steer, r_rate
+        Weights on cross-track error, heading error, steering off the feed-forward and
+        steering rate; the last step's state weights are multiplied by ``terminal``.
+
+    Examples
+    --------
+    >>> from nhplan.tracking import Segment
+    >>> seg = Segment(np.array([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
+    >>> mpc = MPC()
+    >>> mpc.steer(Observation.at(seg, 1.0, 0.3, 0.0)) < 0
+    True
+    >>> mpc.last_status
+    'solved'
+    """
+
+    horizon: int = 20
+    step: float | None = 0.1
+    q_e: float = 2.0
+    q_psi: float = 1.0
+    q_steer: float = 0.05
+    r_rate: float = 0.05
+    terminal: float = 5.0
+    name: str = "mpc"
+    last_status: str = field(default="", init=False)
+    _solver: Any = field(default=None, init=False, repr=False)
+    _key: tuple[float, float, float] | None = field(default=None, init=False, repr=False)
+    _rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), init=False,
+                                    repr=False)
+    _cols: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), init=False,
+                                    repr=False)
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.horizon, int) and 2 <= self.horizon <= 200):
+            raise InputError(f"must be an integer in 2..200, got {self.horizon}", field="horizon")
+        for n in ("q_e", "q_psi", "q_steer", "r_rate", "terminal"):
+            if not getattr(self, n) >= 0:
+                raise InputError(f"must be >= 0, got {getattr(self, n)}", field=n)
+        if self.step is not None and not self.step > 0:
+            raise InputError(f"must be > 0, got {self.step}", field="step")
+
+    def reset(self) -> None:
+        """Nothing to forget between segments (the solver stays set up).
+
+        Examples
+        --------
+        >>> MPC().reset()
+        """
+
+    def _setup(self, h: float, max_steer: float, rate: float) -> None:
+        import osqp
+
+        N = self.horizon
+        # the triangle of P, column by column (OSQP wants the upper triangle in CSC order)
+        cols, rows = np.nonzero(np.tril(np.ones((N, N))))
+        self._rows, self._cols = rows, cols
+        P = scipy.sparse.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(N, N))
+        A = scipy.sparse.csc_matrix(np.vstack([np.eye(N), h * np.tril(np.ones((N, N)))]))
+        lo = np.concatenate([np.full(N, -rate), np.full(N, -max_steer)])
+        solver = osqp.OSQP()
+        solver.setup(P, np.zeros(N), A, lo, -lo, verbose=False, warm_starting=True,
+                     polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=400)
+        self._solver = solver
+        self._key = (h, max_steer, rate)
+
+    def steer(self, obs: Observation) -> float:
+        """Solve the QP from ``obs`` and return the steering angle after one control period.
+
+        Examples
+        --------
+        >>> from nhplan.tracking import Segment
+        >>> seg = Segment(np.array([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
+        >>> abs(MPC().steer(Observation.at(seg, 1.0, 0.0, 0.0))) < 1e-3
+        True
+        """
+        N = self.horizon
+        h = obs.dt if self.step is None else float(self.step)
+        L = obs.wheelbase
+        key = (h, obs.max_steer, obs.max_steer_rate)
+        if self._solver is None or self._key != key:
+            self._setup(*key)
+        seg = obs.segment
+        # speeds and curvatures along the horizon, from the profile at predicted arc lengths
+        v = np.empty(N)
+        ff = np.empty(N)
+        s = obs.projection.s
+        speed = max(abs(obs.speed), 0.05)
+        for k in range(N):
+            kappa = seg.curvature_at(s)
+            ff[k] = math.atan(L * kappa)
+            v[k] = speed
+            target = max(seg.speed_at(s), 0.2 * max(seg.length - s, 0.0), 0.05)
+            speed = max(speed + (target - speed) * min(1.0, h / 0.5), 0.05)
+            s += speed * h
+        gain = h * v / (L * np.cos(ff) ** 2)
+        # condensed prediction: x[k+1] = Phi[k] x0 + Gam[k] U + c[k], x = (e, psi, steer)
+        x = np.array([obs.cross_track, obs.heading_error, obs.steer])
+        Gam = np.zeros((N, 3, N))
+        free = np.zeros((N, 3))
+        g_prev = np.zeros((3, N))
+        f_prev = x
+        for k in range(N):
+            g = np.empty((3, N))
+            g[0] = g_prev[0] + h * v[k] * g_prev[1]
+            g[1] = g_prev[1] + gain[k] * g_prev[2]
+            g[2] = g_prev[2]
+            g[2, k] += h
+            f = np.array([f_prev[0] + h * v[k] * f_prev[1],
+                          f_prev[1] + gain[k] * (f_prev[2] - ff[k]),
+                          f_prev[2]])
+            Gam[k], free[k] = g, f
+            g_prev, f_prev = g, f
+        w = np.tile([self.q_e, self.q_psi, self.q_steer], (N, 1))
+        w[-1, :2] *= self.terminal
+        ref = np.zeros((N, 3))
+        ref[:, 2] = ff
+        # cost sum_k w (Gam U + free - ref)^2 + r U^2
+        G = Gam.reshape(N * 3, N)
+        W = w.reshape(-1)
+        P = G.T @ (W[:, None] * G) + self.r_rate * np.eye(N)
+        q = G.T @ (W * (free - ref).reshape(-1))
+        steer_lim = obs.max_steer
+        st0 = min(max(obs.steer, -steer_lim), steer_lim)
+        rate = obs.max_steer_rate
+        lo = np.concatenate([np.full(N, -rate), np.full(N, -steer_lim - st0)])
+        hi = np.concatenate([np.full(N, rate), np.full(N, steer_lim - st0)])
+        self._solver.update(Px=P[self._rows, self._cols], q=q, l=lo, u=hi)
+        res = self._solver.solve()
+        self.last_status = str(res.info.status)
+        if res.x is None or not np.all(np.isfinite(res.x)):
+            return ff[0]
+        return float(st0 + obs.dt * res.x[0])

@@ -1,0 +1,172 @@
+"""Read what ``nhplan track`` and ``nhplan animate`` take: a path JSON or a track JSON.
+
+A path JSON is what ``nhplan plan --out`` writes (``docs/result.schema.json``); a track JSON
+is what ``nhplan track --out`` writes (``"kind": "track"``, the reference under
+``"reference"`` and the driven states at the top level).  Bad content raises
+:class:`~nhplan.errors.InputError` naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nhplan._input import read_bytes
+from nhplan.errors import InputError
+from nhplan.trajectory import Trajectory
+from nhplan.vehicles import Car, vehicle
+
+__all__ = ["TrackInput", "load_track_input"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class TrackInput:
+    """The content of a path or track JSON.
+
+    Attributes
+    ----------
+    source
+        The file.
+    kind
+        ``"path"`` or ``"track"``.
+    path
+        The reference path (``times`` set when the file has them).
+    vehicle
+        The car it was planned for.
+    map
+        The map file it names, resolved against the JSON's folder when not found as given,
+        or ``None``.
+    driven
+        ``(M, 3)`` driven states and ``(M,)`` times of a track, else ``None``.
+    data
+        The parsed JSON.
+
+    Examples
+    --------
+    >>> import json, tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = pathlib.Path(tmp, "p.json")
+    ...     _ = p.write_text(json.dumps({"states": [[0, 0, 0], [1, 0, 0]], "vehicle": {"name": "car"}}))
+    ...     got = load_track_input(p)
+    >>> got.kind, len(got.path), got.vehicle.name, got.map
+    ('path', 2, 'car', None)
+    """
+
+    source: str
+    kind: str
+    path: Trajectory
+    vehicle: Car
+    map: str | None
+    driven: tuple[FloatArray, FloatArray] | None
+    data: dict[str, Any]
+
+
+def _states(value: Any, src: str, name: str) -> FloatArray:
+    if not isinstance(value, list) or len(value) < 2:
+        n = len(value) if isinstance(value, list) else 0
+        raise InputError(f"needs a list of at least two [x, y, yaw] states, got {n}",
+                         source=src, field=name)
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("states must be lists of numbers", source=src, field=name) from None
+    if arr.ndim != 2 or arr.shape[1] < 3:
+        raise InputError(f"states must be [x, y, yaw, ...] rows, got shape {arr.shape}",
+                         source=src, field=name)
+    if not np.all(np.isfinite(arr)):
+        raise InputError("states contain NaN or infinite values", source=src, field=name)
+    return arr[:, :3]
+
+
+def _vehicle(value: Any, src: str) -> Car:
+    if value is None:
+        return vehicle("car")
+    if not isinstance(value, dict):
+        raise InputError("must be a mapping of car parameters", source=src, field="vehicle")
+    keys = ("wheelbase", "length", "width", "rear_overhang")
+    if all(k in value for k in keys):
+        try:
+            return Car(**{k: float(value[k]) for k in keys},
+                       max_steer=float(value["max_steer"]) if "max_steer" in value else None,
+                       min_turning_radius=None if "max_steer" in value else float(
+                           value.get("min_turning_radius", math.nan)),
+                       name=str(value.get("name", "custom")))
+        except (TypeError, ValueError) as err:
+            field = getattr(err, "field", None)
+            raise InputError(f"bad car parameters: {getattr(err, 'message', err)}", source=src,
+                             field=f"vehicle.{field}" if field else "vehicle") from None
+    name = value.get("name")
+    try:
+        return vehicle(str(name))
+    except InputError:
+        raise InputError(f"no car parameters and no known preset name ({name!r})", source=src,
+                         field="vehicle") from None
+
+
+def load_track_input(path: str | Path) -> TrackInput:
+    """Read a path JSON (``nhplan plan --out``) or a track JSON (``nhplan track --out``).
+
+    Raises
+    ------
+    InputError
+        A missing or unreadable file, not JSON, no ``states`` (or fewer than two), bad
+        numbers, or a vehicle that cannot be rebuilt.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = pathlib.Path(tmp, "bad.json")
+    ...     _ = p.write_text('{"status": "exact"}')
+    ...     load_track_input(p)   # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: .../bad.json: field 'states': needs a list of at least two [x, y, yaw] states, got 0
+    """
+    p = Path(path)
+    src = str(path)
+    raw = read_bytes(p, error=InputError)
+    try:
+        data = json.loads(raw.decode("utf-8-sig"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        line = getattr(err, "lineno", None)
+        raise InputError(f"not a JSON file ({err})", source=src, line=line) from None
+    if not isinstance(data, dict):
+        raise InputError("expected a JSON object", source=src)
+    kind = "track" if data.get("kind") == "track" else "path"
+    ref = data.get("reference") if kind == "track" else data
+    if not isinstance(ref, dict):
+        raise InputError("missing the reference path", source=src, field="reference")
+    prefix = "reference." if kind == "track" else ""
+    states = _states(ref.get("states"), src, f"{prefix}states")
+    traj = Trajectory.of(states)
+    times = ref.get("times")
+    if isinstance(times, list) and len(times) == len(states) and len(traj) == len(states):
+        t = np.asarray(times, dtype=float)
+        if np.all(np.isfinite(t)) and np.all(np.diff(t) >= 0):
+            traj = Trajectory(traj.states, traj.gears, traj.length, t)
+    driven = None
+    if kind == "track":
+        ds = _states(data.get("states"), src, "states")
+        dt = np.asarray(data.get("times", []), dtype=float)
+        if len(dt) != len(ds):
+            raise InputError(f"{len(ds)} states need {len(ds)} times, got {len(dt)}",
+                             source=src, field="times")
+        driven = (ds, dt)
+    map_path = data.get("map")
+    resolved: str | None = None
+    if isinstance(map_path, str) and map_path:
+        cand = Path(map_path)
+        if not cand.exists() and not cand.is_absolute() and (p.parent / cand).exists():
+            cand = p.parent / cand
+        resolved = str(cand)
+    return TrackInput(src, kind, traj, _vehicle(data.get("vehicle"), src), resolved, driven,
+                      data)
