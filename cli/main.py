@@ -15,8 +15,10 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from nhplan_cli import animate as animate_cmd
 from nhplan_cli import plan as plan_cmd
 from nhplan_cli import show as show_cmd
+from nhplan_cli import track as track_cmd
 from nhplan_cli import validate as validate_cmd
 from nhplan_cli.common import for_cli
 
@@ -44,10 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
     validate_cmd.add_parser(sub)
     show_cmd.add_parser(sub)
     plan_cmd.add_parsers(sub)
+    track_cmd.add_parser(sub)
+    animate_cmd.add_parser(sub)
     return parser
 
 
-_POSE_OPTIONS = ("--start", "--goal")
+_POSE_OPTIONS = ("--start", "--goal", "--offset")
 
 
 def _attach_negative_values(argv: Sequence[str]) -> list[str]:

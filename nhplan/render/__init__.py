@@ -24,6 +24,7 @@ if TYPE_CHECKING:  # pragma: no cover
         save_figure,
     )
     from nhplan.render.pictures import draw_result, draw_world
+    from nhplan.render.tracking import animate_drive, draw_tracking
 
 _LAZY = {
     "COLORS": "nhplan.render.mpl",
@@ -35,10 +36,13 @@ _LAZY = {
     "save_figure": "nhplan.render.mpl",
     "draw_result": "nhplan.render.pictures",
     "draw_world": "nhplan.render.pictures",
+    "animate_drive": "nhplan.render.tracking",
+    "draw_tracking": "nhplan.render.tracking",
 }
 
 __all__ = [
     "COLORS",
+    "animate_drive",
     "atomic_write",
     "atomic_write_bytes",
     "atomic_write_text",
@@ -46,6 +50,7 @@ __all__ = [
     "draw_obstacles",
     "draw_pose",
     "draw_result",
+    "draw_tracking",
     "draw_world",
     "image_format",
     "new_axes",

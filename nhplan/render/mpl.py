@@ -51,6 +51,8 @@ __all__ = [
     "image_format",
     "legend_handle",
     "new_axes",
+    "new_track_figure",
+    "save_animation",
     "save_figure",
 ]
 
@@ -561,3 +563,85 @@ def save_figure(fig: Figure | Axes, path: str | os.PathLike[str], *, dpi: int = 
         figure.savefig(fh, format=fmt, dpi=dpi)
 
     return atomic_write(path, write)
+
+
+# --- tracking pictures and animations ---------------------------------------------------------
+def new_track_figure(bounds: Bounds, *, width: float = 8.0) -> tuple[Axes, Axes, Axes]:
+    """A figure with the map on top and two time plots (cross-track, heading error) below.
+
+    Examples
+    --------
+    >>> from nhplan import Bounds
+    >>> top, mid, low = new_track_figure(Bounds(0, 0, 20, 10))
+    >>> top.figure is low.figure, mid.get_shared_x_axes().joined(mid, low)
+    (True, True)
+    """
+    aspect = bounds.height / bounds.width if bounds.width > 0 else 0.7
+    map_h = min(max((width - 1.0) * aspect, 2.5), 1.2 * width)
+    fig = Figure(figsize=(width, map_h + 4.2), layout="constrained")
+    grid = fig.add_gridspec(3, 1, height_ratios=[map_h, 1.6, 1.6])
+    top = fig.add_subplot(grid[0])
+    mid = fig.add_subplot(grid[1])
+    low = fig.add_subplot(grid[2], sharex=mid)
+    return top, mid, low
+
+
+def save_animation(
+    ax: Axes,
+    update: Any,
+    frames: int,
+    path: str | os.PathLike[str],
+    *,
+    fps: int = 10,
+    dpi: int = 80,
+    progress: Any = None,
+) -> Path:
+    """Render ``frames`` frames of ``update(i)`` (which redraws ``ax``) to a GIF or MP4.
+
+    GIF goes through matplotlib's Pillow writer; MP4 needs ``ffmpeg`` on the ``PATH`` (an
+    :class:`~nhplan.errors.InputError` says so otherwise).  ``progress(i, n)`` is called after
+    every frame.  The file is written beside ``path`` and renamed (atomic).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> ax = new_axes()
+    >>> line, = ax.plot([], [])
+    >>> def update(i):
+    ...     line.set_data([0, i], [0, i])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = save_animation(ax, update, 3, pathlib.Path(tmp, "a.gif"))
+    ...     out.read_bytes()[:3]
+    b'GIF'
+    """
+    import secrets
+    import shutil
+
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+
+    target = Path(path)
+    ext = target.suffix.lower()
+    writer: Any
+    if ext == ".gif":
+        writer = PillowWriter(fps=fps)
+    elif ext == ".mp4":
+        if shutil.which("ffmpeg") is None:
+            raise InputError("mp4 needs ffmpeg, which is not installed (write a .gif instead)",
+                             source=str(path), field="-o")
+        writer = FFMpegWriter(fps=fps)
+    else:
+        raise InputError(f"unsupported file type '{target.suffix or '(none)'}' (use .gif or .mp4)",
+                         source=str(path), field="-o")
+    figure = ax.get_figure(root=True)
+    anim = FuncAnimation(figure, lambda i: update(i) or [], frames=frames, blit=False,
+                         repeat=False)
+    tmp = target.parent / f".{target.stem}.{secrets.token_hex(4)}{ext}"
+    try:
+        anim.save(str(tmp), writer=writer, dpi=dpi,
+                  progress_callback=(lambda i, n: progress(i + 1, n)) if progress else None)
+        os.replace(tmp, target)
+    except BaseException:
+        if tmp.exists():
+            tmp.unlink()
+        raise
+    return target

@@ -331,7 +331,7 @@ def simulate(
 
     pending: deque[tuple[float, float, float]] = deque()
     applied = (0.0, 0.0)
-    k, hint = 0, 0
+    k, hint, waited = 0, 0, 0.0
     controller.reset()
     t = 0.0
     rec_t, rec_x, rec_v, rec_d, rec_e, rec_h, rec_k = [], [], [], [], [], [], []
@@ -364,7 +364,7 @@ def simulate(
             if k == len(segs) - 1:
                 completed = True
             else:
-                k, hint = k + 1, 0
+                k, hint, waited = k + 1, 0, 0.0
                 controller.reset()
                 continue
         # --- true errors for the record --------------------------------------------------
@@ -388,8 +388,15 @@ def simulate(
                                                                  0.0)))
         if rem <= cfg.stop_tolerance:
             v_cmd = 0.0
-        if proj.s < 0.2 and abs(x[3]) < 0.05 and abs(x[4] - steer_cmd) > 0.15:
-            v_cmd = 0.0  # turn the wheels at standstill before setting off
+        if proj.s < 0.2 and abs(x[3]) < 0.05:
+            # turn the wheels at standstill before setting off: to what the controller asks
+            # and to what the path needs right away, for at most one lock-to-lock sweep
+            path_steer = g * math.atan(L * seg.curvature_at(max(proj.s, 0.0) + 0.1))
+            path_steer = min(max(path_steer, -max_steer), max_steer)
+            if (waited < 2.0 * max_steer / cfg.max_steer_rate
+                    and max(abs(x[4] - steer_cmd), abs(x[4] - path_steer)) > 0.15):
+                v_cmd = 0.0
+                waited += dt
         pending.append((t + cfg.delay, g * v_cmd, steer_cmd))
         # --- integrate -------------------------------------------------------------------
         for i in range(n_sub):

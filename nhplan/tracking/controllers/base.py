@@ -103,6 +103,20 @@ class Observation:
         d = self.heading - self.projection.heading
         return (d + math.pi) % (2.0 * math.pi) - math.pi
 
+    def preview(self, lead_time: float) -> float:
+        """The feed-forward steer ``atan(L kappa)`` at the arc length the car reaches in
+        ``lead_time`` seconds: a rate-limited steering must start turning before a curvature
+        step to be centred on it.
+
+        Examples
+        --------
+        >>> seg = Segment(np.array([[0, 0, 0], [5, 0, 0]]), 1, np.ones(2))
+        >>> Observation.at(seg, 2.0, 0.0, 0.0).preview(0.3)
+        0.0
+        """
+        s = self.projection.s + max(self.speed, 0.0) * lead_time
+        return math.atan(self.wheelbase * self.segment.curvature_at(s))
+
     @property
     def feedforward(self) -> float:
         """The steering angle that drives the reference curvature: ``atan(L kappa)``.

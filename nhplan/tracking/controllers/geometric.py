@@ -54,6 +54,7 @@ class PIDTracker:
     kd: float = 0.3
     k_heading: float = 1.6
     curvature_limit: float = 0.5
+    lead_time: float = 0.25
     name: str = "pid"
     _pid: PID = field(init=False, repr=False)
 
@@ -85,7 +86,8 @@ class PIDTracker:
         e = obs.cross_track
         rate = math.sin(obs.heading_error)        # de/ds, exact on a straight line
         u = self._pid.update(e, ds, derivative=rate)
-        kappa = obs.projection.curvature - u - self.k_heading * obs.heading_error
+        ff = obs.preview(self.lead_time) if self.lead_time > 0 else obs.feedforward
+        kappa = math.tan(ff) / obs.wheelbase - u - self.k_heading * obs.heading_error
         return math.atan(obs.wheelbase * kappa)
 
 
@@ -103,13 +105,13 @@ class PurePursuit:
     >>> from nhplan.tracking import Segment
     >>> seg = Segment(np.array([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
     >>> PurePursuit().lookahead(2.0)
-    3.0
+    1.6
     >>> PurePursuit().steer(Observation.at(seg, 1.0, 0.3, 0.0)) < 0
     True
     """
 
-    min_lookahead: float = 1.6
-    gain: float = 0.7
+    min_lookahead: float = 0.8
+    gain: float = 0.4
     max_lookahead: float = 6.0
     name: str = "pure-pursuit"
 

@@ -122,6 +122,7 @@ class LQR:
     q_psi: float = 0.6
     r: float = 1.2
     min_speed: float = 0.3
+    lead_time: float = 0.25
     name: str = "lqr"
     _cache: dict[tuple[int, float, float, int], FloatArray] = field(
         default_factory=dict, repr=False)
@@ -197,4 +198,5 @@ class LQR:
         """
         K = self.gain(obs.speed, obs.dt, obs.wheelbase)
         dx = K[0, 0] * obs.cross_track + K[0, 1] * obs.heading_error
-        return obs.feedforward - float(dx)
+        ff = obs.preview(self.lead_time) if self.lead_time > 0 else obs.feedforward
+        return ff - float(dx)

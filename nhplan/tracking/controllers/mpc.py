@@ -169,7 +169,7 @@ class MPC:
         lo = np.concatenate([np.full(N, -rate), np.full(N, -steer_lim - st0)])
         hi = np.concatenate([np.full(N, rate), np.full(N, steer_lim - st0)])
         self._solver.update(Px=P[self._rows, self._cols], q=q, l=lo, u=hi)
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)
         self.last_status = str(res.info.status)
         if res.x is None or not np.all(np.isfinite(res.x)):
             return ff[0]

@@ -1,0 +1,151 @@
+"""``nhplan track PATH.json ...``: drive a planned path in closed-loop simulation."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from nhplan_cli.common import (
+    CMDLINE,
+    check_output,
+    write_bytes_atomic,
+    write_output,
+)
+
+from nhplan import __version__
+from nhplan.errors import InputError
+
+__all__ = ["add_parser", "run_track"]
+
+DESCRIPTION = """\
+Time-parameterize the path in PATH.json (written by `nhplan plan --out`), drive it with a
+controller in closed-loop simulation and print the errors. --out writes the drive as JSON,
+--image draws reference and driven paths over the map and the errors over time. Exit status:
+0 the drive completed without contact, 1 it touched an obstacle or did not complete, 2 bad
+input."""
+
+
+def _number(minimum: float, strict: bool) -> object:
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not math.isfinite(v) or v < minimum or (strict and v == minimum):
+            rel = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(f"must be {rel} {minimum:g}, got {text!r}")
+        return v
+
+    return parse
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    return v
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from nhplan.tracking.controllers import CONTROLLERS
+
+    p = sub.add_parser("track", help="drive a planned path in closed-loop simulation",
+                       description=DESCRIPTION)
+    p.add_argument("path", metavar="PATH.json", help="a path written by `nhplan plan --out`")
+    p.add_argument("--map", metavar="MAP", help="map for the contact check (default: the JSON's)")
+    p.add_argument("--controller", default="lqr", metavar="NAME",
+                   help=f"{'|'.join(CONTROLLERS)} (default lqr)")
+    p.add_argument("--model", default="kinematic", choices=("kinematic", "second_order"),
+                   help="simulated car (default kinematic)")
+    p.add_argument("--offset", metavar="DX,DY,DYAW", default=None,
+                   help="initial pose error in the start frame (m, m, rad)")
+    p.add_argument("--noise", type=_number(0, False), default=0.0, metavar="SIGMA",
+                   help="measurement noise: SIGMA m on x, y and SIGMA/wheelbase rad on yaw")
+    p.add_argument("--delay", type=_number(0, False), default=0.0, metavar="S",
+                   help="actuation delay (s)")
+    p.add_argument("--seed", type=_seed, default=0, metavar="N", help="noise seed (0)")
+    p.add_argument("--max-speed", type=_number(0, True), default=2.0, metavar="M/S")
+    p.add_argument("--max-accel", type=_number(0, True), default=1.0, metavar="M/S2")
+    p.add_argument("--max-decel", type=_number(0, True), default=1.5, metavar="M/S2")
+    p.add_argument("--max-lateral-accel", type=_number(0, True), default=1.0, metavar="M/S2")
+    p.add_argument("--max-steer-rate", type=_number(0, True), default=1.0, metavar="RAD/S")
+    p.add_argument("--out", metavar="TRACK.json", help="write the drive as JSON")
+    p.add_argument("--image", metavar="PLOT.png|svg", help="draw the drive")
+    p.set_defaults(run=run_track)
+
+
+def _offset(text: str | None) -> tuple[float, float, float]:
+    if text is None:
+        return (0.0, 0.0, 0.0)
+    from nhplan_cli.common import parse_pose
+
+    try:
+        pose = parse_pose(text, "--offset")
+    except InputError as err:
+        raise InputError(err.message.replace("X,Y,YAW", "DX,DY,DYAW"), source=CMDLINE,
+                         field="--offset") from None
+    return (pose.x, pose.y, pose.yaw)
+
+
+def run_track(args: argparse.Namespace) -> int:
+    from nhplan.tracking import SimulationConfig, SpeedLimits, load_track_input, make_controller
+
+    try:
+        controller = make_controller(args.controller)
+    except InputError as err:
+        raise InputError(err.message, source=CMDLINE, field="--controller") from None
+    limits = SpeedLimits(args.max_speed, args.max_accel, args.max_decel, args.max_lateral_accel)
+    config = SimulationConfig(model=args.model, delay=args.delay, noise=args.noise,
+                              offset=_offset(args.offset), seed=args.seed, limits=limits,
+                              max_steer_rate=args.max_steer_rate)
+    if args.out is not None:
+        check_output(args.out, "--out", (".json",))
+    if args.image is not None:
+        check_output(args.image, "--image", (".png", ".svg"))
+    given = load_track_input(args.path)
+    world = None
+    map_path = args.map if args.map is not None else given.map
+    if map_path is not None:
+        from nhplan.world.loader import load_world
+
+        try:
+            world = load_world(map_path)
+        except InputError as err:
+            if args.map is None and err.message == "file not found":
+                raise InputError(f"the map it names ({map_path}) is not found; pass --map MAP",
+                                 source=args.path, field="map") from None
+            raise
+    vehicle = given.vehicle
+    from nhplan.tracking import simulate
+
+    result = simulate(given.path, vehicle, controller, config, world=world)
+    m = result.metrics
+    contact = "no map" if m["contact"] is None else ("CONTACT" if m["contact"] else "no contact")
+    print(
+        f"{result.controller}: RMS cross-track {m['rms_cross_track']:.3f} m, "
+        f"max {m['max_cross_track']:.3f} m, max heading {math.degrees(m['max_heading_error']):.1f}"
+        f" deg, final {m['final_position_error']:.3f} m / "
+        f"{math.degrees(m['final_heading_error']):.2f} deg, {m['time']:.1f} s "
+        f"(profile {m['profile_time']:.1f} s), {contact}"
+        + ("" if m["completed"] else ", NOT completed")
+    )
+    if args.out is not None:
+        from nhplan.planning.result import vehicle_dict
+
+        record = {"nhplan_version": __version__, "kind": "track", "path": args.path,
+                  "map": map_path, "vehicle": vehicle_dict(vehicle), **result.to_dict(),
+                  "body_poses": vehicle.body_poses(result.states).tolist()}
+        data = json.dumps(record, allow_nan=False).encode("utf-8") + b"\n"
+        write_output(args.out, "--out", lambda path: write_bytes_atomic(path, data))
+        print(f"wrote {args.out}")
+    if args.image is not None:
+        from nhplan.render import draw_tracking, save_figure
+
+        ax = draw_tracking(result, world, vehicle)
+        write_output(args.image, "--image", lambda path: save_figure(ax, path))
+        print(f"wrote {args.image}")
+    return 0 if m["completed"] and not m["contact"] else 1
