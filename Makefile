@@ -1,5 +1,6 @@
 # nhplan: two commands do everything on a fresh machine.
-#   make demo   plan over a shipped map, write demo/parking.png and demo/parking.json
+#   make demo   plan over a shipped map, write demo/parking.png and demo/parking.json, drive it
+#               (demo/parking_track.json, demo/parking_track.png) and animate it (demo/parking.gif)
 #   make test   run the test suite (without the tests marked slow; make test-slow runs those)
 PYTHON ?= python3
 VENV   := .venv
@@ -26,6 +27,10 @@ demo: warm
 	mkdir -p demo
 	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 10 \
 		--out demo/parking.json --image demo/parking.png
+	# exit status 1 when a body touches an obstacle during the drive: reported, not fatal here
+	-$(BIN)/nhplan track demo/parking.json --controller lqr --delay 0.05 \
+		--out demo/parking_track.json --image demo/parking_track.png
+	$(BIN)/nhplan animate demo/parking_track.json -o demo/parking.gif --max-frames 80
 
 test: warm
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 -m "not slow" tests
@@ -44,6 +49,7 @@ bench: warm
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/tpcap.py
+	$(BIN)/python benchmarks/tracking.py
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache
