@@ -91,7 +91,7 @@ def baseline(sim_time: float, dt: float, substeps: int, wheelbase: float) -> flo
     x = y = yaw = 0.0
     v, steer = 1.5, 0.2
     t0 = time.perf_counter()
-    for _ in range(int(round(sim_time / dt))):
+    for _ in range(round(sim_time / dt)):
         for _ in range(substeps):
             ds = v * h
             turn = ds * math.tan(steer) / wheelbase

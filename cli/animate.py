@@ -74,8 +74,8 @@ def run_animate(args: argparse.Namespace) -> int:
     if given.driven is not None:
         states, times = given.driven
     else:
-        timed = speed_profile(ref).trajectory
-        states, times = timed.states, timed.times
+        profile = speed_profile(ref)
+        states, times = profile.trajectory.states, profile.times
     from nhplan.render import animate_drive
 
     title = f"{given.vehicle.name} ({given.kind})"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from collections.abc import Callable
 
 from nhplan_cli.common import (
     CMDLINE,
@@ -26,7 +27,7 @@ controller in closed-loop simulation and print the errors. --out writes the driv
 input."""
 
 
-def _number(minimum: float, strict: bool) -> object:
+def _number(minimum: float, strict: bool) -> Callable[[str], float]:
     def parse(text: str) -> float:
         try:
             v = float(text)

@@ -11,10 +11,10 @@ import pytest
 from nhplan import Trajectory, vehicle
 from nhplan.dynamics import linearize
 from nhplan.tracking import (
+    CONTROLLERS,
     LQR,
     MPC,
     PID,
-    CONTROLLERS,
     Observation,
     PathErrorModel,
     Segment,
@@ -28,7 +28,7 @@ from nhplan.tracking import (
 @pytest.mark.parametrize("dt", [0.02, 0.05, 0.1])
 def test_lqr_closed_loop_eigenvalues_lie_inside_the_unit_circle(speed: float, dt: float) -> None:
     lqr = LQR()
-    Ad, Bd = lqr.discrete_model(speed, dt, 2.7)
+    Ad, _ = lqr.discrete_model(speed, dt, 2.7)
     assert np.max(np.abs(np.linalg.eigvals(Ad))) >= 1.0 - 1e-12  # open loop: not stable
     eig = lqr.closed_loop_eigenvalues(speed, dt, 2.7)
     assert np.max(np.abs(eig)) < 1.0

@@ -633,6 +633,8 @@ def save_animation(
         raise InputError(f"unsupported file type '{target.suffix or '(none)'}' (use .gif or .mp4)",
                          source=str(path), field="-o")
     figure = ax.get_figure(root=True)
+    if not isinstance(figure, Figure):
+        raise TypeError("save_animation needs an Axes placed in a Figure")
     anim = FuncAnimation(figure, lambda i: update(i) or [], frames=frames, blit=False,
                          repeat=False)
     tmp = target.parent / f".{target.stem}.{secrets.token_hex(4)}{ext}"

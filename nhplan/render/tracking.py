@@ -5,6 +5,7 @@ Matplotlib is reached only through :mod:`nhplan.render.mpl`.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Callable
@@ -30,8 +31,7 @@ from nhplan.render.mpl import (
 from nhplan.world import World
 
 if TYPE_CHECKING:  # pragma: no cover
-    from matplotlib.axes import Axes
-
+    from nhplan.render.mpl import Axes
     from nhplan.tracking import TrackingResult
 
 __all__ = ["animate_drive", "draw_tracking"]
@@ -43,7 +43,7 @@ def _reference(ax: Axes, states: np.ndarray, directions: np.ndarray) -> None:
     """The reference path, blue forward and orange in reverse."""
     d = np.asarray(directions)
     cuts = [0, *(np.flatnonzero(np.diff(d) != 0) + 1).tolist(), len(states) - 1]
-    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+    for a, b in itertools.pairwise(cuts):
         color = COLORS["forward"] if d[a] > 0 else COLORS["reverse"]
         draw_polyline(states[a : b + 1, :2], ax, color=color, lw=1.2, zorder=4)
 
@@ -128,7 +128,8 @@ def animate_drive(
     """Animate the vehicle (every body) driving ``states`` at ``times`` over the reference.
 
     Time is resampled to ``fps`` frames per second, played faster when that would make more
-    than ``max_frames`` frames.  GIF or MP4 by extension (:func:`~nhplan.render.mpl.save_animation`).
+    than ``max_frames`` frames.  GIF or MP4 by extension
+    (:func:`~nhplan.render.mpl.save_animation`).
 
     Examples
     --------
@@ -160,7 +161,7 @@ def animate_drive(
     frame_t = np.linspace(float(t[0]), float(t[-1]) if len(t) else 0.0, n)
     idx = np.clip(np.searchsorted(t, frame_t, side="right") - 1, 0, len(st) - 1)
     draw_footprints(vehicle, st[:1], ax, color=DRIVEN, fill=True, alpha=0.5, lw=1.0, zorder=6)
-    bodies = ax.collections[-1]
+    bodies: Any = ax.collections[-1]   # the PolyCollection draw_footprints added
     (trail,) = ax.plot([], [], color=DRIVEN, lw=1.0, zorder=5)
     label = ax.set_title(title, loc="left", fontsize="medium")
 

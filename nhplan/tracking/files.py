@@ -54,7 +54,8 @@ class TrackInput:
     >>> import json, tempfile, pathlib
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     p = pathlib.Path(tmp, "p.json")
-    ...     _ = p.write_text(json.dumps({"states": [[0, 0, 0], [1, 0, 0]], "vehicle": {"name": "car"}}))
+    ...     doc = {"states": [[0, 0, 0], [1, 0, 0]], "vehicle": {"name": "car"}}
+    ...     _ = p.write_text(json.dumps(doc))
     ...     got = load_track_input(p)
     >>> got.kind, len(got.path), got.vehicle.name, got.map
     ('path', 2, 'car', None)
@@ -94,20 +95,21 @@ def _vehicle(value: Any, src: str) -> Car:
     keys = ("wheelbase", "length", "width", "rear_overhang")
     if all(k in value for k in keys):
         try:
-            return Car(**{k: float(value[k]) for k in keys},
-                       max_steer=float(value["max_steer"]) if "max_steer" in value else None,
-                       min_turning_radius=None if "max_steer" in value else float(
-                           value.get("min_turning_radius", math.nan)),
-                       name=str(value.get("name", "custom")))
+            sizes = {k: float(value[k]) for k in keys}
+            name = str(value.get("name", "custom"))
+            if "max_steer" in value:
+                return Car(**sizes, max_steer=float(value["max_steer"]), name=name)
+            return Car(**sizes, min_turning_radius=float(value.get("min_turning_radius",
+                                                                   math.nan)), name=name)
         except (TypeError, ValueError) as err:
             field = getattr(err, "field", None)
             raise InputError(f"bad car parameters: {getattr(err, 'message', err)}", source=src,
                              field=f"vehicle.{field}" if field else "vehicle") from None
-    name = value.get("name")
+    preset = value.get("name")
     try:
-        return vehicle(str(name))
+        return vehicle(str(preset))
     except InputError:
-        raise InputError(f"no car parameters and no known preset name ({name!r})", source=src,
+        raise InputError(f"no car parameters and no known preset name ({preset!r})", source=src,
                          field="vehicle") from None
 
 
@@ -129,7 +131,7 @@ def load_track_input(path: str | Path) -> TrackInput:
     ...     load_track_input(p)   # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    nhplan.errors.InputError: .../bad.json: field 'states': needs a list of at least two [x, y, yaw] states, got 0
+    nhplan.errors.InputError: .../bad.json: field 'states': needs a list of at least two ...
     """
     p = Path(path)
     src = str(path)

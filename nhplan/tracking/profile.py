@@ -142,7 +142,7 @@ def _steer_caps(states: FloatArray, kappa: FloatArray, lim: SpeedLimits,
     steer = np.arctan(wheelbase * k)
     ds = motion_lengths(states)
     spacing = float(np.median(ds[ds > 1e-9])) if np.any(ds > 1e-9) else 1.0
-    size = 2 * max(1, int(round(lim.steer_window / spacing))) + 1
+    size = 2 * max(1, round(lim.steer_window / spacing)) + 1
     change = np.maximum(maximum_filter1d(steer, size) - steer, steer - minimum_filter1d(
         steer, size))
     rate = float(lim.max_steer_rate or 0.0)

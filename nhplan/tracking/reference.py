@@ -10,6 +10,7 @@ kinematics included.  So every controller is written once, for forward driving, 
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -230,7 +231,7 @@ def segments(profile: SpeedProfile) -> list[Segment]:
         raise InputError(f"a path to track needs at least two states, got {n}", field="states")
     cuts = [0, *traj.cusp_indices.tolist(), n - 1]
     out = []
-    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+    for a, b in itertools.pairwise(cuts):
         if b > a:
             out.append(Segment(traj.states[a : b + 1, :3], int(traj.gears[a]),
                                profile.speeds[a : b + 1]))

@@ -49,10 +49,10 @@ def make_controller(name: str) -> Controller:
     --------
     >>> make_controller("LQR").name
     'lqr'
-    >>> make_controller("pd")
+    >>> make_controller("pd")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    nhplan.errors.InputError: field 'controller': unknown controller 'pd'; known: lqr, mpc, pid, pure-pursuit, stanley
+    nhplan.errors.InputError: field 'controller': unknown controller 'pd'; known: lqr, mpc, ...
     """
     key = str(name).strip().lower().replace("_", "-")
     factory = CONTROLLERS.get(key)

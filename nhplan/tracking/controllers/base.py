@@ -146,9 +146,26 @@ class Controller(Protocol):
 
     name: str
 
-    def reset(self) -> None: ...
+    def reset(self) -> None:
+        """Forget any state (integrals, filters) at the start of a segment.
 
-    def steer(self, obs: Observation) -> float: ...
+        Examples
+        --------
+        >>> from nhplan.tracking import make_controller
+        >>> make_controller("pid").reset()
+        """
+
+    def steer(self, obs: Observation) -> float:
+        """The steering angle (rad, motion frame) wanted for ``obs``.
+
+        Examples
+        --------
+        >>> from nhplan.tracking import make_controller
+        >>> seg = Segment(np.array([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
+        >>> make_controller("lqr").steer(Observation.at(seg, 1.0, 0.0, 0.0))
+        0.0
+        """
+        ...
 
 
 @dataclass

@@ -199,7 +199,7 @@ class Stanley:
         >>> import numpy as np
         >>> from nhplan.tracking import Segment
         >>> seg = Segment(np.array([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
-        >>> Stanley().steer(Observation.at(seg, 1.0, 0.0, 0.0))
+        >>> abs(Stanley().steer(Observation.at(seg, 1.0, 0.0, 0.0)))
         0.0
         """
         L = obs.wheelbase

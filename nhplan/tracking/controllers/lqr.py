@@ -55,29 +55,72 @@ class PathErrorModel:
 
     @property
     def low(self) -> FloatArray:
+        """The steering lower bound ``(-max_steer,)``.
+
+        Examples
+        --------
+        >>> PathErrorModel(1.0, 0.0, 2.0, 0.5).low.tolist()
+        [-0.5]
+        """
         return np.array([-self.max_steer])
 
     @property
     def high(self) -> FloatArray:
+        """The steering upper bound ``(max_steer,)``.
+
+        Examples
+        --------
+        >>> PathErrorModel(1.0, 0.0, 2.0, 0.5).high.tolist()
+        [0.5]
+        """
         return np.array([self.max_steer])
 
     @property
     def state_low(self) -> FloatArray:
+        """No state limits: ``-inf``.
+
+        Examples
+        --------
+        >>> PathErrorModel(1.0, 0.0, 2.0, 0.5).state_low.tolist()
+        [-inf, -inf]
+        """
         return np.full(2, -np.inf)
 
     @property
     def state_high(self) -> FloatArray:
+        """No state limits: ``inf``.
+
+        Examples
+        --------
+        >>> PathErrorModel(1.0, 0.0, 2.0, 0.5).state_high.tolist()
+        [inf, inf]
+        """
         return np.full(2, np.inf)
 
     @property
     def max_speed(self) -> float:
+        """``|speed|``.
+
+        Examples
+        --------
+        >>> PathErrorModel(-1.5, 0.0, 2.0, 0.5).max_speed
+        1.5
+        """
         return abs(self.speed)
 
     @property
     def min_turning_radius(self) -> float:
+        """``wheelbase / tan(max_steer)``.
+
+        Examples
+        --------
+        >>> round(PathErrorModel(1.0, 0.0, 2.0, 0.5).min_turning_radius, 3)
+        3.661
+        """
         return self.wheelbase / math.tan(self.max_steer)
 
     def __call__(self, x: ArrayLike, u: ArrayLike) -> FloatArray:
+        """``(e', psi')`` for states ``(..., 2)`` and controls ``(..., 1)``."""
         s = np.asarray(x, dtype=float)
         c = np.asarray(u, dtype=float)
         out = np.empty((*np.broadcast_shapes(s.shape[:-1], c.shape[:-1]), 2))
@@ -88,9 +131,24 @@ class PathErrorModel:
         return out
 
     def saturate(self, x: FloatArray) -> FloatArray:
+        """The state itself (no state limits).
+
+        Examples
+        --------
+        >>> PathErrorModel(1.0, 0.0, 2.0, 0.5).saturate(np.zeros(2)).tolist()
+        [0.0, 0.0]
+        """
         return x
 
     def jacobians(self, x: ArrayLike, u: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Analytic ``A (..., 2, 2)`` and ``B (..., 2, 1)``.
+
+        Examples
+        --------
+        >>> A, B = PathErrorModel(2.0, 0.0, 2.0, 0.5).jacobians([0.0, 0.0], [0.0])
+        >>> float(A[0, 1]), float(B[1, 0])
+        (2.0, 1.0)
+        """
         s = np.asarray(x, dtype=float)
         c = np.asarray(u, dtype=float)
         shape = np.broadcast_shapes(s.shape[:-1], c.shape[:-1])
@@ -175,7 +233,8 @@ class LQR:
             self._cache[key] = K
         return K
 
-    def closed_loop_eigenvalues(self, speed: float, dt: float, wheelbase: float) -> FloatArray:
+    def closed_loop_eigenvalues(self, speed: float, dt: float,
+                                wheelbase: float) -> NDArray[np.complex128]:
         """Eigenvalues of ``Ad - Bd K``: inside the unit circle for a stable loop.
 
         Examples
@@ -184,7 +243,7 @@ class LQR:
         True
         """
         Ad, Bd = self.discrete_model(speed, dt, wheelbase)
-        return np.linalg.eigvals(Ad - Bd @ self.gain(speed, dt, wheelbase))
+        return np.asarray(np.linalg.eigvals(Ad - Bd @ self.gain(speed, dt, wheelbase)))
 
     def steer(self, obs: Observation) -> float:
         """``atan(L kappa) - K (e, psi)``.
