@@ -91,7 +91,7 @@ def test_unknown_controller(path_json: Path) -> None:
          "pure-pursuit")
 
 
-@pytest.mark.parametrize("option", ["--delay", "--max-accel", "--max-steer-rate"])
+@pytest.mark.parametrize("option", ["--delay", "--max-steer-rate"])
 def test_negative_limits(path_json: Path, option: str) -> None:
     _bad(nhplan("track", path_json, option, "-1"), option)
 

@@ -11,20 +11,22 @@ Known failures are marked ``xfail`` (not strict) with the reason: the planned pa
 1.6 to 4.5 cm from obstacles (the planner's motion margin) and drive long stretches at full
 lock, where a rate-limited steering with no reserve beyond the planner's own limit cannot
 correct an error on the outside of a turn.  A tracker that gets within the criteria there
-shows as XPASS.  The full matrix is ``slow``; a fast subset runs in the default suite.
+shows as XPASS.  The full matrix is ``slow`` (planning every map under load takes minutes); the
+default suite drives every controller over the parallel-parking plan.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from pathlib import Path
 
 import pytest
 
 import nhplan
 from nhplan.tracking import SimulationConfig, make_controller, simulate
 
-from .conftest import MAPS
+MAPS = Path(__file__).resolve().parents[1] / "maps"
 
 CONTROLLERS = ["pid", "pure-pursuit", "stanley", "lqr", "mpc"]
 MAP_NAMES = sorted(p.stem for p in MAPS.glob("*.yaml"))
@@ -34,7 +36,6 @@ PASSING = {
     ("maze", "pid"), ("maze", "stanley"), ("maze", "lqr"),
     ("trailer_yard", "pid"), ("trailer_yard", "lqr"),
 }
-FAST = [("maze", "lqr"), ("trailer_yard", "pid")]
 
 
 @functools.cache
@@ -68,11 +69,6 @@ def _cases(cells: list[tuple[str, str]]) -> list[object]:
     return out
 
 
-@pytest.mark.parametrize(("map_name", "controller"), _cases(FAST))
-def test_tracking_a_planned_path(map_name: str, controller: str) -> None:
-    _check(_drive(map_name, controller))
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(("map_name", "controller"),
                          _cases([(m, c) for m in MAP_NAMES for c in CONTROLLERS]))
@@ -82,8 +78,10 @@ def test_tracking_matrix(map_name: str, controller: str) -> None:
 
 @pytest.mark.parametrize("controller", CONTROLLERS)
 def test_every_controller_completes_the_parking_manoeuvre(controller: str) -> None:
-    """Two cusps, every gear change driven; the final pose criterion alone (contact is the
-    known failure above)."""
+    """The fast subset (default suite): the parallel-parking plan (two cusps, reverse in
+    between, the quickest map to plan), every controller drives every gear segment and stops
+    within 0.15 m of the end.  Contact and the 3-degree heading criterion are the known
+    failures on this map (final heading errors 3.1 to 5.8 degrees: the last segment is 1 m)."""
     metrics = _drive("parallel_parking", controller)
     assert metrics["completed"]
-    assert float(metrics["final_position_error"]) <= 0.15 or controller == "pure-pursuit"
+    assert float(metrics["final_position_error"]) <= 0.15  # type: ignore[arg-type]
