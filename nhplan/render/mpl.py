@@ -341,9 +341,8 @@ def draw_pose(
 def unknown_cells(world: World) -> NDArray[np.bool_] | None:
     """The grid's unknown cells (row 0 = lowest y), or ``None`` when it marks none.
 
-    From the grid's ``unknown`` array, or for a ROS map that reports unknown cells (its
-    ``metadata["unknown_cells"]``) from its image, read again with the YAML's thresholds.
-    Unknown cells are also in ``occupied``: they are obstacles to the planner.
+    Readers that know them (ROS maps) fill the grid's ``unknown`` array.  Unknown cells are
+    also in ``occupied``: they are obstacles to the planner.
 
     Examples
     --------
@@ -354,45 +353,12 @@ def unknown_cells(world: World) -> NDArray[np.bool_] | None:
     True
     """
     g = world.grid
-    if g is None:
+    if g is None or g.unknown is None:
         return None
-    mask = g.unknown
-    if mask is None:
-        mask = _ros_unknown(world)
-    if mask is None:
-        return None
-    arr = np.asarray(mask, dtype=bool)
+    arr = np.asarray(g.unknown, dtype=bool)
     if arr.shape != g.shape or not arr.any():
         return None
     return arr
-
-
-def _ros_unknown(world: World) -> NDArray[np.bool_] | None:
-    """The unknown cells of a ROS map, from its image and YAML (``None`` if not available)."""
-    meta = world.metadata or {}
-    if world.format not in ("ros", "ros-image") or not meta.get("unknown_cells"):
-        return None
-    from nhplan._input import read_yaml
-    from nhplan.world.io.ros_map import image_occupancy
-
-    try:
-        params: dict[str, Any] = {}
-        if world.format == "ros":
-            data = read_yaml(Path(str(meta["yaml"]))).data
-            params = {
-                "negate": bool(data.get("negate", 0)),
-                "occupied_thresh": float(data.get("occupied_thresh", 0.65)),
-                "free_thresh": float(data.get("free_thresh", 0.196)),
-                "mode": str(data.get("mode", "trinary")),
-            }
-            image = Path(str(meta["image"]))
-        else:
-            image = Path(str(world.source))
-        _, unknown = image_occupancy(image, **params)
-    except (OSError, ValueError, KeyError, TypeError):  # the file changed since: draw without
-        return None
-    out = np.flipud(unknown)
-    return out if world.grid is not None and out.shape == world.grid.shape else None
 
 
 def _problem_handles(world: World) -> list[Any]:

@@ -210,7 +210,10 @@ def load_ros_image(
         limits=lim,
     )
     blocked = np.flipud(occupied | unknown)  # row 0 = lowest y
-    grid = OccupancyGrid(np.ascontiguousarray(blocked), res, (org[0], org[1]))
+    grid = OccupancyGrid(
+        np.ascontiguousarray(blocked), res, (org[0], org[1]),
+        unknown=np.ascontiguousarray(np.flipud(unknown)) if unknown.any() else None,
+    )
     ext = grid.extent
     reach = max(abs(ext.xmin), abs(ext.ymin), abs(ext.xmax), abs(ext.ymax))
     if not reach <= lim.max_coordinate:
