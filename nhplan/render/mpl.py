@@ -47,10 +47,12 @@ __all__ = [
     "draw_obstacles",
     "draw_polyline",
     "draw_pose",
+    "figure_bytes",
     "finish_picture",
     "image_format",
     "legend_handle",
     "new_axes",
+    "new_figure",
     "save_figure",
 ]
 
@@ -100,6 +102,42 @@ def new_axes(bounds: Bounds | None = None, *, width: float = 8.0) -> Axes:
     figsize = (max(plot_w + side, 0.6 * width), max(plot_h + extra, 3.5))
     fig = Figure(figsize=figsize, layout="constrained")
     return fig.add_subplot()
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, *, size: tuple[float, float] = (8.0, 4.0),
+               share_y: bool = False) -> tuple[Figure, list[Axes]]:
+    """A new figure (not registered with pyplot) with a grid of axes, returned flat.
+
+    Examples
+    --------
+    >>> fig, axes = new_figure(1, 3, size=(9, 3))
+    >>> len(axes), fig.get_size_inches().tolist()
+    (3, [9.0, 3.0])
+    """
+    fig = Figure(figsize=size, layout="constrained")
+    grid = fig.subplots(nrows, ncols, squeeze=False, sharey=share_y)
+    return fig, [ax for row in grid for ax in row]
+
+
+def figure_bytes(fig: Figure | Axes, fmt: str = "png", *, dpi: int = 100) -> bytes:
+    """The figure rendered as PNG or SVG bytes (for embedding in a report).
+
+    Examples
+    --------
+    >>> fig, _ = new_figure()
+    >>> figure_bytes(fig)[:4], figure_bytes(fig, "svg")[:5]
+    (b'\x89PNG', b'<?xml')
+    """
+    import io
+
+    figure = fig.get_figure(root=True) if isinstance(fig, Axes) else fig
+    if not isinstance(figure, Figure):
+        raise TypeError("figure_bytes needs a Figure or an Axes placed in one")
+    if fmt not in IMAGE_FORMATS:
+        raise InputError(f"unsupported image type '{fmt}' (use png or svg)", field="format")
+    buf = io.BytesIO()
+    figure.savefig(buf, format=fmt, dpi=dpi)
+    return buf.getvalue()
 
 
 def _axes(ax: Axes | None, bounds: Bounds | None) -> Axes:
