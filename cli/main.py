@@ -15,6 +15,7 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from nhplan_cli import compare as compare_cmd
 from nhplan_cli import plan as plan_cmd
 from nhplan_cli import show as show_cmd
 from nhplan_cli import validate as validate_cmd
@@ -44,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     validate_cmd.add_parser(sub)
     show_cmd.add_parser(sub)
     plan_cmd.add_parsers(sub)
+    compare_cmd.add_parser(sub)
     return parser
 
 
