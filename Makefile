@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow warm lint bench clean
+.PHONY: demo test test-slow warm lint bench clean chromium
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -27,7 +27,12 @@ demo: warm
 	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 10 \
 		--out demo/parking.json --image demo/parking.png
 
-test: warm
+# The report test opens report.html in Debian's chromium (driven by playwright, whose own browser
+# download cannot reach the network here); CI runs as root, so apt-get works.
+chromium:
+	command -v chromium >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq chromium; }
+
+test: warm chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 -m "not slow" tests
 
 # Long-running tests: a 30 s planning case and 2,000-example fuzzing per reader.
@@ -44,6 +49,7 @@ bench: warm
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/tpcap.py
+	$(BIN)/python benchmarks/compare_scaling.py
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache
