@@ -2,8 +2,8 @@
 and how long the tables and the report of a 1,000-run comparison take to build.
 
 - ``speedup``: wall time of the fixed runs with 1 worker divided by that with 2 (target >= 1.7
-  on a 2-core machine).  The runs are work-bound (Hybrid A* and seeded RRT* stop after a fixed
-  amount of work), so a loaded core cannot hide behind a clock that keeps running.
+  on a 2-core machine).  The runs are work-bound (seeded RRT-Connect stops at its first
+  solution), so a loaded core cannot hide behind a clock that keeps running.
 - ``overhead_per_run_s``: per run, the parent's wall time for the whole run (process start from
   the fork server, map load, collision set-up, verification, metrics, hand-back) minus the
   planner's own ``planning_time``; mean over the runs of the 1-worker pass (target < 0.3 s).
@@ -16,6 +16,7 @@ Prints one line per measurement, then one JSON line last.
 from __future__ import annotations
 
 import json
+import os
 import sys
 import tempfile
 import time
@@ -32,12 +33,11 @@ from nhplan.compare.runner import run_one, run_specs  # noqa: E402
 from nhplan.compare.store import write_tables  # noqa: E402
 from nhplan.verify import VIOLATION_NAMES  # noqa: E402
 
+#: Work-bound runs: seeded RRT-Connect stops at its first solution, not at the clock (each run's
+#: ``stopped_by`` is checked to be "planner"), so a slower core cannot be hidden by a clock.
 RUNS = [
-    RunSpec(str(REPO / "maps/parallel_parking.yaml"), 0, "hybrid-astar", "reeds_shepp", s, 5.0)
-    for s in range(4)
-] + [
-    RunSpec(str(REPO / "maps/bay_parking.yaml"), 0, "rrtstar", "reeds_shepp", s, 5.0)
-    for s in range(4)
+    RunSpec(str(REPO / f"maps/{m}.yaml"), 0, "rrtconnect", "reeds_shepp", s, 20.0)
+    for m in ("parallel_parking", "bay_parking", "narrow_corridor") for s in range(4)
 ]
 
 
@@ -49,7 +49,7 @@ def scaling() -> tuple[float, float, float, float]:
         for spec in RUNS:
             t = time.perf_counter()
             rec = run_one(spec)
-            assert rec is not None
+            assert rec is not None and rec["stopped_by"] == "planner", rec["stopped_by"]
             over.append(time.perf_counter() - t - float(rec["planning_time"] or 0.0))
         one = time.perf_counter() - t0
         t0 = time.perf_counter()
@@ -103,7 +103,15 @@ def report_time() -> float:
         return time.perf_counter() - t0
 
 
+def _load() -> float:
+    try:
+        return float(Path("/proc/loadavg").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return float("nan")
+
+
 def main() -> None:
+    load = _load()  # other work on the machine takes cores from both passes
     one, two, speedup, overhead = scaling()
     print(f"{len(RUNS)} runs: 1 worker {one:.2f} s, 2 workers {two:.2f} s, speedup "
           f"{speedup:.2f}x (target >= 1.7)")
@@ -114,6 +122,7 @@ def main() -> None:
         "benchmark": "compare_scaling", "runs": len(RUNS), "one_worker_s": round(one, 3),
         "two_workers_s": round(two, 3), "speedup": round(speedup, 3),
         "overhead_per_run_s": round(overhead, 4), "report_1000_s": round(rep, 3),
+        "cores": len(os.sched_getaffinity(0)), "load_average_1min_before": load,
         "ok": bool(speedup >= 1.7 and overhead < 0.3 and rep < 10),
     }))
 

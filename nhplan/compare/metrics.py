@@ -58,7 +58,7 @@ def _circle_curvature(p1: NDArray[np.float64], p2: NDArray[np.float64],
     if c == 0.0:
         return math.inf  # back and forth over the same points: undefined, Bench-MR skips it
     cross = abs((p2[0] - p1[0]) * (p3[1] - p1[1]) - (p2[1] - p1[1]) * (p3[0] - p1[0]))
-    return 2.0 * cross / (a * b * c)  # 1 / circumradius = 4 * area / (a b c)
+    return float(2.0 * cross / (a * b * c))  # 1 / circumradius = 4 * area / (a b c)
 
 
 def path_metrics(states: ArrayLike, directions: ArrayLike | None = None) -> dict[str, float]:
@@ -79,13 +79,14 @@ def path_metrics(states: ArrayLike, directions: ArrayLike | None = None) -> dict
 
     Examples
     --------
-    A quarter circle of radius 4 m, sampled every 0.05 m:
+    A quarter circle of radius 4 m, sampled every 0.05 m (the chords between samples turn by a
+    little less than the tangent does, hence an AOL just under 1/4):
 
     >>> import numpy as np
     >>> t = np.linspace(0, np.pi / 2, 126)
     >>> m = path_metrics(np.column_stack([4 * np.sin(t), 4 - 4 * np.cos(t), t]))
     >>> round(m["length"], 2), round(m["max_curvature"], 3), round(m["angle_over_length"], 3)
-    (6.28, 0.25, 0.25)
+    (6.28, 0.25, 0.248)
     >>> path_metrics(np.zeros((0, 3)))["length"]
     nan
     """
@@ -105,7 +106,7 @@ def path_metrics(states: ArrayLike, directions: ArrayLike | None = None) -> dict
         k = _circle_curvature(xy[a], xy[b], xy[c])
         if not math.isfinite(k):
             continue
-        kmax = max(kmax, k)
+        kmax = max(kmax, float(k))
         knorm += k * (float(np.linalg.norm(xy[b] - xy[a])) + float(np.linalg.norm(xy[c] - xy[b])))
 
     moving = seg > 1e-9
@@ -122,8 +123,8 @@ def path_metrics(states: ArrayLike, directions: ArrayLike | None = None) -> dict
         cosv = np.where(ok, (a_**2 + b_**2 - c_**2) / np.where(ok, 2 * a_ * b_, 1.0), 1.0)
         inside = ok & (cosv > -1.0) & (cosv < 1.0)
         angle = np.pi - np.arccos(np.clip(cosv, -1.0, 1.0))
-        k = np.where(inside, 2.0 * angle / np.where(inside, a_ + b_, 1.0), 0.0)
-        smooth = float(np.sum(k * k))
+        kk = np.where(inside, 2.0 * angle / np.where(inside, a_ + b_, 1.0), 0.0)
+        smooth = float(np.sum(kk * kk))
 
     cusps = 0
     if directions is not None:
