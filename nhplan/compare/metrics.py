@@ -2,7 +2,9 @@
 
 * ``length``: the sum of the distances between consecutive positions.
 * ``max_curvature``: the largest ``1 / R`` of the circle through three positions taken at
-  least :data:`MIN_SPACING` (0.3 m) apart, as Bench-MR does to keep sampling noise out.
+  least :data:`MIN_SPACING` (0.3 m) apart, as Bench-MR does to keep sampling noise out; with
+  gears given, triples do not span a cusp (a turn-around is not a curve; Bench-MR, which has no
+  gears, would count it as one).
 * ``normalized_curvature``: the sum over those triples of ``k * (|p1 p2| + |p2 p3|)``.
 * ``angle_over_length`` (AOL): the total turning of the direction of travel (a cusp turns it
   by pi), divided by the length.
@@ -89,6 +91,14 @@ def path_metrics(states: ArrayLike, directions: ArrayLike | None = None) -> dict
     (6.28, 0.25, 0.248)
     >>> path_metrics(np.zeros((0, 3)))["length"]
     nan
+
+    Driving 3 m forward and straight back again: no curvature, one cusp, AOL pi / 6 m:
+
+    >>> xs = np.r_[np.linspace(0, 3, 61), np.linspace(3, 0, 61)[1:]]
+    >>> gears = np.r_[np.ones(60), -np.ones(61)]
+    >>> m = path_metrics(np.column_stack([xs, np.zeros(121), np.zeros(121)]), gears)
+    >>> m["max_curvature"], m["cusps"], round(m["angle_over_length"], 4)
+    (0.0, 1, 0.5236)
     """
     s = np.asarray(states, dtype=float)
     nan = float("nan")
@@ -100,9 +110,16 @@ def path_metrics(states: ArrayLike, directions: ArrayLike | None = None) -> dict
     seg = np.hypot(steps[:, 0], steps[:, 1])
     length = float(seg.sum())
 
+    d = None if directions is None else np.asarray(directions).reshape(-1)
+    stretches = [(0, len(xy) - 1)]
+    if d is not None and len(d) == len(xy) and len(d) > 1:
+        change = (np.flatnonzero(d[1:] != d[:-1]) + 1).tolist()
+        stretches = list(zip([0, *change], [*change, len(xy) - 1], strict=True))
+    triples = [(a + i, a + j, a + k) for a, b in stretches
+               for i, j, k in _triples(xy[a : b + 1])]
     kmax = 0.0
     knorm = 0.0
-    for a, b, c in _triples(xy):
+    for a, b, c in triples:
         k = _circle_curvature(xy[a], xy[b], xy[c])
         if not math.isfinite(k):
             continue
@@ -127,8 +144,7 @@ def path_metrics(states: ArrayLike, directions: ArrayLike | None = None) -> dict
         smooth = float(np.sum(kk * kk))
 
     cusps = 0
-    if directions is not None:
-        d = np.asarray(directions).reshape(-1)
+    if d is not None:
         cusps = int(np.count_nonzero(d[1:] != d[:-1])) if len(d) > 1 else 0
     return {"length": length, "max_curvature": kmax, "normalized_curvature": knorm,
             "angle_over_length": aol, "smoothness": smooth, "cusps": cusps}
