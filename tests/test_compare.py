@@ -189,10 +189,16 @@ def _stable(rows: list[dict[str, str]]) -> list[dict[str, str]]:
     return [{k: v for k, v in r.items() if k not in TIMING_FIELDS} for r in rows]
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
-def test_killed_comparison_resumes_to_the_same_csv(tmp_path: Path, sig: signal.Signals) -> None:
-    whole = tmp_path / "whole"
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, str]]:
+    whole = tmp_path_factory.mktemp("whole")
     assert _cli(whole).wait(timeout=120) == 0
+    return _csv(whole / "results.csv")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_killed_comparison_resumes_to_the_same_csv(tmp_path: Path, sig: signal.Signals,
+                                                   uninterrupted: list[dict[str, str]]) -> None:
     cut = tmp_path / "cut"
     proc = _cli(cut)
     deadline = time.time() + 60
@@ -207,7 +213,7 @@ def test_killed_comparison_resumes_to_the_same_csv(tmp_path: Path, sig: signal.S
     assert _cli(cut).wait(timeout=120) == 0
     for name, data in kept.items():  # finished runs were not run again
         assert (cut / "runs" / name).read_bytes() == data
-    a, b = _csv(whole / "results.csv"), _csv(cut / "results.csv")
+    a, b = uninterrupted, _csv(cut / "results.csv")
     assert len(a) == len(b) == 4
     assert _stable(a) == _stable(b)
 
@@ -240,3 +246,33 @@ def test_cli_refuses_a_metric_no_planner_takes(tmp_path: Path) -> None:
         cwd=REPO, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert "hybrid-astar plans with none of dubins" in proc.stderr
+
+
+def test_cli_on_a_terminal_shows_the_progress_bar(tmp_path: Path) -> None:
+    import pty
+
+    master, slave = pty.openpty()
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "nhplan_cli", "compare", MAPS[0], "--planners", "rrtconnect",
+             "--runs", "2", "--time", "5", "--out", str(tmp_path)],
+            cwd=REPO, stdout=subprocess.PIPE, stderr=slave, timeout=120,
+            env={**os.environ, "COLUMNS": "120", "TERM": "xterm"})
+        os.close(slave)
+        slave = -1
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 65536)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+    finally:
+        if slave >= 0:
+            os.close(slave)
+        os.close(master)
+    bar = b"".join(chunks).decode(errors="replace")
+    assert proc.returncode == 0
+    assert "2/2" in bar and "0 failed" in bar and "ETA" in bar
