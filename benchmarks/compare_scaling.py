@@ -41,16 +41,28 @@ RUNS = [
 ]
 
 
+#: Mean seconds per run of each part of the overhead (filled by scaling()).
+PARTS: dict[str, float] = {}
+
+
 def scaling() -> tuple[float, float, float, float]:
     with tempfile.TemporaryDirectory() as d:
         run_specs(RUNS[:1], Path(d) / "warm")  # start the fork server (imports, kernels) once
         over = []
+        parts: dict[str, list[float]] = {"process_start": [], "load": [], "verify": [],
+                                         "plan_call_beyond_planning": []}
         t0 = time.perf_counter()
         for spec in RUNS:
             t = time.perf_counter()
             rec = run_one(spec)
             assert rec is not None and rec["stopped_by"] == "planner", rec["stopped_by"]
-            over.append(time.perf_counter() - t - float(rec["planning_time"] or 0.0))
+            plan = float(rec["planning_time"] or 0.0)
+            over.append(time.perf_counter() - t - plan)
+            parts["process_start"].append(float(rec["process_start_time"]))
+            parts["load"].append(float(rec["load_time"]))
+            parts["verify"].append(float(rec["verify_time"] or 0.0))
+            parts["plan_call_beyond_planning"].append(float(rec["plan_call_time"]) - plan)
+        PARTS.update({k: round(float(np.mean(v)), 4) for k, v in parts.items()})
         one = time.perf_counter() - t0
         t0 = time.perf_counter()
         run_specs(RUNS, Path(d) / "two", workers=2)
@@ -115,13 +127,15 @@ def main() -> None:
     one, two, speedup, overhead = scaling()
     print(f"{len(RUNS)} runs: 1 worker {one:.2f} s, 2 workers {two:.2f} s, speedup "
           f"{speedup:.2f}x (target >= 1.7)")
-    print(f"overhead per run {overhead:.3f} s (target < 0.3)")
+    print(f"overhead per run {overhead:.3f} s (target < 0.3); mean parts: "
+          + ", ".join(f"{k} {v:.3f} s" for k, v in PARTS.items()))
     rep = report_time()
     print(f"1,000-run tables and report {rep:.2f} s (target < 10)")
     print(json.dumps({
         "benchmark": "compare_scaling", "runs": len(RUNS), "one_worker_s": round(one, 3),
         "two_workers_s": round(two, 3), "speedup": round(speedup, 3),
-        "overhead_per_run_s": round(overhead, 4), "report_1000_s": round(rep, 3),
+        "overhead_per_run_s": round(overhead, 4), "overhead_parts_s": PARTS,
+        "report_1000_s": round(rep, 3),
         "cores": len(os.sched_getaffinity(0)), "load_average_1min_before": load,
         "ok": bool(speedup >= 1.7 and overhead < 0.3 and rep < 10),
     }))

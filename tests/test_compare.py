@@ -223,10 +223,11 @@ def test_dask_executor_gives_the_local_records(tmp_path: Path) -> None:
     specs = [RunSpec(MAPS[0], 0, "rrtconnect", "reeds_shepp", s, 5.0) for s in range(3)]
     local = run_specs(specs, tmp_path / "local", workers=2)
     dask = run_specs(specs, tmp_path / "dask", workers=2, executor="dask")
-    skip = TIMING_FIELDS | {"traceback"}
-    for a, b in zip(local, dask, strict=True):
-        assert {k: v for k, v in a.items() if k not in skip} == \
-            {k: v for k, v in b.items() if k not in skip}
+    def same(rec: dict[str, Any]) -> dict[str, Any]:  # every field but the measured times
+        return {k: v for k, v in rec.items() if k not in TIMING_FIELDS and not k.endswith("_time")}
+
+    assert all(r["status"] == "exact" for r in local)
+    assert [same(a) for a in local] == [same(b) for b in dask]
 
 
 def test_cli_without_terminal_shows_no_bar(tmp_path: Path) -> None:

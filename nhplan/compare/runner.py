@@ -102,6 +102,7 @@ def run_one(spec: RunSpec, target: Target | None = None,
     child.close()
     _ACTIVE.add(proc)
     record: dict[str, Any] | None = None
+    started: float | None = None
     status, message = "crash", ""
     try:
         # The clock starts when the run's process does (a fork server starting up, or a busy
@@ -123,6 +124,7 @@ def run_one(spec: RunSpec, target: Target | None = None,
                 except (EOFError, OSError):
                     break
                 if kind == "start":
+                    started = time.perf_counter() - t0
                     deadline = time.perf_counter() + spec.time_limit + kill_after
                 else:
                     record = payload
@@ -138,6 +140,7 @@ def run_one(spec: RunSpec, target: Target | None = None,
     if _STOP.is_set():
         return None
     if record is not None:
+        record["process_start_time"] = started
         return record
     if status == "crash":
         code = proc.exitcode

@@ -120,6 +120,9 @@ def empty_record(spec: RunSpec) -> dict[str, Any]:
         **{f"violation_{k}": None for k in VIOLATION_NAMES},
         "tree_vertices": None, "checker_calls": None, "stopped_by": None, "error": None,
         "violations": {}, "path": None, "resolved_planner": None,
+        # where a run's time goes (not CSV columns): map and vehicle loading, the whole plan()
+        # call (checkers, the planning child, verification), the verifier alone
+        "load_time": None, "plan_call_time": None, "verify_time": None,
     }
 
 
@@ -152,7 +155,10 @@ def measure(spec: RunSpec) -> dict[str, Any]:
         car = _vehicle(spec, world)
         planner = nhplan.Planner(world, car, planner=spec.planner, metric=spec.metric,
                                  time_limit=spec.time_limit, seed=spec.seed)
+        rec["load_time"] = time.perf_counter() - t0
+        t_plan = time.perf_counter()
         result = planner.plan()
+        rec["plan_call_time"] = time.perf_counter() - t_plan
         st = result.stats
         rec.update(
             status=result.status.value, exact=result.solved,
@@ -171,6 +177,7 @@ def measure(spec: RunSpec) -> dict[str, Any]:
             for k in VIOLATION_NAMES:
                 rec[f"violation_{k}"] = int(result.violations.get(k, 0))
             rec["path"] = _thin_path(result)
+        rec["verify_time"] = st.get("verify_time")
     except Exception as err:  # a record says what went wrong; the comparison goes on
         rec["status"] = "error"
         rec["error"] = f"{type(err).__name__}: {err}"
