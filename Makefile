@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-slow warm lint bench clean
+.PHONY: demo test test-slow warm lint bench clean chromium
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -32,7 +32,12 @@ demo: warm
 		--out demo/parking_track.json --image demo/parking_track.png
 	$(BIN)/nhplan animate demo/parking_track.json -o demo/parking.gif --max-frames 80
 
-test: warm
+# The report test opens report.html in Debian's chromium (driven by playwright, whose own browser
+# download cannot reach the network here); CI runs as root, so apt-get works.
+chromium:
+	command -v chromium >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq chromium; }
+
+test: warm chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 -m "not slow" tests
 
 # Long-running tests: a 30 s planning case and 2,000-example fuzzing per reader.
@@ -54,6 +59,7 @@ bench: warm
 	$(BIN)/python benchmarks/soak.py
 	$(BIN)/python benchmarks/kinodynamic.py
 	$(BIN)/python benchmarks/tracking.py
+	$(BIN)/python benchmarks/compare_scaling.py
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache

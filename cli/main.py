@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from nhplan_cli import animate as animate_cmd
+from nhplan_cli import compare as compare_cmd
 from nhplan_cli import plan as plan_cmd
 from nhplan_cli import show as show_cmd
 from nhplan_cli import track as track_cmd
@@ -48,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd.add_parsers(sub)
     track_cmd.add_parser(sub)
     animate_cmd.add_parser(sub)
+    compare_cmd.add_parser(sub)
     return parser
 
 
