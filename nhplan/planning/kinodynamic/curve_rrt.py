@@ -76,13 +76,36 @@ class CurveRRT:
     """
 
     def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
-        """Clearance plus the motion margin of checks ``resolution`` metres apart (+1 mm)."""
+        """Clearance plus the motion margin of checks ``resolution`` metres apart (+1 mm).
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> m0 = CurveRRT().margins(vehicle("car"), PlannerConfig())[0]
+        >>> m1 = CurveRRT().margins(vehicle("car"), PlannerConfig(margin=0.2))[0]
+        >>> 0 < m0 < 0.1, round(m1 - m0, 9)
+        (True, 0.2)
+        """
         step = config.resolution or DEFAULT_RESOLUTION
         return ((config.margin or 0.0) + motion_margin(vehicle, step) + 1e-3,)
 
     def solve(self, problem: Problem, checkers: CheckerSource, config: PlannerConfig,
               deadline: float) -> Outcome:
-        """Grow the tree until the goal curve is free, the deadline or ``max_iterations``."""
+        """Grow the tree until the goal curve is free, the deadline or ``max_iterations``.
+
+        Examples
+        --------
+        In an empty world the curve from the start to the goal is free at once:
+
+        >>> import time
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0))
+        >>> out = CurveRRT().solve(p, nhplan.Planner(world, "car"), PlannerConfig(seed=1),
+        ...                        deadline=time.perf_counter() + 5.0)
+        >>> out.status, round(out.trajectory.length, 6), out.trajectory.states[-1].tolist()
+        ('exact', 6.0, [8.0, 5.0, 0.0])
+        """
         from nhplan import metrics
 
         t_begin = time.perf_counter()
