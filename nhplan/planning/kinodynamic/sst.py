@@ -86,12 +86,40 @@ class SST:
     """
 
     def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
-        """The footprint margin of the checks: clearance plus the step's motion margin."""
+        """The footprint margin of the checks: clearance plus the step's motion margin.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> m0 = SST().margins(vehicle("car"), PlannerConfig())[0]
+        >>> m1 = SST().margins(vehicle("car"), PlannerConfig(margin=0.2))[0]
+        >>> 0 < m0 < 0.1, round(m1 - m0, 9)
+        (True, 0.2)
+        """
         return kinodynamic_margins(vehicle, config)
 
     def solve(self, problem: Problem, checkers: CheckerSource, config: PlannerConfig,
               deadline: float) -> Outcome:
-        """Plan ``problem`` (local frame) until ``deadline`` or the work budget."""
+        """Plan ``problem`` (local frame) until ``deadline`` or the work budget.
+
+        Examples
+        --------
+        In an empty world the first goal shot from the start is free;
+        ``improve_iterations=0`` stops at that first solution:
+
+        >>> import time
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> config = PlannerConfig(seed=1, planner_options={"improve_iterations": 0})
+        >>> out = SST().solve(p, nhplan.Planner(world, "car"), config,
+        ...                   deadline=time.perf_counter() + 5.0)
+        >>> out.status, round(out.trajectory.length, 2), out.stats["stopped_by"]
+        ('exact', 6.0, 'budget')
+        >>> out.stats["kinodynamic"]["control_names"]
+        ['v', 'steer']
+        """
         t_begin = time.perf_counter()
         opts = dict(config.planner_options)
         ks = build_setup(problem, checkers, config, default_samples=4)
