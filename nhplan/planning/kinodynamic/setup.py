@@ -71,7 +71,16 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Edge:
-    """One constant control held for ``duration`` seconds, integrated in steps of ``dt``."""
+    """One constant control held for ``duration`` seconds, integrated in steps of ``dt``.
+
+    Examples
+    --------
+    Drive straight at 1 m/s for 2 s (kinematic car: controls ``v, steer``):
+
+    >>> e = Edge(np.array([1.0, 0.0]), 2.0)
+    >>> e.control.tolist(), e.duration
+    ([1.0, 0.0], 2.0)
+    """
 
     control: FloatArray
     duration: float
@@ -162,6 +171,20 @@ class KinoSetup:
         The inflated checker and the longest step (m) it was inflated for.
     goal_speed
         Largest ``|v|`` at the goal (second-order car; ``inf`` for the kinematic car).
+
+    Examples
+    --------
+    :func:`build_setup` makes one from a problem and a checker source:
+
+    >>> import nhplan
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+    ...                    goal_tolerance=(0.5, 0.2))
+    >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+    >>> ks.dynamics, ks.method, ks.tree_metric, ks.duration, ks.samples
+    ('kinematic', 'rk4', 'se2', (4, 40), 4)
+    >>> ks.start.tolist(), ks.step_length, bool(ks.model.max_speed * ks.dt <= ks.step_length)
+    ([2.0, 5.0, 0.0], 0.05, True)
     """
 
     model: DynamicsModel
@@ -181,7 +204,18 @@ class KinoSetup:
     bounds: tuple[float, float, float, float]
 
     def in_goal(self, states: FloatArray) -> NDArray[np.bool_]:
-        """Which states ``(K, n)`` lie in the goal region (and are stopped, second order)."""
+        """Which states ``(K, n)`` lie in the goal region (and are stopped, second order).
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> ks.in_goal(np.array([[8.2, 5.0, 0.0], [8.0, 5.0, 1.0], [9.0, 5.0, 0.0]])).tolist()
+        [True, False, False]
+        """
         s = np.atleast_2d(states)
         g = self.goal_pose
         ok = np.hypot(s[:, 0] - g[0], s[:, 1] - g[1]) <= self.position_tolerance
@@ -191,7 +225,21 @@ class KinoSetup:
         return np.asarray(ok, dtype=bool)
 
     def info(self, edges: list[Edge]) -> dict[str, Any]:
-        """The JSON block describing the dynamics and the control segments of a path."""
+        """The JSON block describing the dynamics and the control segments of a path.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> info = ks.info([Edge(np.array([1.0, 0.0]), 2.0)])
+        >>> info["dynamics"], info["model"]["name"], info["control_names"]
+        ('kinematic', 'KinematicCar', ['v', 'steer'])
+        >>> info["control_segments"], info["goal_speed"]
+        ([[1.0, 0.0, 2.0]], None)
+        """
         return {
             "dynamics": self.dynamics,
             "integrator": self.method,
@@ -206,7 +254,24 @@ class KinoSetup:
 
 def build_setup(problem: Problem, checkers: CheckerSource, config: PlannerConfig,
                 default_samples: int) -> KinoSetup:
-    """Resolve the kinodynamic settings of ``config`` for ``problem`` (local frame)."""
+    """Resolve the kinodynamic settings of ``config`` for ``problem`` (local frame).
+
+    Examples
+    --------
+    Any :class:`~nhplan.planning.backend.CheckerSource` will do; a :class:`nhplan.Planner` is
+    one:
+
+    >>> import nhplan
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+    ...                    goal_tolerance=(0.5, 0.2))
+    >>> config = PlannerConfig(dynamics="second_order")
+    >>> ks = build_setup(p, nhplan.Planner(world, "car"), config, default_samples=4)
+    >>> ks.model.state_names, ks.start.tolist(), ks.goal_speed
+    (('x', 'y', 'yaw', 'v', 'steer'), [2.0, 5.0, 0.0, 0.0, 0.0], 0.25)
+    >>> ks.position_tolerance, ks.heading_tolerance, ks.bounds
+    (0.5, 0.2, (0.0, 0.0, 20.0, 10.0))
+    """
     model = make_model(problem.vehicle, config)
     dynamics = config.dynamics or "kinematic"
     method = config.integrator or "rk4"
@@ -307,6 +372,22 @@ def trajectory_of(setup: KinoSetup, edges: list[Edge]) -> tuple[Trajectory, Floa
     (Trajectory, ndarray)
         The configuration path (``x, y, yaw``, with ``times`` and per-motion ``controls``) and
         the full states ``(N, n)``.
+
+    Examples
+    --------
+    Two seconds straight at 1 m/s, one motion per step ``dt`` (0.025 s: the car's top speed
+    of 2 m/s drives 0.05 m in it):
+
+    >>> import nhplan
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+    ...                    goal_tolerance=(0.5, 0.2))
+    >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+    >>> traj, full = trajectory_of(ks, [Edge(np.array([1.0, 0.0]), 2.0)])
+    >>> len(traj.states), round(traj.length, 9), full.shape
+    (81, 2.0, (81, 3))
+    >>> np.round(traj.states[-1], 9).tolist(), round(float(traj.times[-1]), 9)
+    ([4.0, 5.0, 0.0], 2.0)
     """
     model = setup.model
     step = get_integrator(setup.method)
