@@ -91,7 +91,24 @@ class Tree:
         return np.asarray(np.sqrt(d), dtype=float)
 
     def target_distance(self, ends: FloatArray, targets: FloatArray) -> FloatArray:
-        """Distance from each end state to its target (rows paired), in the tree metric."""
+        """Distance from each end state to its target (rows paired), in the tree metric.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> from nhplan.planning.kinodynamic.setup import build_setup
+        >>> from nhplan.planning.problem import PlannerConfig, Problem
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+        >>> a = np.array([[2.0, 5.0, 0.0], [2.0, 5.0, 0.0]])
+        >>> b = np.array([[3.0, 5.0, 0.0], [2.0, 5.0, 0.5]])
+        >>> d = tree.target_distance(a, b)   # a heading error of 1 rad counts as tree.radius metres
+        >>> round(float(d[0]), 9), round(float(d[1] / tree.radius), 9)
+        (1.0, 0.5)
+        """
         if self.ks.tree_metric == "se2":
             return self._se2(ends, targets)
         d = np.asarray(self._metric(ends[:, :3], targets[:, :3], self.radius), dtype=float)
@@ -101,7 +118,25 @@ class Tree:
 
     # --- sampling and selection ---------------------------------------------------------------
     def sample_targets(self, rng: np.random.Generator, count: int, goal_bias: float) -> FloatArray:
-        """``count`` random states in the bounds; a fraction ``goal_bias`` is the goal (stopped)."""
+        """``count`` random states in the bounds; a fraction ``goal_bias`` is the goal (stopped).
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> from nhplan.planning.kinodynamic.setup import build_setup
+        >>> from nhplan.planning.problem import PlannerConfig, Problem
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+        >>> t = tree.sample_targets(np.random.default_rng(0), 100, goal_bias=0.0)
+        >>> inside = (t[:, 0] >= 0) & (t[:, 0] <= 20) & (t[:, 1] >= 0) & (t[:, 1] <= 10)
+        >>> t.shape, bool(inside.all())
+        ((100, 3), True)
+        >>> tree.sample_targets(np.random.default_rng(0), 2, goal_bias=1.0).tolist()
+        [[8.0, 5.0, 0.0], [8.0, 5.0, 0.0]]
+        """
         x0, y0, x1, y1 = self.ks.bounds
         n = self.X.shape[1]
         t = np.empty((count, n))
@@ -119,7 +154,25 @@ class Tree:
 
     def best_near(self, targets: FloatArray, delta_bn: float) -> IntArray:
         """For each target, the cheapest active node within ``delta_bn`` (SE(2)), else the
-        nearest active node in the tree metric."""
+        nearest active node in the tree metric.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> from nhplan.planning.kinodynamic.setup import build_setup
+        >>> from nhplan.planning.problem import PlannerConfig, Problem
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+        >>> stats = {"rejected": 0, "pruned": 0}
+        >>> a = tree.try_add(0, np.array([3.0, 5.0, 0.0]), np.array([1.0, 0.0]), 1.0, 0.4, stats)
+        >>> b = tree.try_add(a, np.array([4.0, 5.0, 0.0]), np.array([1.0, 0.0]), 1.0, 0.4, stats)
+        >>> targets = np.array([[3.2, 5.0, 0.0], [3.6, 5.0, 0.0], [12.0, 5.0, 0.0]])
+        >>> tree.best_near(targets, 0.7).tolist()   # cheapest within 0.7 m; else the nearest
+        [1, 1, 2]
+        """
         idx = np.flatnonzero(self.active[: self.size])
         X = self.X[idx]
         d = self._se2(X[None, :, :], targets[:, None, :])  # (B, N)
@@ -150,7 +203,23 @@ class Tree:
             setattr(self, name, new)
 
     def add_witness(self, x: FloatArray, rep: int = 0) -> int:
-        """A new witness at ``x`` represented by node ``rep``."""
+        """A new witness at ``x`` represented by node ``rep``.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> from nhplan.planning.kinodynamic.setup import build_setup
+        >>> from nhplan.planning.problem import PlannerConfig, Problem
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+        >>> tree.add_witness(ks.start), tree.add_witness(np.array([3.0, 5.0, 0.0]), rep=-1)
+        (0, 1)
+        >>> tree.n_witness, tree.rep[:2].tolist()
+        (2, [0, -1])
+        """
         if self.n_witness == len(self.W):
             self.W = np.vstack([self.W, np.zeros_like(self.W)])
             self.rep = np.concatenate([self.rep, np.full(len(self.rep), -1, dtype=np.int64)])
@@ -162,7 +231,30 @@ class Tree:
 
     def try_add(self, parent: int, x: FloatArray, u: FloatArray, duration: float,
                 delta_s: float, stats: dict[str, Any]) -> int | None:
-        """Insert ``x`` reached from ``parent`` unless its witness has a cheaper node."""
+        """Insert ``x`` reached from ``parent`` unless its witness has a cheaper node.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> from nhplan.planning.kinodynamic.setup import build_setup
+        >>> from nhplan.planning.problem import PlannerConfig, Problem
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+        >>> stats = {"rejected": 0, "pruned": 0}
+        >>> go = np.array([1.0, 0.0])   # 1 m/s straight on
+        >>> tree.try_add(0, np.array([3.0, 5.0, 0.0]), go, 1.0, 0.4, stats)
+        1
+        >>> print(tree.try_add(0, np.array([3.1, 5.0, 0.0]), go, 1.1, 0.4, stats))  # dearer: no
+        None
+        >>> fast = np.array([2.0, 0.0])
+        >>> tree.try_add(0, np.array([3.0, 5.1, 0.0]), fast, 0.45, 0.4, stats)  # cheaper
+        2
+        >>> tree.active[:3].tolist(), stats
+        ([True, False, True], {'rejected': 1, 'pruned': 1})
+        """
         seg = self._length(self.X[parent], x, u, duration)
         c = self.cost[parent] + seg
         if self.n_witness:
@@ -201,7 +293,26 @@ class Tree:
         return abs(float(u[0])) * duration
 
     def edges_to(self, node: int) -> list[Edge]:
-        """The controls from the root to ``node``."""
+        """The controls from the root to ``node``.
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> from nhplan.planning.kinodynamic.setup import build_setup
+        >>> from nhplan.planning.problem import PlannerConfig, Problem
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+        >>> stats = {"rejected": 0, "pruned": 0}
+        >>> a = tree.try_add(0, np.array([3.0, 5.0, 0.0]), np.array([1.0, 0.0]), 1.0, 0.4, stats)
+        >>> b = tree.try_add(a, np.array([4.0, 5.0, 0.0]), np.array([2.0, 0.0]), 0.5, 0.4, stats)
+        >>> [(e.control.tolist(), e.duration) for e in tree.edges_to(b)]
+        [([1.0, 0.0], 1.0), ([2.0, 0.0], 0.5)]
+        >>> tree.edges_to(0)
+        []
+        """
         out = []
         while node > 0:
             out.append(Edge(self.U[node].copy(), float(self.D[node])))
@@ -209,7 +320,23 @@ class Tree:
         return out[::-1]
 
     def edges_xy(self) -> FloatArray:
-        """``(E, 2, 2)`` straight parent-child segments of the alive nodes (for drawing)."""
+        """``(E, 2, 2)`` straight parent-child segments of the alive nodes (for drawing).
+
+        Examples
+        --------
+        >>> import nhplan
+        >>> from nhplan.planning.kinodynamic.setup import build_setup
+        >>> from nhplan.planning.problem import PlannerConfig, Problem
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+        ...                    goal_tolerance=(0.5, 0.2))
+        >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+        >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+        >>> stats = {"rejected": 0, "pruned": 0}
+        >>> a = tree.try_add(0, np.array([3.0, 5.0, 0.0]), np.array([1.0, 0.0]), 1.0, 0.4, stats)
+        >>> tree.edges_xy().tolist()
+        [[[2.0, 5.0], [3.0, 5.0]]]
+        """
         i = np.flatnonzero(self.alive[1 : self.size]) + 1
         p = self.parent[i]
         return np.stack([self.X[p, :2], self.X[i, :2]], axis=1)
@@ -348,6 +475,23 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
     :func:`_second_order_plan`); the path ends stopped at the goal.  Every control is
     integrated from its analytic start state and checked, all in one batched call; the
     cheapest free ``(cost, edges)`` is returned, or None.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> from nhplan.planning.kinodynamic.setup import build_setup
+    >>> from nhplan.planning.problem import PlannerConfig, Problem
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+    ...                    goal_tolerance=(0.5, 0.2))
+    >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+    >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+    >>> stats = {"shots": 0}
+    >>> cost, edges = shoot_to_goal(tree, [0], radius=8.0, stats=stats)
+    >>> round(cost, 6), [(e.control.tolist(), e.duration) for e in edges]
+    (6.0, [([2.0, 0.0], 3.0)])
+    >>> print(shoot_to_goal(tree, [0], radius=1.0, stats=stats))  # the goal is 6 m away
+    None
     """
     from nhplan import metrics
 
