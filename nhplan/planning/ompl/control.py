@@ -134,15 +134,50 @@ class _Goal(ob.GoalRegion):
 
 
 class OmplControl:
-    """OMPL's control RRT, EST and KPIECE as one backend (``control-rrt`` ...)."""
+    """OMPL's control RRT, EST and KPIECE as one backend (``control-rrt`` ...).
+
+    Examples
+    --------
+    The registry hands it out for every ``control-*`` planner it runs:
+
+    >>> from nhplan.planning import SPECS
+    >>> backend = SPECS["control-rrt"].load()
+    >>> type(backend).__name__, SPECS["control-kpiece"].load() is backend
+    ('OmplControl', True)
+    """
 
     def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
-        """The footprint margin of the checks: clearance plus the step's motion margin."""
+        """The footprint margin of the checks: clearance plus the step's motion margin.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> m0 = OmplControl().margins(vehicle("car"), PlannerConfig())[0]
+        >>> m1 = OmplControl().margins(vehicle("car"), PlannerConfig(margin=0.2))[0]
+        >>> 0 < m0 < 0.1, round(m1 - m0, 9)
+        (True, 0.2)
+        """
         return kinodynamic_margins(vehicle, config)
 
     def solve(self, problem: Problem, checkers: CheckerSource, config: PlannerConfig,
               deadline: float) -> Outcome:
-        """Plan ``problem`` (local frame) with ``config.planner`` until the first solution."""
+        """Plan ``problem`` (local frame) with ``config.planner`` until the first solution.
+
+        Examples
+        --------
+        ``nhplan.plan`` calls it in a forked child (``isolated``); a 4 m drive in an empty
+        world with a loose goal takes OMPL's control RRT well under the limit:
+
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+        >>> r = nhplan.plan(world, "car", start=(2, 5, 0), goal=(6, 5, 0),
+        ...                 planner="control-rrt", seed=1, time_limit=2.0,
+        ...                 goal_tolerance=(1.0, 0.5))
+        >>> r.status.value, r.feasible, r.stats["stopped_by"]
+        ('exact', True, 'planner')
+        >>> r.trajectory.controls.shape[1], r.stats["kinodynamic"]["control_names"]
+        (2, ['v', 'steer'])
+        """
         t_begin = time.perf_counter()
         if config.verbose:
             ou.setLogLevel(ou.LOG_INFO)
