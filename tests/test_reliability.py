@@ -59,12 +59,13 @@ def test_a_planning_child_killed_mid_plan_is_an_error_status() -> None:
             box["r"] = nhplan.plan(world, planner="rrtstar", time_limit=20.0)
 
         t = threading.Thread(target=work)
+        before = set(_children(os.getpid()))  # other tests' helpers (a fork server, a browser)
         t0 = time.perf_counter()
         t.start()
         kids: list[int] = []
         while not kids and time.perf_counter() - t0 < 30:
             time.sleep(0.05)
-            kids = _children(os.getpid())
+            kids = [k for k in _children(os.getpid()) if k not in before]
         assert kids, "no planning child appeared"
         time.sleep(0.3)
         for kid in kids:
@@ -75,7 +76,7 @@ def test_a_planning_child_killed_mid_plan_is_an_error_status() -> None:
         assert r.status is Status.ERROR and sig.name in r.stats["error"]
         assert time.perf_counter() - t0 < 20.0
     after = nhplan.plan(world, planner="rrtconnect", seed=1, time_limit=10.0)
-    assert after.solved and not _children(os.getpid())
+    assert after.solved and set(_children(os.getpid())) <= before
 
 
 def test_ctrl_c_during_plan_exits_130_quickly_without_orphans() -> None:

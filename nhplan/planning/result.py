@@ -388,7 +388,7 @@ class Result:
             "start": [self.start.x, self.start.y, self.start.yaw],
             "goal": [self.goal.x, self.goal.y, self.goal.yaw],
             "goal_tolerance": (self.goal_region or GoalRegion(self.goal)).to_dict(),
-            "stats": _jsonable(self.stats),
+            "stats": _jsonable({k: v for k, v in self.stats.items() if k != "kinodynamic"}),
             "state_names": list(self.vehicle.state_names),
             "states": np.asarray(traj.states, dtype=float).tolist(),
             "directions": [int(d) for d in traj.directions],
@@ -402,6 +402,8 @@ class Result:
             out["times"] = np.asarray(traj.times, dtype=float).tolist()
         if traj.controls is not None:
             out["controls"] = np.asarray(traj.controls, dtype=float).tolist()
+        # Kinodynamic planners: dynamics, integrator, control segments, full dynamic states.
+        out.update(_jsonable(self.stats.get("kinodynamic") or {}))
         return out
 
     def __repr__(self) -> str:
@@ -433,6 +435,8 @@ def _jsonable(value: Any) -> Any:
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):
