@@ -60,6 +60,8 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
         "--no-simplify", action="store_true", help="keep the raw planner path (no shortcutting)"
     )
     p.add_argument("-v", "--verbose", action="store_true", help="print progress on stderr")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="planners auto runs at once, one process each (default: cores, <= 4)")
     p.set_defaults(run=run_plan)
 
     q = sub.add_parser("planners", help="list the planners and metrics, one line each")
@@ -100,6 +102,7 @@ _OPTIONS = {
     "seed": "--seed",
     "simplify": "--no-simplify",
     "record_tree": "--tree",
+    "workers": "--workers",
 }
 
 
@@ -146,6 +149,7 @@ def run_plan(args: argparse.Namespace) -> int:
             simplify=False if args.no_simplify else None,
             record_tree=args.tree,
             verbose=args.verbose,
+            workers=args.workers,
         )
     except InputError as err:
         raise _as_option(err) from None

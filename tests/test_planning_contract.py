@@ -52,6 +52,7 @@ SAMPLE_SETTINGS: dict[str, Any] = {
     "max_checks": 100,
     "improve_checks": 100,
     "motion_validation": "per_state",
+    "workers": 2,
 }
 
 
@@ -233,9 +234,10 @@ def test_same_seed_same_states_through_plan_planner_and_cli(name: str, tmp_path:
 
 def test_auto_says_which_planner_ran() -> None:
     r = nhplan.plan(nhplan.load_world(MAPS / "parallel_parking.yaml"), seed=1, time_limit=5.0)
-    assert r.planner == "hybrid-astar" and r.requested == "auto"
+    assert r.planner == "portfolio" and r.requested == "auto"
     d = r.to_dict()
-    assert d["planner"] == "hybrid-astar" and d["requested_planner"] == "auto"
+    assert d["planner"] == "portfolio" and d["requested_planner"] == "auto"
+    assert d["stats"]["returned_member"] in [m["planner"] for m in d["stats"]["members"]]
     assert d["nhplan_version"] == nhplan.__version__
     assert d["stats"]["first_solution_time"] > 0 and d["stats"]["stopped_by"]
     assert d["goal_tolerance"] == {"pose": list(r.goal.as_array()), "position": 0.0,

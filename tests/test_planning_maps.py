@@ -124,5 +124,5 @@ def test_default_planner_on_a_parking_map() -> None:
     world = nhplan.load_world(REPO / "maps" / "parallel_parking.yaml")
     r = nhplan.plan(world, time_limit=5.0, seed=5, simplify=True)
     verified(r)
-    assert r.planner == "hybrid-astar" and r.metric == "reeds_shepp"  # what "auto" picks
+    assert r.planner == "portfolio" and r.metric == "reeds_shepp"  # what "auto" picks
     assert r.cusps >= 1  # parking into the gap needs reversing

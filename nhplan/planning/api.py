@@ -38,6 +38,7 @@ def plan(
     planner_options: dict[str, Any] | None = None,
     motion_validation: str | None = None,
     goal_tolerance: tuple[float, float] | None = None,
+    workers: int | None = None,
 ) -> Result:
     """Plan a path for ``vehicle`` from ``start`` to ``goal`` in ``world``.
 
@@ -82,6 +83,9 @@ def plan(
         ``{"max_expansions": 5000}`` for Hybrid A*.
     motion_validation
         ``"batch"`` (default) or ``"per_state"`` (OMPL planners; the slow baseline).
+    workers
+        Planners the portfolio (``auto``) runs at once, one process each (default: the cores
+        available, at most 4).
     goal_tolerance
         ``(position m, heading rad)`` around the goal pose.
 
@@ -100,9 +104,11 @@ def plan(
     --------
     >>> import nhplan
     >>> world = nhplan.load_world("maps/parallel_parking.yaml")
-    >>> r = nhplan.plan(world, seed=1)
+    >>> r = nhplan.plan(world, seed=1, time_limit=5)
     >>> r.status.value, r.planner, r.feasible
-    ('exact', 'hybrid-astar', True)
+    ('exact', 'portfolio', True)
+    >>> r.stats["returned_member"] in ("hybrid-astar", "bitstar")
+    True
     """
     from nhplan.planning.planner import Planner
 
@@ -120,5 +126,6 @@ def plan(
         record_tree=record_tree,
         verbose=verbose,
         planner_options=planner_options or {},
+        workers=workers,
     )
     return Planner(world, vehicle, config).plan(start, goal, goal_tolerance=goal_tolerance)

@@ -156,7 +156,7 @@ class Planner:
         >>> p = nhplan.Planner(nhplan.load_world("maps/open_field.yaml"))
         >>> spec, cfg = p.resolved(metric="dubins")
         >>> spec.name, cfg.metric
-        ('rrtstar', 'dubins')
+        ('portfolio', 'dubins')
         """
         config = self.config.with_changes(**changes) if changes else self.config
         spec, metric = resolve(config.planner, config.metric)
@@ -200,7 +200,7 @@ class Planner:
         >>> planner = nhplan.Planner(nhplan.load_world("maps/bay_parking.yaml"), time_limit=5)
         >>> r = planner.plan(seed=1)
         >>> r.status.value, r.planner, r.feasible
-        ('exact', 'hybrid-astar', True)
+        ('exact', 'portfolio', True)
         >>> planner.plan(start=(1000.0, 0.0, 0.0)).status.value
         'invalid_start'
         """

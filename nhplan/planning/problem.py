@@ -313,6 +313,9 @@ class PlannerConfig:
         Show the planner's progress on stderr.
     planner_options
         Planner-specific settings by name; unknown names raise :class:`InputError`.
+    workers
+        Processes the portfolio (``auto``) runs at once; ``None``: the cores available, at
+        most 4 (:func:`nhplan.planning.portfolio.default_workers`).
 
     Examples
     --------
@@ -333,6 +336,7 @@ class PlannerConfig:
     record_tree: bool = False
     verbose: bool = False
     planner_options: Mapping[str, Any] = field(default_factory=dict)
+    workers: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.planner, str):
@@ -366,6 +370,12 @@ class PlannerConfig:
                 isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 0
             ):
                 raise InputError(f"must be a non-negative integer, got {budget!r}", field=name)
+        if self.workers is not None and (
+            isinstance(self.workers, bool) or not isinstance(self.workers, (int, np.integer))
+            or not 1 <= int(self.workers) <= 64
+        ):
+            raise InputError(f"must be an integer from 1 to 64, got {self.workers!r}",
+                             field="workers")
         if self.motion_validation not in (None, "batch", "per_state"):
             raise InputError(
                 f"must be 'batch' or 'per_state', got {self.motion_validation!r}",

@@ -46,14 +46,14 @@ METRICS: dict[str, str] = {
 DEFAULT_PLANNER = "auto"
 DEFAULT_METRIC = "reeds_shepp"
 
-#: What ``"auto"`` plans with, per metric (measured by ``benchmarks/planning.py``: on TPCAP
-#: Cases 1-12 hybrid-astar solved 36/36 runs, aorrtc 33/36, rrtconnect 33/36, bitstar 30/36,
-#: rrtstar 28/36; AORRTC cannot use the asymmetric Dubins metric and RRT-Connect often fails
-#: to connect its two Dubins trees).
+#: What ``"auto"`` plans with, per metric: the portfolio (:mod:`nhplan.planning.portfolio`),
+#: which runs the metric's best planners at once (``MEMBERS`` there; measured by
+#: ``benchmarks/planning.py``: on TPCAP Cases 1-12 hybrid-astar solved 36/36 runs, aorrtc
+#: 33/36, rrtconnect 33/36, bitstar 30/36, rrtstar 28/36).
 AUTO_PLANNERS: dict[str, str] = {
-    "reeds_shepp": "hybrid-astar",
-    "dubins": "rrtstar",
-    "se2": "aorrtc",
+    "reeds_shepp": "portfolio",
+    "dubins": "portfolio",
+    "se2": "portfolio",
 }
 
 _OMPL_SETTINGS = frozenset(
@@ -71,7 +71,8 @@ class PlannerSpec:
     name, description
         The name users give and one line about it.
     family
-        ``"ompl-geometric"`` or ``"hybrid-astar"`` (more to come: control, kinodynamic).
+        ``"ompl-geometric"``, ``"hybrid-astar"`` or ``"portfolio"`` (more to come: control,
+        kinodynamic).
     kind
         ``"geometric"`` (steers with exact curves) or ``"kinodynamic"`` (integrates controls).
     metrics
@@ -188,6 +189,17 @@ SPECS: dict[str, PlannerSpec] = {
             }),
             backend="nhplan.planning.hybrid.solver:BACKEND", isolated=False,
         ),
+        PlannerSpec(
+            name="portfolio",
+            description="several planners at once, one process each (Hybrid A*, BIT*, AORRTC, "
+            "RRT* for reeds_shepp; `workers` of them); the first or the shortest path wins",
+            family="portfolio", kind="geometric", metrics=("dubins", "reeds_shepp", "se2"),
+            anytime=True, deterministic=True, symmetric_metric=False, vehicles=("car", "rigid"),
+            settings=frozenset({"metric", "resolution", "margin", "simplify", "workers",
+                                "planner_options"}),
+            options=frozenset({"members", "stop"}),
+            backend="nhplan.planning.portfolio:BACKEND", isolated=False,
+        ),
     )
 }
 
@@ -228,7 +240,7 @@ def resolve(planner: str, metric: str | None) -> tuple[PlannerSpec, str]:
     --------
     >>> spec, metric = resolve("AUTO", None)
     >>> spec.name, metric
-    ('hybrid-astar', 'reeds_shepp')
+    ('portfolio', 'reeds_shepp')
     >>> resolve("hybrid_astar", "reeds_shepp")[0].name
     'hybrid-astar'
     """

@@ -1,0 +1,424 @@
+"""The default planner ``auto``: a portfolio of planners run at once, one forked process each.
+
+For each metric, :data:`MEMBERS` lists the planners in order of preference (Hybrid A* first
+for Reeds-Shepp curves, then BIT*, AORRTC and RRT*); a run with ``workers`` N starts the first
+N of them at the same moment, each in its own child process forked from the caller (the
+children inherit the collision checkers the :class:`~nhplan.Planner` built, as in
+:mod:`nhplan.planning.isolation`, and OMPL members seed OMPL's RNG in their child).  With one
+worker the first member runs alone, as a single planner would.
+
+How it stops (``planner_options["stop"]``):
+
+* ``"best"`` (the default): every member keeps improving until the time limit or its own work
+  budget; the shortest exact path that :func:`nhplan.verify` accepts wins (ties: the member
+  listed first).
+* ``"first"`` (the default when ``simplify=False``): members look for a first path only
+  (Hybrid A* without improvement, anytime OMPL planners with ``improve_checks=0``); without a
+  seed the first exact path to arrive is returned and the other members are killed at once.
+
+A member that proves no path exists (Hybrid A*: the goal is unreachable in its obstacle-aware
+2D distance field) ends the run at once with status ``no_solution``.
+
+Repeatability.  A seeded run gives every member the run's seed; members stop by their own work
+budgets (Hybrid A*'s phases, the OMPL work budget), and the portfolio waits for all of them and
+picks by length and member order, never by arrival: the same seed and worker count give the
+same states whenever no member was stopped by the clock (``stats["stopped_by"]`` is not
+``"time"``).  This holds for ``"first"`` too (a seeded first-solution run returns the shortest
+first path once every member has its own), so a seeded ``"first"`` run waits for the slowest
+member.
+
+``stats`` of the result are those of the member whose path was returned, plus ``members`` (one
+entry per member: planner, status, length, first-solution time from the start of the portfolio,
+planning time, stopped_by), ``first_member`` (who found the first exact path), ``returned_member``
+and ``workers``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import multiprocessing as mp
+import os
+import pickle
+import select
+import signal
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from nhplan.errors import InputError
+from nhplan.planning.backend import Backend, CheckerSource, Outcome
+from nhplan.planning.isolation import GRACE, _child, run_isolated
+from nhplan.planning.problem import PlannerConfig, Problem
+from nhplan.trajectory import Trajectory
+from nhplan.vehicles import VehicleModel
+
+__all__ = ["BACKEND", "DEFAULT_RESOLUTION", "MAX_WORKERS", "MEMBERS", "Portfolio",
+           "default_workers", "members_for"]
+
+#: Planners of the portfolio per metric, in order of preference (``workers`` N runs the first N).
+MEMBERS: dict[str, tuple[str, ...]] = {
+    "reeds_shepp": ("hybrid-astar", "bitstar", "aorrtc", "rrtstar"),
+    "dubins": ("rrtstar", "bitstar", "informed_rrtstar", "rrtconnect"),
+    "se2": ("aorrtc", "bitstar", "rrtstar", "rrtconnect"),
+}
+
+#: Most members run at once by default.
+MAX_WORKERS = 4
+
+#: Check step (m) the :class:`~nhplan.Planner` halves when an end lies closer to an obstacle
+#: than the first member's check margin (Hybrid A*'s fine step: the finest of the members).
+DEFAULT_RESOLUTION = 0.02
+
+_STOPS = ("best", "first")
+_MIN_RESOLUTION = 1e-3
+
+
+def default_workers() -> int:
+    """The cores this process may use, at most :data:`MAX_WORKERS`.
+
+    Examples
+    --------
+    >>> 1 <= default_workers() <= MAX_WORKERS
+    True
+    """
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(MAX_WORKERS, cores))
+
+
+def members_for(config: PlannerConfig) -> tuple[str, ...]:
+    """The planners a portfolio run with ``config`` starts.
+
+    ``planner_options["members"]`` replaces :data:`MEMBERS` for the metric; ``workers``
+    (default :func:`default_workers`) takes the first ones.
+
+    Examples
+    --------
+    >>> members_for(PlannerConfig(metric="reeds_shepp", workers=2))
+    ('hybrid-astar', 'bitstar')
+    >>> members_for(PlannerConfig(metric="se2", workers=1))
+    ('aorrtc',)
+    """
+    from nhplan.planning.registry import SPECS
+
+    metric = config.metric or "reeds_shepp"
+    names = config.planner_options.get("members", MEMBERS[metric])
+    if isinstance(names, str) or not isinstance(names, (tuple, list)) or not names:
+        raise InputError("must be a non-empty list of planner names",
+                         field="planner_options.members")
+    for name in names:
+        if name not in SPECS or SPECS[name].family == "portfolio":
+            raise InputError(f"unknown member planner {name!r}", field="planner_options.members")
+        if metric not in SPECS[name].metrics:
+            raise InputError(f"{name} does not plan with {metric}",
+                             field="planner_options.members")
+    workers = config.workers if config.workers is not None else default_workers()
+    return tuple(names)[: max(1, int(workers))]
+
+
+def _stop(config: PlannerConfig) -> str:
+    stop = config.planner_options.get("stop", "first" if config.simplify is False else "best")
+    if stop not in _STOPS:
+        raise InputError(f"must be 'best' or 'first', got {stop!r}",
+                         field="planner_options.stop")
+    return str(stop)
+
+
+class _Member:
+    def __init__(self, name: str, backend: Backend, config: PlannerConfig, isolated: bool):
+        self.name = name
+        self.backend = backend
+        self.config = config
+        self.isolated = isolated
+
+
+class Portfolio:
+    """Several planners at once in forked processes; the first or the shortest path wins.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> world = nhplan.load_world("maps/open_field.yaml")
+    >>> r = nhplan.plan(world, seed=1, workers=2, simplify=False, time_limit=20)
+    >>> r.planner, [m["planner"] for m in r.stats["members"]], r.feasible
+    ('portfolio', ['hybrid-astar', 'bitstar'], True)
+    """
+
+    def _members(self, config: PlannerConfig) -> list[_Member]:
+        from nhplan.planning.registry import SPECS
+
+        stop = _stop(config)
+        out = []
+        for name in members_for(config):
+            spec = SPECS[name]
+            mc = replace(config, planner=name, workers=None, planner_options={})
+            if stop == "first":
+                if spec.family == "hybrid-astar":
+                    mc = replace(mc, simplify=False)
+                elif spec.anytime:
+                    mc = replace(mc, improve_checks=0)
+            out.append(_Member(name, spec.load(), mc, spec.isolated))
+        return out
+
+    def margins(self, vehicle: VehicleModel, config: PlannerConfig) -> tuple[float, ...]:
+        """The first member's margins (start and goal must clear its first one), then those of
+        the other members (built before forking, so every child inherits its checkers).
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> m = BACKEND.margins(vehicle("tpcap"), PlannerConfig(metric="reeds_shepp", workers=2))
+        >>> len(m), m[0] < m[1]  # Hybrid A*'s fine and coarse margins, then BIT*'s
+        (3, True)
+        """
+        margins: list[float] = []
+        for member in self._members(config):
+            for m in member.backend.margins(vehicle, member.config):  # type: ignore[attr-defined]
+                if m not in margins:
+                    margins.append(m)
+        return tuple(margins)
+
+    def _clear(self, member: _Member, problem: Problem, checkers: CheckerSource) -> bool:
+        """Whether ``member`` can start: its check margin clears both ends, after halving its
+        check step (as the :class:`~nhplan.Planner` does) where an end lies close to an obstacle."""
+        import sys
+
+        ends = np.array([problem.start.as_array(), problem.goal.pose.as_array()])
+        margins_of = member.backend.margins  # type: ignore[attr-defined]
+        while True:
+            margins = margins_of(problem.vehicle, member.config)
+            if np.asarray(checkers.checker(margins[0]).is_valid(ends), dtype=bool).all():
+                for m in margins[1:]:
+                    checkers.checker(m)
+                return True
+            module = sys.modules[type(member.backend).__module__]
+            step = member.config.resolution or float(module.DEFAULT_RESOLUTION)
+            if step / 2 < _MIN_RESOLUTION:
+                return False
+            member.config = replace(member.config, resolution=step / 2)
+
+    def solve(
+        self,
+        problem: Problem,
+        checkers: CheckerSource,
+        config: PlannerConfig,
+        deadline: float,
+    ) -> Outcome:
+        """Run the members (see the module notes) until ``deadline`` at the latest.
+
+        Examples
+        --------
+        >>> import time, nhplan
+        >>> planner = nhplan.Planner(nhplan.load_world("maps/open_field.yaml"), workers=2)
+        >>> spec, config = planner.resolved(seed=1, planner_options={"stop": "first"})
+        >>> problem = planner._to_local(nhplan.Problem.create(planner.world, planner.vehicle))
+        >>> out = BACKEND.solve(problem, planner, config, time.perf_counter() + 20)
+        >>> out.status, out.stats["workers"]
+        ('exact', 2)
+        """
+        t0 = time.perf_counter()
+        stop = _stop(config)
+        members = [m for m in self._members(config) if self._clear(m, problem, checkers)]
+        if not members:
+            return Outcome("no_solution", Trajectory.empty(), time.perf_counter() - t0,
+                           {"error": "no member can prove a motion from the ends free",
+                            "stopped_by": "planner"})
+        works = [_work(m, problem, checkers, deadline) for m in members]
+        seeded = config.seed is not None
+        if len(members) == 1:
+            m = members[0]
+            outcomes: list[Outcome | None] = [
+                run_isolated(works[0], deadline) if m.isolated else works[0]()
+            ]
+        elif mp.current_process().daemon or not hasattr(os, "fork"):
+            outcomes = [works[0]()]  # no forking here: the first member alone
+            members = members[:1]
+        else:
+            outcomes = _run_all(works, deadline, early=stop == "first" and not seeded)
+        return _pick(members, outcomes, problem, config, t0)
+
+
+def _work(member: _Member, problem: Problem, checkers: CheckerSource,
+          deadline: float) -> Callable[[], Outcome]:
+    def work() -> Outcome:
+        t_begin = time.perf_counter()
+        out = member.backend.solve(problem, checkers, member.config, deadline)
+        out.stats["_t_begin"] = t_begin
+        return out
+
+    return work
+
+
+def _spawn(work: Callable[[], Outcome]) -> tuple[int, int]:
+    read_fd, write_fd = os.pipe()
+    parent = os.getpid()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - runs in the child
+        os.close(read_fd)
+        _child(write_fd, work, parent)
+    os.close(write_fd)
+    return pid, read_fd
+
+
+def _kill(pid: int) -> None:
+    with contextlib.suppress(ProcessLookupError):  # already gone
+        os.kill(pid, signal.SIGKILL)
+
+
+def _failed(message: str, status: str = "error") -> Outcome:
+    return Outcome(status, Trajectory.empty(), 0.0, {"error": message})
+
+
+def _decode(chunks: list[bytes], status: int) -> Outcome:
+    if not chunks:
+        if os.WIFSIGNALED(status):
+            return _failed(f"the planning process died of "
+                           f"{signal.Signals(os.WTERMSIG(status)).name}")
+        return _failed(f"the planning process died (exit code {os.WEXITSTATUS(status)})")
+    kind, payload = pickle.loads(b"".join(chunks))
+    if kind == "input":
+        message, source, field, line = payload
+        raise InputError(message, source=source, field=field, line=line)
+    if kind == "error":
+        name, message, _tb = payload
+        return _failed(f"planning failed: {name}: {message}")
+    out: Outcome = payload
+    out.stats["isolated"] = True
+    return out
+
+
+def _run_all(works: list[Callable[[], Outcome]], deadline: float,
+             early: bool) -> list[Outcome | None]:
+    """Fork one child per work; collect every outcome (or, with ``early``, stop all at the
+    first exact one; the others stay ``None``)."""
+    outcomes: list[Outcome | None] = [None] * len(works)
+    running: dict[int, tuple[int, int]] = {}  # fd -> (index, pid)
+    chunks: dict[int, list[bytes]] = {}
+    try:
+        for i, work in enumerate(works):
+            pid, fd = _spawn(work)
+            running[fd] = (i, pid)
+            chunks[fd] = []
+        while running:
+            wait = deadline + GRACE - time.perf_counter()
+            if wait <= 0:
+                for fd, (i, pid) in list(running.items()):
+                    _kill(pid)
+                    os.waitpid(pid, 0)
+                    os.close(fd)
+                    out = _failed(f"the planning process overran its time limit by {GRACE:g} s "
+                                  "and was killed", "timeout")
+                    outcomes[i] = out
+                running.clear()
+                break
+            ready, _, _ = select.select(list(running), [], [], wait)
+            done = False
+            for fd in ready:
+                chunk = os.read(fd, 1 << 20)
+                if chunk:
+                    chunks[fd].append(chunk)
+                    continue
+                i, pid = running.pop(fd)
+                os.close(fd)
+                _, status = os.waitpid(pid, 0)
+                out = _decode(chunks.pop(fd), status)
+                outcomes[i] = out
+                if (early and out.status == "exact") or _unreachable(out):
+                    done = True
+            if done:
+                break
+    finally:  # early stop, Ctrl-C or an error: no child outlives the call
+        for fd, (_, pid) in running.items():
+            _kill(pid)
+            os.waitpid(pid, 0)
+            os.close(fd)
+    return outcomes
+
+
+def _unreachable(out: Outcome) -> bool:
+    """Whether a member proved that no path exists (Hybrid A*: the goal is not reachable in its
+    obstacle-aware 2D distance field); no other member can then succeed."""
+    searches = out.stats.get("searches") or ()
+    return out.status == "no_solution" and any(
+        isinstance(s, dict) and s.get("ended") == "unreachable" for s in searches)
+
+
+def _verified(traj: Trajectory, problem: Problem, config: PlannerConfig) -> bool:
+    from nhplan.verify import verify
+
+    g = problem.goal
+    states = traj.states.copy()
+    states[0, :3] = problem.start.as_array()
+    if g.is_pose:
+        states[-1, :3] = g.pose.as_array()
+    v = verify(states, traj.directions, problem.world, problem.vehicle, problem.start, g.pose,
+               goal_tolerance=(g.position_tolerance, g.heading_tolerance),
+               goal_polygon=g.polygon, goal_heading_interval=g.heading_interval,
+               margin=config.margin or 0.0)
+    return bool(v.feasible)
+
+
+def _pick(members: list[_Member], outcomes: list[Outcome | None], problem: Problem,
+          config: PlannerConfig, t0: float) -> Outcome:
+    """The shortest verified exact path (ties: member order); else the most telling failure."""
+    summary: list[dict[str, Any]] = []
+    first_at, first_member = math.inf, None
+    for m, out in zip(members, outcomes, strict=True):
+        entry: dict[str, Any] = {"planner": m.name, "status": "stopped"}
+        if out is not None:
+            begin = out.stats.pop("_t_begin", t0)
+            fst = out.stats.get("first_solution_time")
+            at = None if fst is None or out.status != "exact" else begin - t0 + float(fst)
+            entry.update(status=out.status, length=out.trajectory.length if len(out.trajectory)
+                         else None, first_solution_time=at, planning_time=out.planning_time,
+                         stopped_by=out.stats.get("stopped_by"))
+            if "error" in out.stats:
+                entry["error"] = out.stats["error"]
+            if at is not None and at < first_at:
+                first_at, first_member = at, m.name
+        summary.append(entry)
+    exact = sorted(
+        (i for i, o in enumerate(outcomes) if o is not None and o.status == "exact"
+         and len(o.trajectory)),
+        key=lambda i: (outcomes[i].trajectory.length, i),  # type: ignore[union-attr]
+    )
+    chosen = None
+    for i in exact:
+        if _verified(outcomes[i].trajectory, problem, config):  # type: ignore[union-attr]
+            chosen = i
+            break
+    if chosen is None and exact:
+        chosen = exact[0]  # none passes: the Planner's verification reports why
+    if chosen is None:
+        order = ("approximate", "timeout", "no_solution", "error")
+        ranked = [(-1 if _unreachable(o) else order.index(o.status) if o.status in order
+                   else len(order), i) for i, o in enumerate(outcomes) if o is not None]
+        chosen = min(ranked)[1] if ranked else None
+    t_end = time.perf_counter()
+    if chosen is None:  # pragma: no cover - every member was stopped without an outcome
+        return Outcome("error", Trajectory.empty(), t_end - t0,
+                       {"error": "no member reported", "members": summary})
+    out = outcomes[chosen]
+    assert out is not None
+    stats = dict(out.stats)
+    ended = [o.stats.get("stopped_by") for o in outcomes if o is not None]
+    stopped = "time" if "time" in ended else "budget" if "budget" in ended else "planner"
+    stats.update(
+        members=summary,
+        workers=len(members),
+        first_member=first_member,
+        returned_member=members[chosen].name if out.status == "exact" else None,
+        first_solution_time=None if first_member is None else first_at,
+        stopped_by=stats.get("stopped_by") if len(members) == 1 else stopped,
+    )
+    return Outcome(out.status, out.trajectory, t_end - t0, stats, out.tree)
+
+
+#: The backend object the registry names.
+BACKEND = Portfolio()

@@ -1,0 +1,132 @@
+"""The default planner ``auto``: a portfolio of planners in forked processes (real OMPL, FCL)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import nhplan
+from nhplan import Planner
+from nhplan.errors import InputError
+from nhplan.planning.portfolio import MEMBERS, default_workers, members_for
+from nhplan.planning.problem import PlannerConfig
+
+REPO = Path(__file__).resolve().parents[1]
+MAPS = REPO / "maps"
+
+
+def no_children_left() -> bool:
+    try:
+        pid, _ = os.waitpid(-1, os.WNOHANG)
+    except ChildProcessError:
+        return True
+    return pid == 0 and not _live_children()
+
+
+def _live_children() -> list[str]:
+    me = str(os.getpid())
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if fields[1] == me:
+                out.append(entry.name)
+    return out
+
+
+def test_auto_is_the_portfolio_and_names_its_members() -> None:
+    world = nhplan.load_world(MAPS / "open_field.yaml")
+    r = nhplan.plan(world, seed=2, workers=2, time_limit=20.0,
+                    planner_options={"stop": "first"})
+    assert r.planner == "portfolio" and r.requested == "auto" and r.feasible
+    s = r.stats
+    assert s["workers"] == 2
+    assert [m["planner"] for m in s["members"]] == list(MEMBERS["reeds_shepp"][:2])
+    assert s["returned_member"] in ("hybrid-astar", "bitstar")
+    assert s["first_member"] in ("hybrid-astar", "bitstar")
+    lengths = [m["length"] for m in s["members"] if m["status"] == "exact"]
+    assert r.length == pytest.approx(min(lengths), abs=1e-6)  # the shortest verified path
+    assert s["first_solution_time"] == min(m["first_solution_time"] for m in s["members"]
+                                           if m["first_solution_time"] is not None)
+    assert json.loads(json.dumps(r.to_dict()))["stats"]["returned_member"] == s["returned_member"]
+    assert no_children_left()
+
+
+def test_seeded_portfolio_runs_repeat_exactly() -> None:
+    planner = Planner(nhplan.load_world(MAPS / "parallel_parking.yaml"), time_limit=30.0,
+                      workers=2, planner_options={"stop": "first"})
+    a, b = planner.plan(seed=4), planner.plan(seed=4)
+    assert a.solved and a.stats["stopped_by"] != "time"
+    assert np.array_equal(a.states, b.states)
+    assert a.stats["returned_member"] == b.stats["returned_member"]
+    # Picked by length and member order, never by arrival.
+    assert [m["length"] for m in a.stats["members"]] == [m["length"] for m in b.stats["members"]]
+
+
+def test_seeded_best_of_members_that_stop_by_themselves_repeats() -> None:
+    planner = Planner(nhplan.load_world(MAPS / "open_field.yaml"), time_limit=20.0, seed=1,
+                      workers=2, planner_options={"members": ["rrtconnect", "rrt"]})
+    a, b = planner.plan(), planner.plan()
+    assert a.solved and a.stats["stopped_by"] != "time"
+    assert all(m["status"] == "exact" for m in a.stats["members"])
+    assert np.array_equal(a.states, b.states)
+
+
+def test_unseeded_first_solution_stops_the_other_members() -> None:
+    planner = Planner(nhplan.load_world(MAPS / "open_field.yaml"), time_limit=20.0, workers=2,
+                      planner_options={"members": ["rrtconnect", "bitstar"]}, simplify=False)
+    r = planner.plan()
+    assert r.solved and r.feasible
+    assert r.stats["returned_member"] == r.stats["first_member"]
+    assert r.stats["wall_time"] < 15.0  # bitstar alone would use its whole budget
+    assert no_children_left()
+
+
+def test_one_worker_is_the_first_member_alone() -> None:
+    world = nhplan.load_world(MAPS / "parallel_parking.yaml")
+    r = nhplan.plan(world, seed=1, workers=1, simplify=False, time_limit=10.0)
+    h = nhplan.plan(world, planner="hybrid-astar", seed=1, simplify=False, time_limit=10.0)
+    assert r.stats["members"][0]["planner"] == "hybrid-astar" and r.stats["workers"] == 1
+    assert np.array_equal(r.states, h.states)
+
+
+def test_workers_and_members_are_checked() -> None:
+    assert 1 <= default_workers() <= 4
+    assert members_for(PlannerConfig(metric="dubins", workers=3)) == MEMBERS["dubins"][:3]
+    world = nhplan.load_world(MAPS / "open_field.yaml")
+    with pytest.raises(InputError) as err:
+        Planner(world).resolved(planner="rrt", workers=2)
+    assert err.value.field == "workers"
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(InputError, match="workers"):
+            PlannerConfig(workers=bad)
+    with pytest.raises(InputError, match="members"):
+        nhplan.plan(world, planner_options={"members": ["aorrtc"]}, metric="dubins")
+    with pytest.raises(InputError, match="stop"):
+        nhplan.plan(world, planner_options={"stop": "soon"})
+
+
+def test_cli_workers_option(tmp_path: Path) -> None:
+    out = tmp_path / "r.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "nhplan_cli", "plan", str(MAPS / "open_field.yaml"), "--seed",
+         "1", "--workers", "1", "--time", "20", "--no-simplify", "--out", str(out)],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    d = json.loads(out.read_text())
+    assert d["planner"] == "portfolio" and d["stats"]["workers"] == 1
+    bad = subprocess.run(
+        [sys.executable, "-m", "nhplan_cli", "plan", str(MAPS / "open_field.yaml"),
+         "--workers", "0"], capture_output=True, text=True, timeout=120,
+    )
+    assert bad.returncode == 2 and "--workers" in bad.stderr
