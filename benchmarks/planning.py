@@ -9,6 +9,11 @@ shows what batching the poses of a motion into one checker call buys.
 Usage::
 
     python benchmarks/planning.py [--time 10] [--seeds 3] [--planners rrtconnect,aorrtc,...]
+        [--workers 2]
+
+``auto`` (the portfolio, ``--workers`` processes, first-solution mode) is compared side by side
+with Hybrid A* alone (one process): share of runs solved and median first-path length, and
+every (case, seed) that some planner solved but ``auto`` did not is listed (``auto_misses``).
 
 The last line of stdout is one JSON object with every figure.
 """
@@ -34,6 +39,8 @@ def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,
     from nhplan.planning.registry import resolve
 
     spec, _ = resolve(planner, None)
+    if spec.family == "portfolio":
+        kw.setdefault("workers", 2)
     if "improve_checks" in spec.settings:
         kw["improve_checks"] = 0  # anytime planners stop at their first exact solution
     t0 = time.perf_counter()
@@ -61,6 +68,8 @@ def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,
         "checker_calls_per_s": st.get("checker_calls_per_s"),
         "checked_states_per_s": st.get("checked_states_per_s"),
         "checked_states_per_planning_s": (st.get("checked_states") or 0) / pt,
+        "first_member": st.get("first_member"),
+        "returned_member": st.get("returned_member"),
     }
 
 
@@ -111,7 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time", type=float, default=10.0, help="time limit per run (s)")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per case")
-    ap.add_argument("--planners", default="rrtconnect,rrtstar,bitstar,aorrtc,hybrid-astar")
+    ap.add_argument("--planners",
+                    default="rrtconnect,rrtstar,bitstar,aorrtc,hybrid-astar,auto")
+    ap.add_argument("--workers", type=int, default=2, help="workers of auto")
     ap.add_argument("--cases", default="1-12", help="TPCAP case range, e.g. 1-12")
     ap.add_argument("--baseline-cases", default="1,2,4,5,6", help="cases for the baseline")
     args = ap.parse_args(argv)
@@ -137,15 +148,19 @@ def main(argv: list[str] | None = None) -> int:
         "planners": {},
     }
     seeds = list(range(1, args.seeds + 1))
+    solved_by: dict[tuple[str, str, int], set[str]] = {}
     for planner in planners:
         runs_t: list[dict[str, Any]] = []
         runs_m: list[dict[str, Any]] = []
         for group, table, runs in (("tpcap", worlds, runs_t), ("maps", shipped, runs_m)):
             for case, (w, v) in table.items():
                 for seed in seeds:
-                    rec = run_one(w, v, planner, seed, args.time)
+                    extra = {"workers": args.workers} if planner == "auto" else {}
+                    rec = run_one(w, v, planner, seed, args.time, **extra)
                     rec["case"] = case
                     runs.append(rec)
+                    if rec["solved"]:
+                        solved_by.setdefault((group, case, seed), set()).add(planner)
                     fst = rec["first_solution_time"]
                     print(f"{planner:12s} {group:5s} {case:18s} seed {seed}: {rec['status']:11s} "
                           f"first {fst if fst is None else round(fst, 3)} s "
@@ -181,6 +196,23 @@ def main(argv: list[str] | None = None) -> int:
         if p["median_checked_states_per_planning_s"] else None
     )
     report["baseline_rrtconnect"] = baseline
+    if "auto" in planners:
+        report["auto_misses"] = sorted(
+            f"{g}/{c}/seed{s}: {','.join(sorted(who))}"
+            for (g, c, s), who in solved_by.items() if "auto" not in who
+        )
+        side: dict[str, Any] = {}
+        for name in ("auto", "hybrid-astar"):
+            if name in report["planners"]:
+                rep = report["planners"][name]
+                side[name] = {g: {"success_rate": rep[g]["success_rate"],
+                                  "median_length": rep[g]["median_length"],
+                                  "median_first_solution_time":
+                                      rep[g]["median_first_solution_time"]}
+                              for g in ("tpcap", "maps")}
+        report["portfolio_vs_hybrid"] = {"workers": args.workers, **side}
+        print(f"\nauto ({args.workers} workers) vs hybrid-astar alone: {json.dumps(side)}")
+        print(f"auto misses: {report['auto_misses']}")
 
     print("\nTPCAP (reeds_shepp), per planner:")
     print(f"{'planner':12s} {'success':>8s} {'cases':>7s} {'median t1':>10s} {'max t1':>8s} "

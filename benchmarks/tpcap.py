@@ -1,8 +1,9 @@
-"""TPCAP parking benchmark: every Case*.csv, 3 seeds, 10 s, the hybrid-astar planner.
+"""TPCAP parking benchmark: every Case*.csv, 3 seeds, 10 s; Hybrid A* alone and the portfolio.
 
 Usage::
 
     .venv/bin/python benchmarks/tpcap.py [--time 10] [--seeds 3] [--cases 1,7] [--shift 1e6]
+        [--planners hybrid-astar,auto] [--workers 2]
     .venv/bin/python benchmarks/tpcap.py --find-best [--best-time 60]   # refresh best lengths
 
 Per case it reports success over seeds, time to the first exact solution, the length at 2 s and
@@ -34,7 +35,7 @@ from nhplan.world.loader import load_world
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "data" / "scenarios" / "tpcap"
 BEST = ROOT / "benchmarks" / "data" / "tpcap_best.json"
-PLANNER = "hybrid-astar"
+PLANNER = "hybrid-astar"  # the planner of the shifted-world check and of --find-best
 
 
 def case_files(selected: list[str] | None) -> list[Path]:
@@ -65,11 +66,13 @@ def check(result: nhplan.planning.Result) -> dict[str, Any]:
     }
 
 
-def run_case(path: Path, seeds: int, time_limit: float, best: dict[str, Any]) -> dict[str, Any]:
+def run_case(path: Path, seeds: int, time_limit: float, best: dict[str, Any],
+             planner: str = PLANNER, workers: int | None = None) -> dict[str, Any]:
     world = load_world(path)
     runs = []
+    extra = {"workers": workers} if planner == "auto" else {}
     for seed in range(1, seeds + 1):
-        r = nhplan.plan(world, planner=PLANNER, time_limit=time_limit, seed=seed)
+        r = nhplan.plan(world, planner=planner, time_limit=time_limit, seed=seed, **extra)
         rec: dict[str, Any] = {
             "seed": seed,
             "status": r.status.value,
@@ -82,6 +85,8 @@ def run_case(path: Path, seeds: int, time_limit: float, best: dict[str, Any]) ->
             "expansions": r.stats.get("expansions"),
             "checker_calls": r.stats.get("checker_calls"),
             "states_checked": r.stats.get("states_checked"),
+            "first_member": r.stats.get("first_member"),
+            "returned_member": r.stats.get("returned_member"),
         }
         if r.solved:
             rec["check"] = check(r)
@@ -90,6 +95,7 @@ def run_case(path: Path, seeds: int, time_limit: float, best: dict[str, Any]) ->
     ref = best.get(path.stem, {}).get("length")
     out: dict[str, Any] = {
         "case": path.stem,
+        "planner": planner,
         "solved": len(solved),
         "runs": len(runs),
         "first_time_median": statistics.median(x["first_time"] for x in solved) if solved else None,
@@ -199,6 +205,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cases", default="", help="comma-separated case numbers (default: all)")
     ap.add_argument("--shift", type=float, default=1e6)
     ap.add_argument("--shift-cases", default="1,4,7")
+    ap.add_argument("--planners", default="hybrid-astar,auto",
+                    help="planners to compare (the first one is the headline)")
+    ap.add_argument("--workers", type=int, default=2, help="workers of auto")
     ap.add_argument("--find-best", action="store_true")
     ap.add_argument("--best-time", type=float, default=60.0)
     ap.add_argument("--best-ompl", default="bitstar", help="OMPL planners for --find-best")
@@ -213,24 +222,32 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     # Warm the compiled steering kernels so the first case does not pay for loading them.
     nhplan.plan(load_world(files[0]), planner=PLANNER, time_limit=1.0)
-    cases = []
+    planners = [p for p in args.planners.split(",") if p]
+    by_planner: dict[str, list[dict[str, Any]]] = {p: [] for p in planners}
     for f in files:
-        rec = run_case(f, args.seeds, args.time, best)
-        cases.append(rec)
-        print(
-            f"{rec['case']:>7}: solved {rec['solved']}/{rec['runs']}  first "
+        for name in planners:
+            rec = run_case(f, args.seeds, args.time, best, name, args.workers)
+            by_planner[name].append(rec)
+            print(
+                f"{name:>12} {rec['case']:>7}: solved {rec['solved']}/{rec['runs']}  first "
             f"{_fmt(rec['first_time_median'])} s (max {_fmt(rec['first_time_max'])})  length "
             f"{_fmt(rec['length'])} m  at 2 s {_fmt(rec['length_2s_worst'])}  best "
-            f"{_fmt(rec['best_known'])}  overlap-free {rec['overlap_free']}",
-            flush=True,
-        )
+                f"{_fmt(rec['best_known'])}  overlap-free {rec['overlap_free']}",
+                flush=True,
+            )
+    cases = by_planner[planners[0]]
     shifts = [shifted(f, args.shift, args.time) for f in case_files(args.shift_cases.split(","))]
     for s in shifts:
         print(f"shifted {s['case']}: equal {s['equal']} lengths {s['length']}", flush=True)
     firsts = [x["first_time"] for c in cases for x in c["per_seed"] if x["status"] == "exact"]
     ratios = [c["length_2s_ratio"] for c in cases if "length_2s_ratio" in c]
+    side = {name: _side(recs) for name, recs in by_planner.items()}
+    print("side by side (share of runs solved, median length, median length / best known):")
+    for name, row in side.items():
+        print(f"  {name:>12}: {row['share_solved']:.3f}  {_fmt(row['median_length'])} m  "
+              f"{_fmt(row['median_ratio'])}  first {_fmt(row['first_time_median'])} s", flush=True)
     total = {
-        "planner": PLANNER,
+        "planner": planners[0],
         "time_limit": args.time,
         "seeds": args.seeds,
         "cases": len(cases),
@@ -251,9 +268,40 @@ def main(argv: list[str] | None = None) -> int:
             c["case"]: {k: v for k, v in c.items() if k not in ("case", "per_seed")} for c in cases
         },
         "shifted": shifts,
+        "side_by_side": side,
+        "workers": args.workers,
+        "cases_by_planner": {
+            name: {c["case"]: {k: c.get(k) for k in ("solved", "runs", "length", "length_min",
+                                                       "length_ratio", "first_time_median")}
+                   for c in recs}
+            for name, recs in by_planner.items()
+        },
     }
     print(json.dumps(summary, default=_json_default))
     return 0
+
+
+def _side(recs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Share of runs solved, median length and median ratio to the best known, over all runs."""
+    runs = [x for c in recs for x in c["per_seed"]]
+    solved = [(c, x) for c in recs for x in c["per_seed"] if x["status"] == "exact"]
+    lengths = [x["length"] for _, x in solved]
+    ratios = [x["length"] / c["best_known"] for c, x in solved if c["best_known"]]
+    firsts = [x["first_time"] for _, x in solved if x["first_time"] is not None]
+    members: dict[str, int] = {}
+    for _, x in solved:
+        if x.get("returned_member"):
+            members[x["returned_member"]] = members.get(x["returned_member"], 0) + 1
+    return {
+        "runs": len(runs),
+        "solved": len(solved),
+        "share_solved": len(solved) / len(runs) if runs else 0.0,
+        "median_length": statistics.median(lengths) if lengths else None,
+        "median_ratio": statistics.median(ratios) if ratios else None,
+        "max_ratio": max(ratios) if ratios else None,
+        "first_time_median": statistics.median(firsts) if firsts else None,
+        "returned_members": members,
+    }
 
 
 def _fmt(x: float | None) -> str:
