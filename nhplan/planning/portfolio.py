@@ -16,6 +16,10 @@ How it stops (``planner_options["stop"]``):
   (Hybrid A* without improvement, anytime OMPL planners with ``improve_checks=0``); without a
   seed the first exact path to arrive is returned and the other members are killed at once.
 
+Members after the first run at a niceness raised by :data:`HELPER_NICENESS`, so that on a
+machine with more runnable processes than cores the preferred member is not slowed much by its
+helpers (with idle cores, niceness changes nothing).
+
 A member that proves no path exists (Hybrid A*: the goal is unreachable in its obstacle-aware
 2D distance field) ends the run at once with status ``no_solution``.
 
@@ -229,7 +233,7 @@ class Portfolio:
             return Outcome("no_solution", Trajectory.empty(), time.perf_counter() - t0,
                            {"error": "no member can prove a motion from the ends free",
                             "stopped_by": "planner"})
-        works = [_work(m, problem, checkers, deadline) for m in members]
+        works = [_work(m, problem, checkers, deadline, i) for i, m in enumerate(members)]
         seeded = config.seed is not None
         if len(members) == 1:
             m = members[0]
@@ -244,9 +248,17 @@ class Portfolio:
         return _pick(members, outcomes, problem, config, t0)
 
 
+#: Niceness added to every member after the first: on a machine busier than its cores, the
+#: preferred member keeps its share of the CPU and the others use what is left.
+HELPER_NICENESS = 5
+
+
 def _work(member: _Member, problem: Problem, checkers: CheckerSource,
-          deadline: float) -> Callable[[], Outcome]:
+          deadline: float, index: int) -> Callable[[], Outcome]:
     def work() -> Outcome:
+        if index > 0:
+            with contextlib.suppress(OSError):
+                os.nice(HELPER_NICENESS)
         t_begin = time.perf_counter()
         out = member.backend.solve(problem, checkers, member.config, deadline)
         out.stats["_t_begin"] = t_begin
