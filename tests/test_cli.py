@@ -293,7 +293,7 @@ def test_planners_lists_the_registry() -> None:
     from nhplan.planning.registry import SPECS
 
     assert len(lines) == len(PLANNERS) + len(SPECS) + len(METRICS) + 3
-    auto = "what auto picks, per metric: reeds_shepp -> hybrid-astar"
+    auto = "what auto picks, per metric: reeds_shepp -> portfolio"
     assert any(ln.startswith(auto) for ln in lines)
     assert sum("deterministic" in ln for ln in lines) == len(SPECS)
 

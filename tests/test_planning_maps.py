@@ -115,7 +115,8 @@ def test_auto_planner_for_other_metrics(metric: str) -> None:
     world = nhplan.load_world(REPO / "maps" / "open_field.yaml")
     r = nhplan.plan(world, metric=metric, time_limit=5.0, seed=6)
     assert r.status is Status.EXACT
-    assert r.planner == {"dubins": "rrtstar", "se2": "aorrtc"}[metric]
+    assert r.planner == "portfolio"  # led by the planner auto picked before the portfolio
+    assert r.stats["members"][0]["planner"] == {"dubins": "rrtstar", "se2": "aorrtc"}[metric]
     if metric == "dubins":
         verified(r)
 
