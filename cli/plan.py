@@ -111,6 +111,9 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
     k.add_argument("--tree-metric", metavar="NAME", help="se2, dubins or reeds_shepp")
     k.add_argument("--goal-tolerance", metavar="M,RAD",
                    help="goal region (kinodynamic default 0.5,0.2)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="planners --planner portfolio runs at once, one process each "
+                   "(default: the cores, at most 4)")
     p.set_defaults(run=run_plan)
 
     q = sub.add_parser("planners", help="list the planners and metrics, one line each",
@@ -164,6 +167,7 @@ _OPTIONS = {
     "goal_tolerance": "--goal-tolerance",
     "goal_tolerance.position": "--goal-tolerance",
     "goal_tolerance.heading": "--goal-tolerance",
+    "workers": "--workers",
 }
 
 
@@ -220,6 +224,7 @@ def run_plan(args: argparse.Namespace) -> int:
             control_duration=_pair(args.control_duration, "--control-duration", int),
             control_samples=args.control_samples,
             tree_metric=args.tree_metric,
+            workers=args.workers,
         )
         tolerance = _pair(args.goal_tolerance, "--goal-tolerance", float)
     except InputError as err:

@@ -44,6 +44,7 @@ def plan(
     control_duration: tuple[int, int] | None = None,
     control_samples: int | None = None,
     tree_metric: str | None = None,
+    workers: int | None = None,
 ) -> Result:
     """Plan a path for ``vehicle`` from ``start`` to ``goal`` in ``world``.
 
@@ -88,6 +89,9 @@ def plan(
         ``{"max_expansions": 5000}`` for Hybrid A*.
     motion_validation
         ``"batch"`` (default) or ``"per_state"`` (OMPL planners; the slow baseline).
+    workers
+        Planners the ``portfolio`` planner runs at once, one process each (default: the cores
+        available, at most 4).
     goal_tolerance
         ``(position m, heading rad)`` around the goal pose (kinodynamic planners default to
         0.5 m / 0.2 rad).
@@ -135,5 +139,6 @@ def plan(
         control_duration=control_duration,
         control_samples=control_samples,
         tree_metric=tree_metric,
+        workers=workers,
     )
     return Planner(world, vehicle, config).plan(start, goal, goal_tolerance=goal_tolerance)

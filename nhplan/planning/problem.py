@@ -339,6 +339,9 @@ class PlannerConfig:
     tree_metric
         Kinodynamic planners: the distance their tree uses to pick the node to extend:
         ``"se2"``, ``"dubins"`` or ``"reeds_shepp"``.
+    workers
+        Processes the ``portfolio`` planner runs at once; ``None``: the cores available, at
+        most 4 (:func:`nhplan.planning.portfolio.default_workers`).
 
     Examples
     --------
@@ -365,6 +368,7 @@ class PlannerConfig:
     control_duration: tuple[int, int] | None = None
     control_samples: int | None = None
     tree_metric: str | None = None
+    workers: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.planner, str):
@@ -398,6 +402,12 @@ class PlannerConfig:
                 isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 0
             ):
                 raise InputError(f"must be a non-negative integer, got {budget!r}", field=name)
+        if self.workers is not None and (
+            isinstance(self.workers, bool) or not isinstance(self.workers, (int, np.integer))
+            or not 1 <= int(self.workers) <= 64
+        ):
+            raise InputError(f"must be an integer from 1 to 64, got {self.workers!r}",
+                             field="workers")
         if self.motion_validation not in (None, "batch", "per_state"):
             raise InputError(
                 f"must be 'batch' or 'per_state', got {self.motion_validation!r}",
