@@ -21,12 +21,10 @@ REPO = Path(__file__).resolve().parents[1]
 MAPS = REPO / "maps"
 
 
-def no_children_left() -> bool:
-    try:
-        pid, _ = os.waitpid(-1, os.WNOHANG)
-    except ChildProcessError:
-        return True
-    return pid == 0 and not _live_children()
+def new_children(before: set[str]) -> set[str]:
+    """Child processes of this one that were not there ``before`` (other tests in this worker
+    may keep helpers alive: a fork server, a browser)."""
+    return set(_live_children()) - before
 
 
 def _live_children() -> list[str]:
@@ -45,6 +43,7 @@ def _live_children() -> list[str]:
 
 def test_the_portfolio_names_its_members() -> None:
     world = nhplan.load_world(MAPS / "open_field.yaml")
+    before = set(_live_children())
     r = nhplan.plan(world, planner="portfolio", seed=2, workers=2, time_limit=20.0,
                     planner_options={"stop": "first"})
     assert r.planner == "portfolio" and r.requested == "portfolio" and r.feasible
@@ -58,7 +57,7 @@ def test_the_portfolio_names_its_members() -> None:
     assert s["first_solution_time"] == min(m["first_solution_time"] for m in s["members"]
                                            if m["first_solution_time"] is not None)
     assert json.loads(json.dumps(r.to_dict()))["stats"]["returned_member"] == s["returned_member"]
-    assert no_children_left()
+    assert not new_children(before)
 
 
 def test_seeded_portfolio_runs_repeat_exactly() -> None:
@@ -87,11 +86,12 @@ def test_unseeded_first_solution_stops_the_other_members() -> None:
     planner = Planner(nhplan.load_world(MAPS / "open_field.yaml"), planner="portfolio",
                       time_limit=20.0, workers=2,
                       planner_options={"members": ["rrtconnect", "bitstar"]}, simplify=False)
+    before = set(_live_children())
     r = planner.plan()
     assert r.solved and r.feasible
     assert r.stats["returned_member"] == r.stats["first_member"]
     assert r.stats["wall_time"] < 15.0  # bitstar alone would use its whole budget
-    assert no_children_left()
+    assert not new_children(before)
 
 
 def test_one_worker_is_the_first_member_alone() -> None:

@@ -16,6 +16,7 @@ unavailable the call runs inline and ``stats["isolated"]`` is False.
 from __future__ import annotations
 
 import ctypes
+import faulthandler
 import gc
 import multiprocessing as mp
 import os
@@ -55,6 +56,7 @@ def _child(write_fd: int, work: Callable[[], Outcome], parent_pid: int) -> None:
     try:
         _die_with_parent(parent_pid)
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
+        faulthandler.disable()  # a crash is reported by the parent, in one line
         payload: tuple[str, object]
         try:
             payload = ("ok", work())
