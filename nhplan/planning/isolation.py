@@ -32,7 +32,7 @@ from nhplan.errors import InputError, PlannerError
 from nhplan.planning.backend import Outcome
 from nhplan.trajectory import Trajectory
 
-__all__ = ["run_isolated"]
+__all__ = ["decode", "run_isolated"]
 
 #: Seconds a child may overrun its deadline before it is killed.
 GRACE = 5.0
@@ -158,6 +158,39 @@ def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GR
                       "killed")
         out.status = "timeout"
         return out
+    result = decode(chunks, status)
+    # Fork, hand-back and reaping: the cost of isolation beyond the backend's own work.
+    result.stats["isolation_time"] = time.perf_counter() - t_fork - result.planning_time
+    return result
+
+
+def decode(chunks: list[bytes], status: int, *, raise_errors: bool = True) -> Outcome:
+    """The outcome a planning child sent (``chunks`` read from its pipe; ``status`` from
+    ``waitpid``): a crash is an ``error`` outcome naming the signal or exit code.
+
+    Parameters
+    ----------
+    chunks, status
+        What the child wrote, and how it ended.
+    raise_errors
+        Raise :class:`~nhplan.errors.PlannerError` for an exception inside the backend (the
+        default), or return it as an ``error`` outcome (a portfolio member).
+
+    Raises
+    ------
+    InputError
+        The backend refused its input.
+
+    Examples
+    --------
+    >>> import pickle, signal
+    >>> from nhplan.trajectory import Trajectory
+    >>> sent = pickle.dumps(("ok", Outcome("exact", Trajectory.empty(), 0.1)))
+    >>> decode([sent], 0).status
+    'exact'
+    >>> decode([], signal.SIGSEGV).stats["error"]  # a wait status: killed by signal 11
+    'the planning process died of SIGSEGV'
+    """
     if not chunks:
         if os.WIFSIGNALED(status):
             sig = signal.Signals(os.WTERMSIG(status)).name
@@ -169,9 +202,9 @@ def run_isolated(work: Callable[[], Outcome], deadline: float, grace: float = GR
         raise InputError(message, source=source, field=field, line=line)
     if kind == "error":
         name, message, tb = payload
+        if not raise_errors:
+            return _failed(f"planning failed: {name}: {message}")
         raise PlannerError(f"planning failed: {name}: {message}\n{tb}")
     result: Outcome = payload
     result.stats["isolated"] = True
-    # Fork, hand-back and reaping: the cost of isolation beyond the backend's own work.
-    result.stats["isolation_time"] = time.perf_counter() - t_fork - result.planning_time
     return result

@@ -43,7 +43,6 @@ import contextlib
 import math
 import multiprocessing as mp
 import os
-import pickle
 import select
 import signal
 import time
@@ -55,7 +54,7 @@ import numpy as np
 
 from nhplan.errors import InputError
 from nhplan.planning.backend import Backend, CheckerSource, Outcome
-from nhplan.planning.isolation import GRACE, _child, run_isolated
+from nhplan.planning.isolation import GRACE, _child, decode, run_isolated
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import VehicleModel
@@ -289,24 +288,6 @@ def _failed(message: str, status: str = "error") -> Outcome:
     return Outcome(status, Trajectory.empty(), 0.0, {"error": message})
 
 
-def _decode(chunks: list[bytes], status: int) -> Outcome:
-    if not chunks:
-        if os.WIFSIGNALED(status):
-            return _failed(f"the planning process died of "
-                           f"{signal.Signals(os.WTERMSIG(status)).name}")
-        return _failed(f"the planning process died (exit code {os.WEXITSTATUS(status)})")
-    kind, payload = pickle.loads(b"".join(chunks))
-    if kind == "input":
-        message, source, field, line = payload
-        raise InputError(message, source=source, field=field, line=line)
-    if kind == "error":
-        name, message, _tb = payload
-        return _failed(f"planning failed: {name}: {message}")
-    out: Outcome = payload
-    out.stats["isolated"] = True
-    return out
-
-
 def _run_all(works: list[Callable[[], Outcome]], deadline: float,
              early: bool) -> list[Outcome | None]:
     """Fork one child per work; collect every outcome (or, with ``early``, stop all at the
@@ -341,7 +322,7 @@ def _run_all(works: list[Callable[[], Outcome]], deadline: float,
                 i, pid = running.pop(fd)
                 os.close(fd)
                 _, status = os.waitpid(pid, 0)
-                out = _decode(chunks.pop(fd), status)
+                out = decode(chunks.pop(fd), status, raise_errors=False)
                 outcomes[i] = out
                 if (early and out.status == "exact") or _unreachable(out):
                     done = True
