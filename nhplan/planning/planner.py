@@ -23,7 +23,6 @@ from typing import TYPE_CHECKING, Any, TypeVar, cast
 import numpy as np
 
 from nhplan.errors import InputError
-from nhplan.geometry import Pose
 from nhplan.planning.backend import Backend, Outcome
 from nhplan.planning.isolation import run_isolated
 from nhplan.planning.problem import (
@@ -249,16 +248,7 @@ class Planner:
 
     def _to_local(self, problem: Problem) -> Problem:
         cx, cy = self._offset
-        g = problem.goal
-        polygon = None
-        if g.polygon is not None:
-            import shapely
-
-            origin = np.array([cx, cy])
-            polygon = shapely.transform(g.polygon, lambda c: c - origin)
-        goal = replace(g, pose=Pose(g.pose.x - cx, g.pose.y - cy, g.pose.yaw), polygon=polygon)
-        start = Pose(problem.start.x - cx, problem.start.y - cy, problem.start.yaw)
-        return Problem(self._local, problem.vehicle, start, goal)
+        return problem.translated(-cx, -cy, world=self._local)
 
     def _clear_ends(
         self, backend: Backend, local: Problem, config: PlannerConfig
@@ -268,12 +258,8 @@ class Planner:
         ends = np.array([local.start.as_array(), local.goal.pose.as_array()])
         required = config.margin or 0.0
         margins_of = getattr(backend, "margins", None)
-        if margins_of is not None:
-            margins = margins_of(self.vehicle, config)
-            for m in sorted(margins, reverse=True):
-                self.checker(m)  # widest first: the narrower ones share its clearance field
-            if np.asarray(self.checker(margins[0]).is_valid(ends), dtype=bool).all():
-                return config, None  # clear by the check margin, so clear by the required one
+        if margins_of is not None and self._ends_clear(margins_of(self.vehicle, config), ends):
+            return config, None  # clear by the check margin, so clear by the required one
         ok = np.asarray(self.checker(required).is_valid(ends), dtype=bool)
         if not ok.all():
             status = Status.INVALID_START if not ok[0] else Status.INVALID_GOAL
@@ -283,12 +269,7 @@ class Planner:
             return config, Outcome(status.value, Trajectory.empty(), 0.0, {"error": message})
         if margins_of is None:
             return config, None
-        while True:
-            margins = margins_of(self.vehicle, config)
-            if np.asarray(self.checker(margins[0]).is_valid(ends), dtype=bool).all():
-                for m in margins[1:]:
-                    self.checker(m)  # build in this process, so a forked child inherits it
-                return config, None
+        while True:  # free, but within the check margin: halve the step until it clears
             step = config.resolution or float(_module_of(backend).DEFAULT_RESOLUTION)
             if step / 2 < _MIN_RESOLUTION:
                 message = (
@@ -299,6 +280,16 @@ class Planner:
                                   {"error": message, "stopped_by": "planner"})
                 return config, outcome
             config = replace(config, resolution=step / 2)
+            if self._ends_clear(margins_of(self.vehicle, config), ends):
+                return config, None
+
+    def _ends_clear(self, margins: tuple[float, ...], ends: np.ndarray) -> bool:
+        """Build the checkers of ``margins`` here (so a forked child inherits them), widest
+        first so the narrower ones share its clearance field; whether ``ends`` clear the first
+        (the margin start and goal must clear)."""
+        for m in sorted(margins, reverse=True):
+            self.checker(m)
+        return bool(np.asarray(self.checker(margins[0]).is_valid(ends), dtype=bool).all())
 
     def _result(
         self,

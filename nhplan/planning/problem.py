@@ -265,8 +265,11 @@ class Problem:
             region = GoalRegion(g, pos, head)
         return cls(world, veh, s, region)
 
-    def translated(self, dx: float, dy: float) -> Problem:
+    def translated(self, dx: float, dy: float, world: World | None = None) -> Problem:
         """The same problem moved by ``(dx, dy)`` (to and from a local planning frame).
+
+        ``world`` is the world already moved, when the caller keeps one (a
+        :class:`~nhplan.Planner` moves its world once, not per query).
 
         Examples
         --------
@@ -282,7 +285,8 @@ class Problem:
             polygon = shapely.transform(g.polygon, lambda c: c + shift)
         goal = replace(g, pose=Pose(g.pose.x + dx, g.pose.y + dy, g.pose.yaw), polygon=polygon)
         start = Pose(self.start.x + dx, self.start.y + dy, self.start.yaw)
-        return Problem(self.world.translated(dx, dy), self.vehicle, start, goal)
+        moved = self.world.translated(dx, dy) if world is None else world
+        return Problem(moved, self.vehicle, start, goal)
 
 
 #: Settings every planner accepts (they do not change what is planned, only how it is run).

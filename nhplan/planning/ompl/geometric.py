@@ -34,7 +34,7 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from nhplan.collision.margin import motion_margin
+from nhplan.collision.margin import motion_margin, rigid_corners
 from nhplan.errors import InputError
 from nhplan.planning.backend import CheckerSource, Outcome, ValidityChecker
 from nhplan.planning.problem import PlannerConfig, Problem
@@ -294,7 +294,7 @@ class OmplGeometric:
                 and config.max_checks is None):
             improve_checks = SEEDED_IMPROVE_CHECKS
         c = _Counters()
-        reach = float(np.max(np.hypot(*_corners(problem.vehicle).T)))
+        reach = float(np.max(np.hypot(*rigid_corners(problem.vehicle).T)))
         steering = Steering(metric, float(problem.vehicle.min_turning_radius or 1.0), reach)
         space = _make_space(problem, metric)
         ss = og.SimpleSetup(space)
@@ -453,12 +453,6 @@ class OmplGeometric:
         del ptc, terminate, planner, validator, start, goal, si, ss, space
         pdef = None  # the closure above held it
         return Outcome(status_value, traj, planning_time, stats, tree)
-
-
-def _corners(vehicle: VehicleModel) -> np.ndarray:
-    from nhplan.collision.margin import rigid_corners
-
-    return rigid_corners(vehicle)
 
 
 #: The backend object the registry names.
