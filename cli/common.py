@@ -167,13 +167,15 @@ def add_pose_options(p: argparse.ArgumentParser, *, problem_range: bool = False)
     p.add_argument("--degrees", action="store_true",
                    help="read the yaw of --start and --goal in degrees (default: radians)")
     if problem_range:
-        p.add_argument("--problem", metavar="N|A-B",
+        p.add_argument("--problem", metavar="N|A-B|ID",
                        help="problems of a MovingAI .scen file to check: one (0 = the first) "
-                            "or a range A-B (both included); default: the first")
+                            "or a range A-B (both included); default: the first. For a "
+                            "CommonRoad .xml: a planning problem ID (default: every problem)")
     else:
-        p.add_argument("--problem", metavar="N",
+        p.add_argument("--problem", metavar="N|ID",
                        help="which problem of a MovingAI .scen file (0 = the first; "
-                            "default: 0)")
+                            "default: 0), or the planning problem ID of a CommonRoad .xml "
+                            "(default: its first)")
 
 
 def parse_problems(text: str | None, *, allow_range: bool) -> range | None:
@@ -218,9 +220,12 @@ def load_problem(args: argparse.Namespace, path: str) -> tuple[Any, str | None]:
     """The world of ``path`` with the problem the options name (``--problem``, ``--start``,
     ``--goal``, ``--degrees``), and the unit the poses' yaws were read in (``None``: from the
     file)."""
-    from nhplan.world.loader import load_world
+    from nhplan.world.loader import is_commonroad, load_world
 
     cell = getattr(args, "cell_size", None)
+    if is_commonroad(path):  # --problem is a planning problem ID there
+        return apply_poses(load_world(path, cell_size=cell, problem=getattr(args, "problem", None)),
+                           args)
     chosen = parse_problems(getattr(args, "problem", None), allow_range=False)
     world = load_world(path, cell_size=cell) if chosen is None else select_problem(
         path, cell, chosen.start
@@ -255,7 +260,7 @@ def apply_poses(world: Any, args: argparse.Namespace) -> tuple[Any, str | None]:
 
 
 #: Library keyword arguments -> the command-line options that set them.
-_OPTIONS = {"cell_size": "--cell-size"}
+_OPTIONS = {"cell_size": "--cell-size", "problem": "--problem"}
 
 
 def for_cli(err: InputError) -> InputError:

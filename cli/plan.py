@@ -256,7 +256,9 @@ def run_plan(args: argparse.Namespace) -> int:
         f"(seed {args.seed}, vehicle {vehicle.name}, r_min {vehicle.min_turning_radius:.3g} m)")
     with stdout_to_stderr(args.verbose):  # OMPL's progress log goes to stdout otherwise
         try:
-            result = planner.plan(start, goal, goal_tolerance=tolerance)
+            # the world's own goal as None: a goal region the file gives (CommonRoad) applies
+            result = planner.plan(start, None if args.goal is None else goal,
+                                  goal_tolerance=tolerance)
         except InputError as err:
             raise _as_option(err) from None
     if args.verbose:

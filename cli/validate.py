@@ -97,14 +97,22 @@ def summary(world: World, vehicle: Car | None) -> tuple[str, bool]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from nhplan.world.loader import load_scenarios, load_world
+    from nhplan.world.loader import is_commonroad, load_scenarios, load_world
 
     override = resolve_vehicle(args.vehicle)
-    problems = parse_problems(args.problem, allow_range=True)
+    xml_only = all(is_commonroad(p) for p in args.maps)
+    problems = None if xml_only else parse_problems(args.problem, allow_range=True)
     bad = in_collision = False
     for path in args.maps:
         try:
-            if problems is None:
+            if is_commonroad(path):  # every planning problem, or the one --problem names
+                if args.problem is None:
+                    worlds = [(f"{path} problem {s.world.metadata['planning_problem_id']}",
+                               s.world) for s in load_scenarios(path, cell_size=args.cell_size)]
+                else:
+                    world = load_world(path, cell_size=args.cell_size, problem=args.problem)
+                    worlds = [(f"{path} problem {args.problem.strip()}", world)]
+            elif problems is None:
                 worlds = [(path, load_world(path, cell_size=args.cell_size))]
             else:
                 scen = load_scenarios(path, cell_size=args.cell_size)

@@ -41,15 +41,22 @@ class Limits:
     max_yaml_nodes
         YAML nodes counted with every alias expanded: 1,000,000.  This refuses "billion laughs"
         documents (aliases of aliases that expand exponentially) before anything is built.
+    max_xml_bytes
+        Size of an XML file (CommonRoad scenario, Bench-MR SVG world): 20 MB.  CommonRoad's
+        largest published scenarios are a few MB; commonroad-io builds Python objects for every
+        lanelet and trajectory state, at about 1 s per MB here.  Document type declarations
+        (``<!DOCTYPE``, where XML entities live) are refused outright, whatever the size:
+        entity expansion ("billion laughs") and external entities are never needed.
     max_grid_cells
         Pixels of an occupancy image, cells of a MovingAI map: 25,000,000 (5000 x 5000).
         Pillow's own decompression-bomb limit (``PIL.Image.MAX_IMAGE_PIXELS``, about 89 M
         pixels) applies on top of this one.
     max_obstacles
-        Obstacles of one world (YAML items, TPCAP polygons, merged rectangles of a grid):
-        200,000.
+        Obstacles of one world (YAML items, TPCAP polygons, SVG paths, merged rectangles of a
+        grid; in a CommonRoad file every static, dynamic and environment obstacle): 200,000.
     max_vertices
-        Polygon vertices of one world, summed over its obstacles: 1,000,000.
+        Polygon vertices of one world, summed over its obstacles (in a CommonRoad file every
+        ``<point>``, lanelet boundaries included): 1,000,000.
     max_coordinate
         Magnitude of any number in a map or vehicle file, and of the extent of a grid, in
         metres (radians for angles): 1,000,000,000 (1e9; UTM coordinates are below 1e7).
@@ -73,6 +80,7 @@ class Limits:
     max_yaml_bytes: int = 2_000_000
     max_yaml_depth: int = 50
     max_yaml_nodes: int = 1_000_000
+    max_xml_bytes: int = 20_000_000
     max_grid_cells: int = 25_000_000
     max_obstacles: int = 200_000
     max_vertices: int = 1_000_000

@@ -164,6 +164,21 @@ class GoalRegion:
         return out
 
 
+def _world_region(world: World) -> GoalRegion | None:
+    """The goal region a map file gives (CommonRoad: ``metadata["goal_region"]``, a polygon and
+    a heading interval around ``world.goal``), or ``None``; not once the goal was replaced."""
+    spec = world.metadata.get("goal_region")
+    if world.goal is None or not isinstance(spec, dict) or spec.get("pose") != world.goal:
+        return None
+    interval = spec.get("heading_interval")
+    return GoalRegion(
+        world.goal,
+        heading_tolerance=float(spec.get("heading_tolerance", 0.0)),
+        polygon=spec.get("polygon"),
+        heading_interval=None if interval is None else (float(interval[0]), float(interval[1])),
+    )
+
+
 def as_vehicle(value: VehicleModel | str | None, world: World | None = None) -> VehicleModel:
     """The vehicle model for ``value``: a model as it is, a preset name, or the world's vehicle.
 
@@ -250,6 +265,8 @@ class Problem:
         s = _pose(start, "start") if start is not None else world.start
         if s is None:
             raise InputError("no start given and the world has none", field="start")
+        if goal is None:
+            goal = _world_region(world)
         if isinstance(goal, GoalRegion):
             region = goal
             if goal_tolerance is not None:

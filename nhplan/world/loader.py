@@ -1,6 +1,7 @@
 """``load_world`` and ``load_scenarios``: pick the reader for a map file and run it.
 
-Detection, in order: ``.yaml``/``.yml`` files are parsed and sniffed (a ROS map_server YAML has
+Detection, in order: ``.xml`` is a CommonRoad scenario, ``.svg`` a Bench-MR polygon world;
+``.yaml``/``.yml`` files are parsed and sniffed (a ROS map_server YAML has
 ``image:``, an nhplan world has ``bounds:``); ``.map`` is a MovingAI grid, ``.scen`` a MovingAI
 problem list, ``.csv`` a TPCAP case; ``.pgm``/``.png`` images load as occupancy images when a
 ``cell_size`` (metres per pixel) is given.  Any other name is sniffed from its first line.
@@ -14,14 +15,16 @@ from pathlib import Path
 from nhplan.errors import InputError, MapFormatError
 from nhplan.limits import Limits, resolve
 from nhplan.world.io._common import check_number, read_bytes, read_text, read_yaml
+from nhplan.world.io.commonroad import read_commonroad, read_commonroad_problems
 from nhplan.world.io.movingai import read_movingai_map, read_movingai_scen
 from nhplan.world.io.nhplan_yaml import read_nhplan_yaml
 from nhplan.world.io.ros_map import load_ros_image, read_ros_map
 from nhplan.world.io.scenario import Scenario
+from nhplan.world.io.svg import read_bench_mr_svg
 from nhplan.world.io.tpcap import read_tpcap
 from nhplan.world.model import World
 
-__all__ = ["FORMATS", "detect_format", "load_scenarios", "load_world"]
+__all__ = ["FORMATS", "detect_format", "is_commonroad", "load_scenarios", "load_world"]
 
 #: Format names -> what they are.
 FORMATS: dict[str, str] = {
@@ -31,6 +34,8 @@ FORMATS: dict[str, str] = {
     "movingai": "MovingAI .map grid",
     "movingai-scen": "MovingAI .scen problem list (with its .map)",
     "tpcap": "TPCAP parking case (Case*.csv)",
+    "commonroad": "CommonRoad scenario XML (static obstacles and planning problems)",
+    "bench-mr-svg": "Bench-MR polygon world (SVG paths, as its SvgPolygonLoader reads them)",
 }
 
 _IMAGE_EXT = (".pgm", ".png")
@@ -72,15 +77,31 @@ def detect_format(path: str | Path, *, limits: Limits | None = None) -> str:
     Traceback (most recent call last):
     ...
     nhplan.errors.MapFormatError: .../notes.txt: unknown map format (extension .txt; known:
-    .yaml/.yml, .map, .scen, .csv, .pgm/.png)
+    .yaml/.yml, .map, .scen, .csv, .pgm/.png, .xml, .svg)
     """
     p = Path(path)
     return _detect(p, resolve(limits))[0]
 
 
+def is_commonroad(path: str | Path) -> bool:
+    """Whether ``path`` is read as a CommonRoad scenario (its name ends in ``.xml``), whose
+    problems are chosen by planning problem ID rather than by position.
+
+    Examples
+    --------
+    >>> is_commonroad("data/scenarios/commonroad/ZAM_Tutorial-1_2_T-1.xml"), is_commonroad("a.scen")
+    (True, False)
+    """
+    return Path(path).suffix.lower() == ".xml"
+
+
 def _detect(p: Path, limits: Limits) -> tuple[str, object]:
     src = str(p)
     ext = p.suffix.lower()
+    if is_commonroad(p):  # the readers check size and content on a safe XML parse
+        return "commonroad", None
+    if ext == ".svg":
+        return "bench-mr-svg", None
     if ext in _IMAGE_EXT:
         read_bytes(p, limits)
         return "ros-image", None
@@ -111,7 +132,7 @@ def _detect(p: Path, limits: Limits) -> tuple[str, object]:
         )
     raise MapFormatError(
         f"unknown map format (extension {ext or 'none'}; known: .yaml/.yml, .map, .scen, "
-        ".csv, .pgm/.png)",
+        ".csv, .pgm/.png, .xml, .svg)",
         source=src,
     )
 
@@ -122,9 +143,10 @@ def _cell_size(cell_size: float | None, fmt: str, src: str) -> float | None:
     value = check_number(cell_size, lambda m: _raise(m, src))
     if value <= 0:
         _raise(f"must be > 0, got {value:g}", src)
-    if fmt not in ("movingai", "movingai-scen", "ros-image"):
+    if fmt not in ("movingai", "movingai-scen", "ros-image", "bench-mr-svg"):
         _raise(
-            f"applies only to MovingAI .map/.scen files and bare images, not to {FORMATS[fmt]}",
+            "applies only to MovingAI .map/.scen files, bare images and Bench-MR SVG worlds, "
+            f"not to {FORMATS[fmt]}",
             src,
         )
     return value
@@ -135,7 +157,11 @@ def _raise(message: str, src: str) -> None:
 
 
 def load_world(
-    path: str | Path, *, cell_size: float | None = None, limits: Limits | None = None
+    path: str | Path,
+    *,
+    cell_size: float | None = None,
+    limits: Limits | None = None,
+    problem: int | str | None = None,
 ) -> World:
     """Read a world from a map file, choosing the reader from the file.
 
@@ -143,13 +169,18 @@ def load_world(
     ----------
     path
         An nhplan YAML world, a ROS map_server YAML, a MovingAI ``.map`` or ``.scen`` (the map
-        with the first problem's start and goal), a TPCAP ``Case*.csv``, or a bare PGM/PNG
-        occupancy image (then ``cell_size`` is required).
+        with the first problem's start and goal), a TPCAP ``Case*.csv``, a CommonRoad
+        scenario ``.xml`` (:mod:`nhplan.world.io.commonroad`), a Bench-MR polygon world
+        ``.svg`` (:mod:`nhplan.world.io.svg`), or a bare PGM/PNG occupancy image (then
+        ``cell_size`` is required).
     cell_size
-        Metres per cell for MovingAI grids (default 1 m) and bare images.
+        Metres per cell for MovingAI grids (default 1 m) and bare images; metres per SVG unit
+        for Bench-MR worlds (its ``env.polygon.scaling``, default 1).
     limits
         The largest input accepted (:class:`~nhplan.limits.Limits`); default: its defaults,
         overridden by the ``NHPLAN_MAX_*`` environment variables.
+    problem
+        CommonRoad only: the ID of the planning problem (default: the first in the file).
 
     Returns
     -------
@@ -187,13 +218,29 @@ def load_world(
     Traceback (most recent call last):
     ...
     nhplan.errors.InputError: maps/maze.yaml: field 'cell_size': applies only to MovingAI
-    .map/.scen files and bare images, not to nhplan YAML world (bounds, obstacles, start, goal,
-    vehicle)
+    .map/.scen files, bare images and Bench-MR SVG worlds, not to nhplan YAML world (bounds,
+    obstacles, start, goal, vehicle)
+
+    A CommonRoad file has planning problems, chosen by ID:
+
+    >>> world = load_world("data/scenarios/commonroad/ZAM_Tutorial-1_2_T-1.xml", problem=100)
+    >>> world.format, world.start, world.metadata["goal_region"]["heading_interval"]
+    ('commonroad', Pose(x=15.0, y=0.0, yaw=0.0), (-1.0491, 0.95091))
     """
     lim = resolve(limits)
     p = Path(path)
     fmt, doc = _detect(p, lim)
     cell = _cell_size(cell_size, fmt, str(p))
+    if problem is not None and fmt != "commonroad":
+        raise InputError(
+            f"applies only to CommonRoad scenarios (planning problem IDs), not to {FORMATS[fmt]}",
+            source=str(p),
+            field="problem",
+        )
+    if fmt == "commonroad":
+        return read_commonroad(p, problem=problem, limits=lim)
+    if fmt == "bench-mr-svg":
+        return read_bench_mr_svg(p, scaling=cell or 1.0, limits=lim)
     if fmt == "nhplan-yaml":
         return read_nhplan_yaml(p, doc, limits=lim)  # type: ignore[arg-type]
     if fmt == "ros":
@@ -219,8 +266,10 @@ def load_scenarios(
 ) -> list[Scenario]:
     """Read the planning problems of a file.
 
-    A MovingAI ``.scen`` gives one :class:`Scenario` per line.  Any other map file that has a
-    start and a goal (nhplan YAML, TPCAP) gives a single scenario; one without them is an error.
+    A MovingAI ``.scen`` gives one :class:`Scenario` per line, a CommonRoad scenario one per
+    planning problem (its ID in ``world.metadata["planning_problem_id"]``).  Any other map file
+    that has a start and a goal (nhplan YAML, TPCAP) gives a single scenario; one without them
+    is an error.
 
     Parameters
     ----------
@@ -255,6 +304,11 @@ def load_scenarios(
     cell = _cell_size(cell_size, fmt, str(p))
     if fmt == "movingai-scen":
         return read_movingai_scen(p, cell_size=cell or 1.0, limits=lim)
+    if fmt == "commonroad":
+        return [
+            Scenario(world=w, index=i, source=str(p))
+            for i, w in enumerate(read_commonroad_problems(p, limits=lim))
+        ]
     world = load_world(p, cell_size=cell_size, limits=lim)
     if world.start is None or world.goal is None:
         raise MapFormatError(
