@@ -97,6 +97,8 @@ def _screen(data: bytes, src: str, lim: Limits) -> _Screened:
     """Parse safely and check what commonroad-io would trip over or spend unbounded work on."""
     from lxml import etree
 
+    if b"<!DOCTYPE" in data:  # before any parse: not even lxml expands a declared entity
+        _refuse_doctype(src, data.count(b"\n", 0, data.index(b"<!DOCTYPE")) + 1)
     parser = etree.XMLParser(
         resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False,
         remove_comments=True, remove_pis=True,
@@ -111,13 +113,8 @@ def _screen(data: bytes, src: str, lim: Limits) -> _Screened:
     if root is None:
         raise MapFormatError("no XML content", source=src)
     tree = root.getroottree()
-    if tree.docinfo.doctype or tree.docinfo.internalDTD is not None:
-        raise MapFormatError(
-            "XML document type declarations (<!DOCTYPE ...>) are refused: their entities can "
-            "expand into huge documents (\"billion laughs\") or read other files, and CommonRoad "
-            "files have none",
-            source=src,
-        )
+    if tree.docinfo.doctype or tree.docinfo.internalDTD is not None:  # e.g. UTF-16 text
+        _refuse_doctype(src, None)
     if root.tag != "commonRoad":
         raise MapFormatError(
             f"not a CommonRoad scenario (root element <{root.tag}>, expected <commonRoad>)",
@@ -164,6 +161,15 @@ def _screen(data: bytes, src: str, lim: Limits) -> _Screened:
         raise MapFormatError("has no <planningProblem>, so no start and goal", source=src,
                              field="planningProblem")
     return _Screened(seen, problems)
+
+
+def _refuse_doctype(src: str, line: int | None) -> None:
+    raise MapFormatError(
+        "XML document type declarations (<!DOCTYPE ...>) are refused: their entities can "
+        "expand into huge documents (\"billion laughs\") or read other files, and CommonRoad "
+        "files have none",
+        source=src, line=line,
+    )
 
 
 def _check_number(
