@@ -230,7 +230,7 @@ def test_tutorial_loads_as_its_xml_says() -> None:
 
 def test_tutorial_is_planned_into_its_goal_region_and_verified() -> None:
     world = nhplan.load_world(TUTORIAL)
-    result = nhplan.plan(world, "car", seed=1, time_limit=20.0)
+    result = nhplan.plan(world, "car", seed=1, time_limit=20.0, simplify=False)
     assert result.status == nhplan.Status.EXACT, result.message
     assert result.feasible
     # the goal region came from the file, and the path ends inside it (checked here again)

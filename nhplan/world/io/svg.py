@@ -96,9 +96,12 @@ def _offset(el: etree._Element, src: str, lim: Limits) -> tuple[float, float]:
     m = svgelements.Matrix(text)
     dx, dy = float(m.e), float(m.f)
     for v in (dx, dy):
-        if not math.isfinite(v) or abs(v) > lim.max_coordinate:
-            raise MapFormatError(f"translate must be finite and within max_coordinate, got {v}",
-                                 source=src, field=field, line=node.sourceline)
+        if not math.isfinite(v):
+            raise MapFormatError(f"translate must be finite, got {v}", source=src, field=field,
+                                 line=node.sourceline)
+        if abs(v) > lim.max_coordinate:
+            raise limit_error("translate magnitude", abs(v), "max_coordinate", lim, source=src,
+                              field=field, line=node.sourceline, error=MapFormatError)
     return dx, dy
 
 
