@@ -155,7 +155,7 @@ def epilog(*examples: str, presets: bool = True) -> str:
 VEHICLE_HELP = ("preset name (car, tpcap, robot; listed below) or vehicle YAML file; "
                 "default: the map's vehicle")
 CELL_SIZE_HELP = ("metres per cell of MovingAI maps (default 1) and of bare PGM/PNG images "
-                  "(required for those)")
+                  "(required for those); metres per unit of Bench-MR SVG worlds (default 1)")
 
 
 def add_pose_options(p: argparse.ArgumentParser, *, problem_range: bool = False) -> None:

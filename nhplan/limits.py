@@ -42,9 +42,10 @@ class Limits:
         YAML nodes counted with every alias expanded: 1,000,000.  This refuses "billion laughs"
         documents (aliases of aliases that expand exponentially) before anything is built.
     max_xml_bytes
-        Size of an XML file (CommonRoad scenario, Bench-MR SVG world): 20 MB.  CommonRoad's
-        largest published scenarios are a few MB; commonroad-io builds Python objects for every
-        lanelet and trajectory state, at about 1 s per MB here.  Document type declarations
+        Size of an XML file (CommonRoad scenario, Bench-MR SVG world): 10 MB.  commonroad-io
+        builds Python objects for every lanelet and trajectory state: 2.4 s per MB measured
+        here (a 5.9 MB file of 302 dynamic obstacles, load average 8.5 on 2 cores), so this
+        bounds a read to about 25 s.  Document type declarations
         (``<!DOCTYPE``, where XML entities live) are refused outright, whatever the size:
         entity expansion ("billion laughs") and external entities are never needed.
     max_grid_cells
@@ -80,7 +81,7 @@ class Limits:
     max_yaml_bytes: int = 2_000_000
     max_yaml_depth: int = 50
     max_yaml_nodes: int = 1_000_000
-    max_xml_bytes: int = 20_000_000
+    max_xml_bytes: int = 10_000_000
     max_grid_cells: int = 25_000_000
     max_obstacles: int = 200_000
     max_vertices: int = 1_000_000

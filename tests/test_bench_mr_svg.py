@@ -166,6 +166,7 @@ def test_a_crafted_square(tmp_path: Path) -> None:
         ('<path id="x" d="m 1,1 2,0 0,2 q"/>', ("curve commands (q)",)),
         ('<path id="g" d="m 1,1 2,0 0,2 #"/>', ("unexpected character '#'",)),
         ('<path id="n" d="m 1,1 2"/>', ("field 'path[id=n].d'", "invalid path data")),
+        ('<path id="h" d="h 1 v 1 h -1 z"/>', ("must start with a moveto",)),
         ('<path id="l" d="m 1,1 2,2 4,4 z"/>', ("enclose no area",)),
         ('<path id="t" transform="rotate(30)" d="m 1,1 2,0 0,2 z"/>', ("nested transforms",)),
         ('<path id="big" d="m 1e300,1 1e300,0 0,2 z"/>',

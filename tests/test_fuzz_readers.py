@@ -12,6 +12,8 @@ The default run is a moderate number of examples per reader; ``make test-slow`` 
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
 import tempfile
 from collections.abc import Callable, Iterator
@@ -22,10 +24,12 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from lxml import etree
 from nhplan_cli.validate import summary
 
 import nhplan
 from nhplan.errors import InputError
+from nhplan.world.io.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = ROOT / "maps"
@@ -33,6 +37,8 @@ DATA = ROOT / "data"
 ROS = DATA / "maps" / "ros"
 KEI = DATA / "maps" / "movingai" / "Kei18-pypibt"
 TPCAP = DATA / "scenarios" / "tpcap"
+COMMONROAD = DATA / "scenarios" / "commonroad" / "ZAM_Tutorial-1_2_T-1.xml"
+BENCH_MR = DATA / "scenarios" / "bench-mr" / "polygon_mazes_master"
 
 settings.register_profile(
     "fuzz",
@@ -195,6 +201,58 @@ def yaml_mutation(draw: st.DrawFn, data: bytes) -> bytes:
     return text.encode("utf-8", "surrogatepass")
 
 
+# --- structural XML mutations (CommonRoad, SVG) ------------------------------------------------
+XML_VALUES = [*HOSTILE_NUMBERS, "<", "&amp;", "2020a", "2099z", "m", "M 1", "z", "c 1 2", "q",
+              "translate(1e400,0)", "rotate(30)", "translate(5,5) scale(2)", "1,2 3"]
+SVG_TOKENS = [*HOSTILE_NUMBERS, "m", "M", "l", "L", "h", "H", "v", "V", "z", "Z", "c", "a",
+              "1,2", "1e999,0", ",", "-", "."]
+
+
+@st.composite
+def xml_mutation(draw: st.DrawFn, data: bytes, focus: tuple[str, ...]) -> bytes:
+    """Change texts and attributes, delete, duplicate, swap and nest elements; half of the
+    picks fall inside the elements named by ``focus`` (the parts a reader maps)."""
+    root = etree.fromstring(data)
+    for _ in range(draw(st.integers(1, 3))):
+        scopes = [root, *(e for tag in focus for e in root.iter(tag))]
+        scope = scopes[draw(st.integers(0, len(scopes) - 1))] if draw(st.booleans()) else root
+        elements = [e for e in scope.iter() if isinstance(e.tag, str)]
+        el = elements[draw(st.integers(0, len(elements) - 1))]
+        parent = el.getparent()
+        kind = draw(st.sampled_from(["text", "attr", "delete", "duplicate", "swap", "nest",
+                                     "tokens"]))
+        if kind == "text":
+            el.text = draw(st.sampled_from(XML_VALUES))
+        elif kind == "attr":
+            key = draw(st.sampled_from(sorted(map(str, el.attrib)) or ["id"]))
+            el.set(key, draw(st.sampled_from(XML_VALUES)))
+        elif kind == "delete" and parent is not None:
+            parent.remove(el)
+        elif kind == "duplicate" and parent is not None:
+            el.addnext(copy.deepcopy(el))
+        elif kind == "swap":
+            other = elements[draw(st.integers(0, len(elements) - 1))]
+            el.text, other.text = other.text, el.text
+        elif kind == "nest":
+            inner = copy.deepcopy(el)
+            for _ in range(draw(st.integers(1, 30))):
+                wrapper = etree.Element(el.tag)
+                wrapper.append(inner)
+                inner = wrapper
+            el.append(inner)
+        elif kind == "tokens" and el.get("d") is not None:  # SVG path data, token by token
+            toks = el.get("d", "").split()
+            for _ in range(draw(st.integers(1, 4))):
+                i = draw(st.integers(0, max(0, len(toks) - 1)))
+                toks[i:i + 1] = [draw(st.sampled_from(SVG_TOKENS))]
+            el.set("d", " ".join(toks))
+    return bytes(etree.tostring(root, xml_declaration=True, encoding="UTF-8"))
+
+
+def xml_any(data: bytes, focus: tuple[str, ...]) -> st.SearchStrategy[bytes]:
+    return st.one_of(byte_mutation(data), xml_mutation(data, focus))
+
+
 def yaml_any(data: bytes) -> st.SearchStrategy[bytes]:
     return st.one_of(byte_mutation(data), yaml_mutation(data))
 
@@ -286,6 +344,24 @@ def _vehicle(work: Path, blob: bytes) -> None:
     only_input_errors(lambda: nhplan.load_world(w), w)
 
 
+def _commonroad(work: Path, blob: bytes) -> None:
+    p = work / COMMONROAD.name
+    p.write_bytes(blob)
+
+    def load() -> list[Scenario]:  # every problem, its start and goal checked with a car
+        car = nhplan.vehicle("car")
+        return [dataclasses.replace(s, world=dataclasses.replace(s.world, vehicle=car))
+                for s in nhplan.load_scenarios(p)]
+
+    only_input_errors(load, p)
+
+
+def _bench_mr(work: Path, blob: bytes) -> None:
+    p = work / "parking1.svg"
+    p.write_bytes(blob)
+    only_input_errors(lambda: nhplan.load_world(p), p)
+
+
 SHIPPED_BYTES = [p.read_bytes() for p in SHIPPED]
 ROS_BYTES = [p.read_bytes() for p in ROS_MAPS]
 TEN_PGM = (ROS / "nav2" / "TenByTen.pgm").read_bytes()
@@ -310,6 +386,10 @@ scen_case = st.tuples(
 )
 tpcap_case = st.sampled_from(TPCAP_BYTES).flatmap(lambda d: lines_any(d, b","))
 vehicle_case = st.sampled_from([VEHICLE, VEHICLE_PRESET]).flatmap(yaml_any)
+COMMONROAD_BYTES = COMMONROAD.read_bytes()
+commonroad_case = xml_any(COMMONROAD_BYTES, ("staticObstacle", "planningProblem"))
+SVG_BYTES = [(BENCH_MR / f"{n}.svg").read_bytes() for n in ("parking1", "parking3", "car")]
+svg_case = st.sampled_from(SVG_BYTES).flatmap(lambda d: xml_any(d, ("{*}path", "{*}g")))
 
 
 def _run_world(work: Path, case: tuple[int, bytes]) -> None:
@@ -331,7 +411,11 @@ READERS: dict[str, tuple[st.SearchStrategy[Any], Callable[[Path, Any], None]]] =
     "movingai-scen": (scen_case, _run_scen),
     "tpcap": (tpcap_case, _tpcap),
     "vehicle-yaml": (vehicle_case, _vehicle),
+    "commonroad": (commonroad_case, _commonroad),
+    "bench-mr-svg": (svg_case, _bench_mr),
 }
+#: Examples in the default run where 60 would be slow (a CommonRoad read is about 0.1 s).
+FAST_EXAMPLES = {"commonroad": 25}
 
 
 def _fuzz(reader: str, work: Path, config: settings) -> None:
@@ -347,7 +431,8 @@ def _fuzz(reader: str, work: Path, config: settings) -> None:
 
 @pytest.mark.parametrize("reader", sorted(READERS))
 def test_fuzz_reader(reader: str, work: Path) -> None:
-    _fuzz(reader, work, FAST)
+    fast = FAST_EXAMPLES.get(reader)
+    _fuzz(reader, work, FAST if fast is None else settings(FAST, max_examples=fast))
 
 
 @pytest.mark.slow
@@ -364,6 +449,9 @@ def test_the_real_files_load(work: Path) -> None:
         assert nhplan.load_world(p).grid is not None
     assert len(nhplan.load_scenarios(KEI / "random-32-32-10-random-1.scen")) > 1
     assert nhplan.load_world(TPCAP / "Case1.csv").start is not None
+    assert len(nhplan.load_scenarios(COMMONROAD)) == 1
+    assert all(len(nhplan.load_world(BENCH_MR / f"{n}.svg").obstacles) > 0
+               for n in ("parking1", "parking3", "car"))
     for blob in (VEHICLE, VEHICLE_PRESET):
         p = work / "van.yaml"
         p.write_bytes(blob)

@@ -122,9 +122,12 @@ def _vertices(el: etree._Element, src: str) -> list[tuple[float, float]]:
         pos = next(i for i, c in enumerate(data) if not _PATH_CHARS.fullmatch(c))
         raise MapFormatError(f"unexpected character {data[pos]!r} at offset {pos} of the path data",
                              source=src, field=field, line=el.sourceline)
+    if not data.lstrip().startswith(("M", "m")):
+        raise MapFormatError("path data must start with a moveto (M or m), as SVG requires",
+                             source=src, field=field, line=el.sourceline)
     try:
         segments = list(svgelements.Path(data).segments())
-    except (ValueError, IndexError, TypeError, OverflowError) as err:
+    except (ValueError, IndexError, TypeError, OverflowError, AttributeError) as err:
         msg = f" ({err})" if str(err) else ""
         raise MapFormatError(f"invalid path data{msg}", source=src, field=field,
                              line=el.sourceline) from None
