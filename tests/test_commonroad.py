@@ -338,6 +338,10 @@ def test_goal_without_position_and_shape_groups_are_one_line(tmp_path: Path) -> 
             "text", "nan"), ("initialState.position.point.x'", "must be finite")),
         (lambda r: r.set("commonRoadVersion", "2099z"), ("field 'commonRoadVersion'",)),
         (lambda r: r.remove(r.find("planningProblem")), ("has no <planningProblem>",)),
+        (lambda r: r.find("planningProblem/goalState/position/lanelet").set("ref", "77"),
+         ("field 'planningProblem[id=100].goalState.position.lanelet.ref'", "lanelet '77'")),
+        (lambda r: r.append(__import__("copy").deepcopy(r.find("planningProblem"))),
+         ("planning problem ID 100 appears twice",)),
         (lambda r: r.find("staticObstacle/shape/rectangle").remove(
             r.find("staticObstacle/shape/rectangle/width")), ("commonroad-io cannot read it",)),
     ],

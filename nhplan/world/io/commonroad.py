@@ -156,7 +156,18 @@ def _screen(data: bytes, src: str, lim: Limits) -> _Screened:
                 "commonroad-io 2026.1 (deprecated there): write each shape as its own obstacle",
                 source=src, field=_where(shape), line=shape.sourceline,
             )
-    problems = {el.get("id", ""): el.sourceline for el in root.iterchildren("planningProblem")}
+    problems: dict[str, int | None] = {}
+    for el in root.iterchildren("planningProblem"):
+        if el.get("id", "") in problems:
+            raise MapFormatError(f"planning problem ID {el.get('id')} appears twice",
+                                 source=src, field=_where(el), line=el.sourceline)
+        problems[el.get("id", "")] = el.sourceline
+    lanelets = {el.get("id") for el in root.iterchildren("lanelet")}
+    for el in root.iterfind("planningProblem/goalState/position/lanelet"):
+        if el.get("ref") not in lanelets:
+            raise MapFormatError(f"the goal refers to lanelet {el.get('ref')!r}, which the file "
+                                 "does not have", source=src, field=_where(el) + ".ref",
+                                 line=el.sourceline)
     if not problems:
         raise MapFormatError("has no <planningProblem>, so no start and goal", source=src,
                              field="planningProblem")
