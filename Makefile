@@ -55,6 +55,7 @@ bench: warm
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/tpcap.py
+	$(BIN)/python benchmarks/readers.py
 	$(BIN)/python benchmarks/replanning.py
 	$(BIN)/python benchmarks/soak.py
 	$(BIN)/python benchmarks/kinodynamic.py
