@@ -6,6 +6,7 @@ Expected geometry is derived from the XML itself (read here with lxml), not from
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -295,6 +296,24 @@ def test_problem_option_on_the_command_line(crafted: Path, tmp_path: Path) -> No
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     one_line_exit_2(cli("plan", TUTORIAL, "--problem", "101", "--vehicle", "car"),
                     "field '--problem'", "IDs in the file: 100")
+
+
+@pytest.mark.slow
+def test_plan_on_the_command_line_plans_into_the_files_goal_region(
+    crafted: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "p100.json"
+    proc = cli("plan", crafted, "--problem", "100", "--vehicle", "car", "--no-simplify",
+               "--seed", "1", "--time", "30", "--out", out)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    data = json.loads(out.read_text())
+    goal = data["goal_tolerance"]  # the file's goal region (lanelet 1), not a pose
+    lane = nhplan.load_world(crafted).metadata["goal_region"]["polygon"]
+    assert shapely.Polygon(goal["polygon"]).symmetric_difference(lane).area < 1e-9
+    assert goal["heading_interval"] == [-1.0491, 0.95091]
+    x, y, yaw = data["states"][-1][:3]
+    assert lane.contains(shapely.Point(x, y)) and -1.0491 <= yaw <= 0.95091
+    assert data["start"][:3] == pytest.approx([15.0, 0.0, 0.0])
 
 
 def test_library_problem_argument_is_checked(crafted: Path) -> None:
