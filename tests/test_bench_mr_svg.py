@@ -154,6 +154,11 @@ def test_a_crafted_square(tmp_path: Path) -> None:
     world = nhplan.load_world(_svg(tmp_path, SQUARE))
     # (2,3) + translate (-1,-2) = (1,1), y flipped: the unit square [1,2] x [-2,-1]
     assert world.obstacles[0].symmetric_difference(shapely.box(1, -2, 2, -1)).area < 1e-12
+    # an editor's external DOCTYPE line is accepted (its DTD is never fetched)
+    public = HEAD.replace("<svg ", '<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" '
+                          '"http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd">\n<svg ', 1)
+    again = nhplan.load_world(_svg(tmp_path, SQUARE, name="public.svg", head=public))
+    assert again.obstacles[0].equals(world.obstacles[0])
 
 
 @pytest.mark.parametrize(

@@ -44,7 +44,6 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import shapely
 from shapely.geometry.base import BaseGeometry
@@ -54,156 +53,14 @@ from nhplan.errors import InputError, MapFormatError
 from nhplan.geometry import Pose
 from nhplan.limits import Limits, limit_error, resolve
 from nhplan.world.io._common import read_bytes
+from nhplan.world.io._commonroad_check import Screened, screen
 from nhplan.world.io.nhplan_yaml import CIRCLE_SEGMENTS
 from nhplan.world.model import Bounds, World
-
-if TYPE_CHECKING:  # lxml and commonroad-io load when a file is read
-    from lxml import etree
 
 __all__ = ["MARGIN", "read_commonroad", "read_commonroad_problems"]
 
 #: Metres added around obstacles, starts and goal shapes to make the bounds.
 MARGIN = 10.0
-
-_OBSTACLE_TAGS = ("staticObstacle", "dynamicObstacle", "environmentObstacle", "phantomObstacle")
-#: Leaf elements that hold one number, and whether it must be > 0.
-_NUMBERS = {
-    "x": False, "y": False, "length": True, "width": True, "radius": True, "exact": False,
-    "intervalStart": False, "intervalEnd": False, "originXShift": False,
-}
-
-
-@dataclass(frozen=True)
-class _Screened:
-    """Lines of the elements that later errors name: obstacles and planning problems by ID."""
-
-    obstacles: dict[str, int | None]
-    problems: dict[str, int | None]
-
-
-def _where(el: etree._Element) -> str:
-    """A short field name for an element: its tag path from the root, with IDs."""
-    parts: list[str] = []
-    node: etree._Element | None = el
-    while node is not None and node.getparent() is not None:
-        tag = str(node.tag)
-        ident = node.get("id")
-        parts.append(f"{tag}[id={ident}]" if ident is not None else tag)
-        node = node.getparent()
-    return ".".join(reversed(parts)) or str(el.tag)
-
-
-def _screen(data: bytes, src: str, lim: Limits) -> _Screened:
-    """Parse safely and check what commonroad-io would trip over or spend unbounded work on."""
-    from lxml import etree
-
-    if b"<!DOCTYPE" in data:  # before any parse: not even lxml expands a declared entity
-        _refuse_doctype(src, data.count(b"\n", 0, data.index(b"<!DOCTYPE")) + 1)
-    parser = etree.XMLParser(
-        resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False,
-        remove_comments=True, remove_pis=True,
-    )
-    try:
-        root = etree.fromstring(data, parser)
-    except etree.XMLSyntaxError as err:
-        msg = " ".join(str(err.msg or err).split())[:100]
-        raise MapFormatError(f"XML syntax error: {msg}", source=src, line=err.lineno) from None
-    except (ValueError, TypeError) as err:  # e.g. an encoding lxml cannot use
-        raise MapFormatError(f"cannot parse XML ({err})", source=src) from None
-    if root is None:
-        raise MapFormatError("no XML content", source=src)
-    tree = root.getroottree()
-    if tree.docinfo.doctype or tree.docinfo.internalDTD is not None:  # e.g. UTF-16 text
-        _refuse_doctype(src, None)
-    if root.tag != "commonRoad":
-        raise MapFormatError(
-            f"not a CommonRoad scenario (root element <{root.tag}>, expected <commonRoad>)",
-            source=src, line=root.sourceline,
-        )
-    from commonroad import SUPPORTED_COMMONROAD_VERSIONS
-
-    version = root.get("commonRoadVersion")
-    if version not in SUPPORTED_COMMONROAD_VERSIONS:
-        known = ", ".join(sorted(SUPPORTED_COMMONROAD_VERSIONS))
-        raise MapFormatError(
-            f"CommonRoad version {version!r} cannot be read (commonroad-io reads {known}; "
-            "newer scenarios come as protobuf files)",
-            source=src, field="commonRoadVersion", line=root.sourceline,
-        )
-    _check_number(root, "timeStepSize", root.get("timeStepSize"), src, lim, positive=True)
-    obstacles = [el for tag in _OBSTACLE_TAGS for el in root.iterchildren(tag)]
-    if len(obstacles) > lim.max_obstacles:
-        raise limit_error("obstacle count", len(obstacles), "max_obstacles", lim, source=src,
-                          field=_OBSTACLE_TAGS[0], error=MapFormatError)
-    points = sum(1 for _ in root.iter("point"))
-    if points > lim.max_vertices:
-        raise limit_error("point count (polygon vertices, lanelet boundaries)", points,
-                          "max_vertices", lim, source=src, field="point", error=MapFormatError)
-    for el in root.iter(*_NUMBERS):
-        if len(el) == 0:  # a leaf; <x> with children would be the reader's business
-            _check_number(el, None, el.text, src, lim, positive=_NUMBERS[str(el.tag)])
-    seen: dict[str, int | None] = {}
-    for el in obstacles:
-        ident = el.get("id", "")
-        if ident in seen:
-            raise MapFormatError(f"obstacle ID {ident} appears twice", source=src,
-                                 field=_where(el), line=el.sourceline)
-        seen[ident] = el.sourceline
-        shape = el.find("shape")
-        if el.tag == "staticObstacle" and shape is not None and len(shape) > 1:
-            raise MapFormatError(
-                f"a shape group ({len(shape)} shapes in one obstacle) is not read by "
-                "commonroad-io 2026.1 (deprecated there): write each shape as its own obstacle",
-                source=src, field=_where(shape), line=shape.sourceline,
-            )
-    problems: dict[str, int | None] = {}
-    for el in root.iterchildren("planningProblem"):
-        if el.get("id", "") in problems:
-            raise MapFormatError(f"planning problem ID {el.get('id')} appears twice",
-                                 source=src, field=_where(el), line=el.sourceline)
-        problems[el.get("id", "")] = el.sourceline
-    lanelets = {el.get("id") for el in root.iterchildren("lanelet")}
-    for el in root.iterfind("planningProblem/goalState/position/lanelet"):
-        if el.get("ref") not in lanelets:
-            raise MapFormatError(f"the goal refers to lanelet {el.get('ref')!r}, which the file "
-                                 "does not have", source=src, field=_where(el) + ".ref",
-                                 line=el.sourceline)
-    if not problems:
-        raise MapFormatError("has no <planningProblem>, so no start and goal", source=src,
-                             field="planningProblem")
-    return _Screened(seen, problems)
-
-
-def _refuse_doctype(src: str, line: int | None) -> None:
-    raise MapFormatError(
-        "XML document type declarations (<!DOCTYPE ...>) are refused: their entities can "
-        "expand into huge documents (\"billion laughs\") or read other files, and CommonRoad "
-        "files have none",
-        source=src, line=line,
-    )
-
-
-def _check_number(
-    el: etree._Element, attr: str | None, text: str | None, src: str, lim: Limits,
-    *, positive: bool,
-) -> None:
-    field = _where(el) + (f".{attr}" if attr else "")
-    try:
-        value = float((text or "").strip())
-    except ValueError:
-        shown = (text or "").strip()[:30]
-        raise MapFormatError(f"must be a number, got {shown!r}", source=src, field=field,
-                             line=el.sourceline) from None
-    if not math.isfinite(value):
-        raise MapFormatError(f"must be finite, got {value}", source=src, field=field,
-                             line=el.sourceline)
-    if abs(value) > lim.max_coordinate:
-        raise limit_error("magnitude", abs(value), "max_coordinate", lim, source=src,
-                          field=field, line=el.sourceline, error=MapFormatError)
-    if positive and value <= 0:
-        raise MapFormatError(f"must be > 0, got {value:g}", source=src, field=field,
-                             line=el.sourceline)
-
 
 class _Notes(logging.Handler):
     """Collects what commonroad-io logs while reading, for ``metadata["notes"]``."""
@@ -232,10 +89,10 @@ def _collect_notes() -> Iterator[list[str]]:
         log.removeHandler(handler)
 
 
-def _parse(path: Path, lim: Limits) -> tuple[object, object, _Screened, list[str]]:
+def _parse(path: Path, lim: Limits) -> tuple[object, object, Screened, list[str]]:
     src = str(path)
     data = read_bytes(path, lim, max_name="max_xml_bytes")
-    screened = _screen(data, src, lim)
+    screened = screen(data, src, lim)
     from commonroad.common.file_reader import CommonRoadFileReader
 
     with _collect_notes() as notes:
@@ -273,7 +130,7 @@ def _geometry(occupancy: object, *, outside: bool) -> BaseGeometry:
     return geom
 
 
-def _obstacles(scenario: object, screened: _Screened, src: str) -> list[BaseGeometry]:
+def _obstacles(scenario: object, screened: Screened, src: str) -> list[BaseGeometry]:
     out: list[BaseGeometry] = []
     items = [(o, o.occupancy_at_time(0)) for o in scenario.static_obstacles]  # type: ignore[attr-defined]
     items += [(o, o.occupancy) for o in scenario.environment_obstacle]  # type: ignore[attr-defined]

@@ -43,6 +43,8 @@ from shapely.geometry.base import BaseGeometry
 from nhplan.errors import MapFormatError
 from nhplan.limits import Limits, limit_error, resolve
 from nhplan.world.io._common import read_bytes
+from nhplan.world.io._xml import local_name as _local
+from nhplan.world.io._xml import parse_xml
 from nhplan.world.model import Bounds, World
 
 if TYPE_CHECKING:  # lxml and svgelements load when a file is read (0.1 s off `import nhplan`)
@@ -53,18 +55,12 @@ __all__ = ["MARGIN", "read_bench_mr_svg"]
 #: SVG units added around the obstacles' box (times the scaling) to make the bounds.
 MARGIN = 2.0
 
-_SVG_NS = "{http://www.w3.org/2000/svg}"
 _SHAPES = ("rect", "circle", "ellipse", "line", "polyline", "polygon")
 _TRANSLATE = re.compile(
     r"\s*translate\(\s*([-+.\deE]+)(?:\s*,?\s*([-+.\deE]+))?\s*\)\s*"
 )
 _PATH_CHARS = re.compile(r"[MmLlHhVvZz\d\s,.+\-eE]*")
 _CURVES = set("CcSsQqTtAa")
-
-
-def _local(tag: object) -> str:
-    text = str(tag)
-    return text[len(_SVG_NS):] if text.startswith(_SVG_NS) else text
 
 
 def _name(el: etree._Element) -> str:
@@ -191,26 +187,10 @@ def read_bench_mr_svg(
         raise MapFormatError(f"scaling must be a positive number, got {scaling!r}", source=src,
                              field="cell_size")
     data = read_bytes(path, lim, max_name="max_xml_bytes")
-    from lxml import etree
-
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                             huge_tree=False, remove_comments=True, remove_pis=True)
-    try:
-        root = etree.fromstring(data, parser)
-    except etree.XMLSyntaxError as err:
-        msg = " ".join(str(err.msg or err).split())[:100]
-        raise MapFormatError(f"XML syntax error: {msg}", source=src, line=err.lineno) from None
-    except (ValueError, TypeError) as err:
-        raise MapFormatError(f"cannot parse XML ({err})", source=src) from None
-    if root is None or _local(root.tag) != "svg":
-        tag = "none" if root is None else _local(root.tag)
-        raise MapFormatError(f"not an SVG file (root element <{tag}>, expected <svg>)",
-                             source=src)
-    info = root.getroottree().docinfo
-    if info.internalDTD is not None or "<!ENTITY" in (info.doctype or ""):
-        raise MapFormatError(
-            "XML document type declarations with a DTD are refused: their entities can expand "
-            "into huge documents (\"billion laughs\") or read other files", source=src)
+    root = parse_xml(data, src, allow_external_doctype=True)
+    if _local(root.tag) != "svg":
+        raise MapFormatError(f"not an SVG file (root element <{_local(root.tag)}>, expected "
+                             "<svg>)", source=src)
     for el in root.iter():
         if isinstance(el.tag, str) and _local(el.tag) in _SHAPES:
             raise MapFormatError(
