@@ -19,6 +19,7 @@ from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.render.files import atomic_write
 from nhplan.vehicles import Car, load_vehicle
+from nhplan.vehicles.presets import require_car
 
 __all__ = [
     "CMDLINE",
@@ -278,7 +279,7 @@ def resolve_vehicle(spec: str | None) -> Car | None:
     if spec is None:
         return None
     try:
-        return load_vehicle(spec)
+        return require_car(load_vehicle(spec), source=CMDLINE, field="--vehicle")
     except InputError as err:
         if err.source is None:
             raise InputError(err.message, source=CMDLINE, field="--vehicle") from None

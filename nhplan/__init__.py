@@ -32,9 +32,12 @@ from nhplan.planning import (
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import (
     PRESETS,
+    TRAILER_PRESETS,
     Body,
     Car,
+    CarWithTrailers,
     RigidVehicle,
+    Trailer,
     VehicleModel,
     load_vehicle,
     vehicle,
@@ -46,9 +49,11 @@ __version__ = "0.1.0"
 
 __all__ = [
     "PRESETS",
+    "TRAILER_PRESETS",
     "Body",
     "Bounds",
     "Car",
+    "CarWithTrailers",
     "CheckerStats",
     "CollisionChecker",
     "DubinsMetric",
@@ -70,6 +75,7 @@ __all__ = [
     "Scenario",
     "Status",
     "SteeringPath",
+    "Trailer",
     "Trajectory",
     "VehicleModel",
     "Verification",

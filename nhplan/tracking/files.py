@@ -21,6 +21,7 @@ from nhplan._input import read_bytes
 from nhplan.errors import InputError
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import Car, vehicle
+from nhplan.vehicles.presets import require_car
 
 __all__ = ["TrackInput", "load_track_input"]
 
@@ -89,7 +90,7 @@ def _states(value: Any, src: str, name: str) -> FloatArray:
 
 def _vehicle(value: Any, src: str) -> Car:
     if value is None:
-        return vehicle("car")
+        return require_car(vehicle("car"))
     if not isinstance(value, dict):
         raise InputError("must be a mapping of car parameters", source=src, field="vehicle")
     keys = ("wheelbase", "length", "width", "rear_overhang")
@@ -107,7 +108,7 @@ def _vehicle(value: Any, src: str) -> Car:
                              field=f"vehicle.{field}" if field else "vehicle") from None
     preset = value.get("name")
     try:
-        return vehicle(str(preset))
+        return require_car(vehicle(str(preset)), source=src)
     except InputError:
         raise InputError(f"no car parameters and no known preset name ({preset!r})", source=src,
                          field="vehicle") from None

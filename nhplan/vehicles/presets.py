@@ -12,8 +12,21 @@ from nhplan._input import YamlDoc, check_number, describe, read_yaml
 from nhplan.errors import InputError
 from nhplan.limits import Limits, resolve
 from nhplan.vehicles.car import Car
+from nhplan.vehicles.trailers import CarWithTrailers, Trailer
 
-__all__ = ["KEYS", "NUMBER_KEYS", "PRESETS", "load_vehicle", "vehicle"]
+__all__ = [
+    "KEYS",
+    "NUMBER_KEYS",
+    "PRESETS",
+    "TRAILER_PRESETS",
+    "Vehicle",
+    "load_vehicle",
+    "require_car",
+    "vehicle",
+]
+
+#: Any vehicle nhplan can build from a name or a file.
+Vehicle = Car | CarWithTrailers
 
 #: Preset vehicles by name.
 PRESETS: dict[str, Car] = {
@@ -37,6 +50,49 @@ PRESETS: dict[str, Car] = {
     ),
 }
 
+#: Articulated preset vehicles (a tractor pulling trailers) by name.
+TRAILER_PRESETS: dict[str, CarWithTrailers] = {
+    # The "car" preset with a 2.5 m x 1.6 m box trailer on a ball 0.15 m behind its bumper;
+    # the box starts 1.0 m behind the ball (the drawbar), its axle under the box's middle.
+    "car-trailer": CarWithTrailers(
+        name="car-trailer",
+        tractor=PRESETS["car"],
+        hitch_offset=-1.0,
+        trailers=(
+            Trailer(length=2.25, width=1.6, front=1.25, rear=1.25,
+                    max_hitch_angle=math.radians(60)),
+        ),
+    ),
+    # A tractor (wheelbase 3.5 m, width 3.0 m, 4.5 m from the rear axle to the front, 1.0 m to the
+    # back, max steer 0.6 rad) with a semi-trailer on a fifth wheel over its rear axle; the
+    # trailer, 3.0 m wide, reaches from 1.0 m ahead of the kingpin to 9.0 m behind it, its axle
+    # 8.0 m behind the kingpin.
+    "truck-trailer": CarWithTrailers(
+        name="truck-trailer",
+        tractor=Car(name="truck", wheelbase=3.5, length=5.5, width=3.0, rear_overhang=1.0,
+                    max_steer=0.6),
+        hitch_offset=0.0,
+        trailers=(
+            Trailer(length=8.0, width=3.0, front=9.0, rear=1.0,
+                    max_hitch_angle=math.radians(60)),
+        ),
+    ),
+    # An airport baggage tug (3.0 m x 1.4 m) pulling two 2.6 m x 1.4 m carts on drawbars: each
+    # hitch 0.3 m behind the towing body's rear, each cart's axle under its middle, its box
+    # starting 1.0 m behind the hitch.
+    "tug-2": CarWithTrailers(
+        name="tug-2",
+        tractor=Car(name="tug", wheelbase=1.8, length=3.0, width=1.4, rear_overhang=0.5,
+                    max_steer=0.6),
+        hitch_offset=-0.8,
+        trailers=tuple(
+            Trailer(length=2.3, width=1.4, front=1.3, rear=1.3, hitch_offset=-1.6,
+                    max_hitch_angle=math.radians(60))
+            for _ in range(2)
+        ),
+    ),
+}
+
 _FIELDS = ("wheelbase", "length", "width", "rear_overhang", "max_steer", "min_turning_radius")
 #: The keys of a vehicle mapping that hold numbers.
 NUMBER_KEYS = (*_FIELDS, "max_steer_deg", "max_speed")
@@ -44,7 +100,7 @@ NUMBER_KEYS = (*_FIELDS, "max_steer_deg", "max_speed")
 KEYS = ("preset", "name", *_FIELDS, "max_steer_deg", "max_speed")
 
 
-def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -> Car:
+def vehicle(spec: str | Mapping[str, Any] | Vehicle, *, source: str | None = None) -> Vehicle:
     """Return a :class:`Car` from a preset name, a mapping of parameters, or a ``Car``.
 
     A mapping may name a ``preset`` and override some of its fields, or give all fields.
@@ -58,15 +114,20 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
     InputError
         Unknown preset, unknown field, or invalid parameter value.
     """
-    if isinstance(spec, Car):
+    if isinstance(spec, (Car, CarWithTrailers)):
         return spec
     if isinstance(spec, str):
-        found = PRESETS.get(spec) or PRESETS.get(spec.strip().lower().replace("_", "-"))
+        key = spec.strip().lower().replace("_", "-")
+        found: Vehicle | None = (
+            PRESETS.get(spec) or PRESETS.get(key) or TRAILER_PRESETS.get(spec)
+            or TRAILER_PRESETS.get(key)
+        )
         if found is not None:
             return found
-        known = ", ".join(sorted(PRESETS))
+        every = {**PRESETS, **TRAILER_PRESETS}
+        known = ", ".join(sorted(every))
         raise InputError(
-            f"unknown vehicle preset '{spec}'{_did_you_mean(spec, PRESETS)} (known: {known})",
+            f"unknown vehicle preset '{spec}'{_did_you_mean(spec, every)} (known: {known})",
             source=source,
             field="vehicle",
         )
@@ -129,6 +190,27 @@ def vehicle(spec: str | Mapping[str, Any] | Car, *, source: str | None = None) -
         raise InputError(f"invalid vehicle: {err}", source=source, field="vehicle") from None
 
 
+def require_car(value: Vehicle, *, source: str | None = None, field: str = "vehicle") -> Car:
+    """``value`` itself if it is a :class:`Car`; an :class:`InputError` for articulated vehicles.
+
+    For the parts of nhplan that handle cars only (tracking, for one).
+
+    Examples
+    --------
+    >>> require_car(vehicle("car")).name
+    'car'
+    >>> require_car(vehicle("truck-trailer"), field="vehicle")
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: field 'vehicle': 'truck-trailer' pulls trailers; only cars ...
+    """
+    if isinstance(value, Car):
+        return value
+    raise InputError(
+        f"'{value.name}' pulls trailers; only cars are supported here", source=source, field=field
+    )
+
+
 def _did_you_mean(name: str, known: Mapping[str, Any]) -> str:
     """``"; did you mean 'car'?"`` for the closest known name, or ``""``.
 
@@ -149,7 +231,7 @@ def _fail(message: str, field: str, source: str | None) -> Any:
     raise InputError(message, source=source, field=field)
 
 
-def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
+def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Vehicle:
     """A vehicle from a preset name or a YAML file holding the :class:`Car` fields.
 
     The file is a mapping of the keys in :data:`KEYS` (``preset``, ``name``, ``wheelbase``,
@@ -228,7 +310,9 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Car:
     return car
 
 
-def _vehicle_from_doc(doc: YamlDoc, data: Mapping[str, Any], prefix: tuple[str, ...]) -> Car:
+def _vehicle_from_doc(
+    doc: YamlDoc, data: Mapping[str, Any], prefix: tuple[str, ...]
+) -> Vehicle:
     for key in NUMBER_KEYS:  # type and magnitude, with the line of the field
         if key in data:
             doc.number((*prefix, key))

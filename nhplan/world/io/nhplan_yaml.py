@@ -30,7 +30,7 @@ from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.limits import Limits, limit_error, resolve
 from nhplan.vehicles import Car, load_vehicle, vehicle
-from nhplan.vehicles.presets import NUMBER_KEYS
+from nhplan.vehicles.presets import NUMBER_KEYS, require_car
 from nhplan.world.io._common import FieldPath, YamlDoc, describe, read_yaml
 from nhplan.world.model import Bounds, World
 
@@ -213,7 +213,7 @@ def _vehicle(doc: YamlDoc, limits: Limits) -> Car:
         if not vpath.is_file():
             doc.fail(f"vehicle file not found: {vpath}", ("vehicle",))
         try:
-            return load_vehicle(vpath, limits=limits)
+            return require_car(load_vehicle(vpath, limits=limits), source=doc.source)
         except InputError as err:  # name this file and field, then the vehicle file's error
             doc.fail_referenced(err, ("vehicle",))
     if isinstance(spec, Mapping):
@@ -221,7 +221,7 @@ def _vehicle(doc: YamlDoc, limits: Limits) -> Car:
             if key in spec:
                 doc.number(("vehicle", key))
     try:
-        return vehicle(spec, source=doc.source)
+        return require_car(vehicle(spec, source=doc.source), source=doc.source)
     except InputError as err:
         sub: FieldPath = ("vehicle",)
         if err.field and err.field.startswith("vehicle.") and isinstance(spec, Mapping):
