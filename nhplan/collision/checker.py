@@ -3,7 +3,10 @@
 A state is valid when every body of the vehicle, its rectangle grown by ``margin`` metres on
 every side (sharp corners, so it contains the rounded Minkowski inflation), meets no obstacle
 (touching counts as meeting) and lies wholly inside ``world.bounds`` (a corner on the boundary
-is inside).  Batches are decided in three stages, none of which changes an answer:
+is inside).  A vehicle with a ``configuration_valid(states)`` method (an articulated vehicle:
+jackknife limits and self-collision, :mod:`nhplan.vehicles.articulation`) must pass it too; that
+is asked first, on the unmargined bodies.  Batches are decided in three stages, none of which
+changes an answer:
 
 1. bounds: the rectangle's axis-aligned extent against the bounds, vectorized;
 2. the prefilter (:mod:`nhplan.collision.prefilter`): the rectangle is covered by lattices of
@@ -23,7 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 import shapely
@@ -45,6 +48,17 @@ __all__ = ["CollisionChecker"]
 
 #: What the query methods accept: arrays ``(N, n_state)`` or one state, or nhplan Poses.
 StatesLike = ArrayLike | Pose | Sequence[Pose]
+
+
+
+@runtime_checkable
+class ConfigurationLimited(Protocol):
+    """A vehicle whose states can be invalid by themselves (jackknife, self-collision)."""
+
+    def configuration_valid(self, states: ArrayLike) -> NDArray[np.bool_]:
+        """``bool[N]``: the states the vehicle itself allows."""
+        ...
+
 
 #: Upper limit on raster cells of the prefilter (memory ~ 9 bytes per cell).
 MAX_CELLS = 2_500_000
@@ -132,6 +146,17 @@ class CollisionChecker:
         self.vehicle: VehicleModel = vehicle
         # a Car's only body sits at the state itself (the scalar path skips body_poses)
         self._plain_car = type(vehicle) is Car
+        self._configuration = (
+            vehicle.configuration_valid if isinstance(vehicle, ConfigurationLimited) else None
+        )
+        # the articulated vehicle's plain-Python per-state paths, if it has them
+        self._configuration_one = (
+            getattr(vehicle, "configuration_valid_one", None) if self._configuration else None
+        )
+        if self._configuration is not None and self._configuration_one is None:
+            conf = self._configuration
+            self._configuration_one = lambda state: bool(conf(self._states(state))[0])
+        self._poses_one = getattr(vehicle, "poses_one", None)
         self.margin = margin
         self.stats = CheckerStats()
         self._n_state = len(vehicle.state_names)
@@ -319,6 +344,14 @@ class CollisionChecker:
             return np.array([self.is_state_valid(row) for row in arr], dtype=bool)
         x, y, yaw, c, s = self._placed(arr)
         outside = self._outside(x, y, c, s)
+        st = self.stats
+        if self._configuration is not None:
+            bad = ~np.asarray(self._configuration(arr), dtype=bool) & ~outside
+            st.configuration_rejected += int(np.count_nonzero(bad))
+        else:
+            bad = np.zeros(n, dtype=bool)
+        st.bounds_rejected += int(np.count_nonzero(outside))
+        outside |= bad  # neither is checked further
         hit = np.zeros(n, dtype=bool)
         doubt = np.ones((n, len(self._bodies)), dtype=bool)
         pre = self.prefilter
@@ -340,9 +373,7 @@ class CollisionChecker:
         free &= ~outside
         valid = free.copy()
         need = np.flatnonzero(~outside & ~hit & ~free)
-        st = self.stats
         st.states_checked += n
-        st.bounds_rejected += int(np.count_nonzero(outside))
         st.prefilter_collision += int(np.count_nonzero(hit))
         st.prefilter_free += int(np.count_nonzero(free))
         if need.size:
@@ -424,6 +455,9 @@ class CollisionChecker:
                 st.bounds_rejected += 1
                 return False
             placed.append((X, Y, yaw, c, s))
+        if self._configuration_one is not None and not self._configuration_one(state):
+            st.configuration_rejected += 1
+            return False
         pre = self.prefilter
         if pre is None:
             doubtful = list(range(len(self._bodies)))
@@ -470,6 +504,10 @@ class CollisionChecker:
             else:
                 if math.isfinite(x) and math.isfinite(y) and math.isfinite(yaw):
                     return [[x, y, yaw]]
+        if self._poses_one is not None:
+            arr = self._states(state)[0]  # shape and finiteness checks
+            fast: list[list[float]] = self._poses_one(arr.tolist())
+            return fast
         poses = np.asarray(self.vehicle.body_poses(self._states(state)), dtype=float)
         out: list[list[float]] = poses.reshape(len(self._bodies), 3).tolist()
         return out

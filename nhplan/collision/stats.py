@@ -25,6 +25,10 @@ class CheckerStats:
         FCL collide calls (one per doubtful body).
     clearance_queries
         States passed to ``clearance``.
+    configuration_rejected
+        States of an articulated vehicle rejected before the obstacles: a hitch beyond its
+        jackknife limit, or two of its own bodies overlapping (see
+        :mod:`nhplan.vehicles.articulation`).
 
     Examples
     --------
@@ -35,7 +39,7 @@ class CheckerStats:
     >>> _ = cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0], [-1.0, 5.0, 0.0]])
     >>> cc.stats
     CheckerStats(states_checked=3, bounds_rejected=1, prefilter_free=1, prefilter_collision=1,
-                 fcl_states=0, fcl_queries=0, clearance_queries=0)
+                 fcl_states=0, fcl_queries=0, clearance_queries=0, configuration_rejected=0)
     """
 
     states_checked: int = 0
@@ -45,6 +49,7 @@ class CheckerStats:
     fcl_states: int = 0
     fcl_queries: int = 0
     clearance_queries: int = 0
+    configuration_rejected: int = 0
 
     @property
     def prefilter_decided_fraction(self) -> float:
@@ -68,7 +73,7 @@ class CheckerStats:
         --------
         >>> CheckerStats(states_checked=4, prefilter_free=3, fcl_states=1).as_dict()
         {'states_checked': 4, 'bounds_rejected': 0, 'prefilter_free': 3, 'prefilter_collision': 0,
-         'fcl_states': 1, 'fcl_queries': 0, 'clearance_queries': 0,
+         'fcl_states': 1, 'fcl_queries': 0, 'clearance_queries': 0, 'configuration_rejected': 0,
          'prefilter_decided_fraction': 0.75}
         """
         out: dict[str, float] = dict(asdict(self))

@@ -24,6 +24,7 @@ With every ``h = 0`` this is LaValle, *Planning Algorithms* 13.1.2.4:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -165,6 +166,8 @@ class CarWithTrailers:
     hitch_offset: float
     trailers: tuple[Trailer, ...]
     name: str = "car-trailers"
+    _radii: tuple[float, ...] = field(init=False, repr=False, compare=False)
+    _safe: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.tractor, Car):
@@ -184,6 +187,16 @@ class CarWithTrailers:
                 )
         object.__setattr__(self, "trailers", trailers)
         object.__setattr__(self, "name", str(self.name))
+        from nhplan.vehicles import articulation
+
+        object.__setattr__(self, "_radii", articulation.hitch_zone_radii(self))
+        object.__setattr__(self, "_safe", (0.0,) * len(trailers))  # exact tests until certified
+        object.__setattr__(self, "_safe", articulation.safe_hitch_angles(self, self._radii))
+        if articulation.self_collisions(self, self.in_line(np.zeros(3)))[0]:
+            raise InputError(
+                "two bodies that share no hitch overlap with the trailers in line",
+                field="trailers",
+            )
 
     # --- description ----------------------------------------------------------------------
     @property
@@ -319,6 +332,122 @@ class CarWithTrailers:
         [1.0472, 1.0472]
         """
         return np.array([t.max_hitch_angle for t in self.trailers], dtype=float)
+
+    @property
+    def hitch_zone_radii(self) -> tuple[float, ...]:
+        """Radius of every hitch's zone (m), where neighbours may overlap.
+
+        See :mod:`nhplan.vehicles.articulation` for the rule.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> [round(r, 3) for r in vehicle("truck-trailer").hitch_zone_radii]
+        [1.823]
+        """
+        return self._radii
+
+    @property
+    def safe_hitch_angles(self) -> tuple[float, ...]:
+        """Per hitch, an angle (rad) below which its two bodies provably do not collide.
+
+        See :func:`nhplan.vehicles.articulation.safe_hitch_angles`.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> [round(math.degrees(a)) for a in vehicle("car-trailer").safe_hitch_angles]
+        [96]
+        """
+        return self._safe
+
+    def self_collides(self, states: ArrayLike) -> BoolArray:
+        """True where two of the vehicle's bodies overlap outside the hitch-zone rule, ``(n,)``.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> vehicle("truck-trailer").self_collides([[0, 0, 0, 0.5], [0, 0, 0, 2.0]]).tolist()
+        [False, True]
+        """
+        from nhplan.vehicles.articulation import self_collisions
+
+        return self_collisions(self, self._states(states))
+
+    def configuration_valid(self, states: ArrayLike) -> BoolArray:
+        """Within every jackknife limit and free of self-collision, ``(n,)``.
+
+        This is what :class:`~nhplan.collision.CollisionChecker` asks before the obstacles.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> truck = vehicle("truck-trailer")
+        >>> truck.configuration_valid([[0, 0, 0, 0.5], [0, 0, 0, 1.1], [0, 0, 0, 2.0]]).tolist()
+        [True, False, False]
+        """
+        s = self._states(states)
+        ok = self.within_limits(s)
+        idx = np.flatnonzero(ok)
+        if idx.size:
+            ok[idx[self.self_collides(s[idx])]] = False
+        return ok
+
+    def poses_one(self, state: Sequence[float]) -> list[list[float]]:
+        """:meth:`body_poses` of one state in plain Python (the checker's per-state fast path).
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> vehicle("car-trailer").poses_one([0.0, 0.0, 0.0, 0.0])
+        [[0.0, 0.0, 0.0], [-3.25, 0.0, 0.0]]
+        """
+        x, y, yaw = float(state[0]), float(state[1]), float(state[2])
+        out = [[x, y, yaw]]
+        for i, (t, h) in enumerate(zip(self.trailers, self.offsets, strict=True)):
+            yi = float(state[3 + i])
+            x += h * math.cos(yaw) - t.length * math.cos(yi)
+            y += h * math.sin(yaw) - t.length * math.sin(yi)
+            yaw = yi
+            out.append([x, y, yi])
+        return out
+
+    def configuration_valid_one(self, state: Sequence[float]) -> bool:
+        """:meth:`configuration_valid` of one state; plain Python unless a hitch is beyond its
+        certified safe angle or two unhitched bodies' bounding circles meet.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> truck = vehicle("truck-trailer")
+        >>> ok = truck.configuration_valid_one
+        >>> ok([0, 0, 0, 0.5]), ok([0, 0, 0, 2])
+        (True, False)
+        """
+        two_pi = 2.0 * math.pi
+        exact = False
+        for i, t in enumerate(self.trailers):
+            phi = abs((float(state[2 + i]) - float(state[3 + i]) + math.pi) % two_pi - math.pi)
+            if phi > t.max_hitch_angle:
+                return False
+            exact |= phi > self._safe[i]
+        if not exact and self.n_trailers > 1:
+            poses = self.poses_one(state)
+            circles = []
+            for body, (px, py, pyaw) in zip(self.bodies, poses, strict=True):
+                r = body.rectangle
+                cx, cy = 0.5 * (r.xmin + r.xmax), 0.5 * (r.ymin + r.ymax)
+                c, sn = math.cos(pyaw), math.sin(pyaw)
+                circles.append((px + c * cx - sn * cy, py + sn * cx + c * cy,
+                                0.5 * math.hypot(r.xmax - r.xmin, r.ymax - r.ymin)))
+            for i in range(len(circles)):
+                for j in range(i + 2, len(circles)):
+                    (ax, ay, ar), (bx, by, br) = circles[i], circles[j]
+                    if math.hypot(ax - bx, ay - by) <= ar + br + 1e-9:
+                        exact = True
+        if not exact:
+            return True
+        return bool(self.configuration_valid(np.asarray(state, dtype=float))[0])
 
     # --- helpers --------------------------------------------------------------------------
     def _states(self, states: ArrayLike) -> FloatArray:
