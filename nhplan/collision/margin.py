@@ -1,4 +1,9 @@
-"""Margins that make discrete collision checks of continuous motions exact."""
+"""Margins that make discrete collision checks of continuous motions exact.
+
+Rigid vehicles: :func:`rectangle_motion_margin`.  Articulated vehicles (a tractor pulling
+trailers): :func:`trailer_speed_bounds` and :func:`body_motion_margins`; the derivation is in
+the docstring of :func:`trailer_speed_bounds` and in DEVELOPERS.md ("Trailers").
+"""
 
 from __future__ import annotations
 
@@ -9,9 +14,16 @@ from numpy.typing import NDArray
 
 from nhplan.errors import InputError
 from nhplan.geometry import Rectangle
-from nhplan.vehicles import VehicleModel
+from nhplan.vehicles import CarWithTrailers, VehicleModel
 
-__all__ = ["motion_margin", "rectangle_motion_margin", "rigid_corners"]
+__all__ = [
+    "body_motion_margins",
+    "hitch_angle_margins",
+    "motion_margin",
+    "rectangle_motion_margin",
+    "rigid_corners",
+    "trailer_speed_bounds",
+]
 
 
 def _points_margin(points: NDArray[np.float64], min_turning_radius: float, step: float) -> float:
@@ -71,17 +83,125 @@ def rigid_corners(vehicle: VehicleModel) -> NDArray[np.float64]:
     return np.concatenate(out)
 
 
+def _check_step(step: float) -> float:
+    step = float(step)
+    if not (math.isfinite(step) and step > 0):
+        raise InputError(f"must be > 0, got {step}", field="step")
+    return step
+
+
+def _spectral_norm(a: float, c: float) -> float:
+    """Largest singular value of the matrix ``[[1, a], [0, c]]``."""
+    # sigma_max^2 is the larger eigenvalue of M^T M: trace 1 + a^2 + c^2, determinant c^2
+    t = 1.0 + a * a + c * c
+    det = c * c
+    return math.sqrt(0.5 * (t + math.sqrt(max(t * t - 4.0 * det, 0.0))))
+
+
+def trailer_speed_bounds(model: CarWithTrailers) -> tuple[float, ...]:
+    """Per trailer, the most any point of its body moves per metre of tractor arc (m/m).
+
+    Per metre of tractor arc the tractor's axle moves 1 m and turns by ``|k| <= 1 / r_min``.
+    Hitch ``i`` sits ``h`` along the tower's heading from the tower's axle, so it moves
+    ``|P_i'| = |v_{i-1} e_{i-1} + h w_{i-1} n_{i-1}|``; for the first hitch that is
+    ``S_1 = sqrt(1 + h_0^2 / r_min^2)``.  Trailer ``i``'s axle rolls without slip, so in its
+    frame the hitch velocity splits as ``P_i' = v_i e_i + d_i w_i n_i`` (``v_i`` the axle's
+    speed, ``w_i`` its yaw rate), i.e. ``(v_i, d_i w_i) = |P_i'| (cos b, sin b)`` for some
+    angle ``b`` set by the hitch angle.  Hence
+
+    * the next hitch, at ``h_i`` along trailer ``i``, moves with ``(v_i, h_i w_i)``:
+      ``|P_{i+1}'| <= |P_i'| max(1, |h_i| / d_i)``, giving ``S_{i+1} = S_i max(1, |h_i| / d_i)``;
+    * a body point ``q = (q_x, q_y)`` of trailer ``i`` (in its axle frame) moves with
+      ``(v_i - w_i q_y, w_i q_x) = |P_i'| A_q (cos b, sin b)``, ``A_q = [[1, -q_y/d_i],
+      [0, q_x/d_i]]``, at most ``S_i sigma_max(A_q)`` per metre.  ``sigma_max`` of a matrix
+      affine in ``q`` is convex in ``q``, so over the rectangle it is largest at a corner.
+
+    Every bound holds whatever the hitch angles (``b`` is taken at its worst).
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> [round(v, 4) for v in trailer_speed_bounds(vehicle("truck-trailer"))]
+    [1.1793]
+    """
+    r = float(model.min_turning_radius)
+    speed = math.sqrt(1.0 + (model.hitch_offset / r) ** 2)
+    out = []
+    for t in model.trailers:
+        d = t.length
+        out.append(speed * max(_spectral_norm(-qy / d, qx / d) for qx, qy in
+                               t.rectangle.corners()))
+        speed *= max(1.0, abs(t.hitch_offset) / d)
+    return tuple(out)
+
+
+def hitch_angle_margins(model: CarWithTrailers, step: float) -> tuple[float, ...]:
+    """Per hitch, how far its angle can change between checks ``step`` metres of arc apart.
+
+    The tractor turns at most ``1 / r_min`` per metre and trailer ``i`` at most ``S_i / d_i``
+    (its hitch's speed bound over its length; see :func:`trailer_speed_bounds`), so hitch angle
+    ``i`` changes at most ``step / 2`` times the sum of its two bodies' rates between a pose and
+    the nearer check.  A motion whose checked states keep ``|phi_i| <= limit_i - margin_i``
+    stays within the jackknife limits throughout; and since every preset's certified
+    self-collision-free angle exceeds its limit, free of self-collision too.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> [round(m, 4) for m in hitch_angle_margins(vehicle("truck-trailer"), 0.1)]
+    [0.016]
+    """
+    step = _check_step(step)
+    r = float(model.min_turning_radius)
+    speed = math.sqrt(1.0 + (model.hitch_offset / r) ** 2)
+    rates = [1.0 / r]
+    for t in model.trailers:
+        rates.append(speed / t.length)
+        speed *= max(1.0, abs(t.hitch_offset) / t.length)
+    return tuple(0.5 * step * (rates[i] + rates[i + 1]) for i in range(model.n_trailers))
+
+
+def body_motion_margins(vehicle: VehicleModel, step: float) -> tuple[float, ...]:
+    """Per body, the inflation that makes checks ``step`` metres of tractor arc apart exact.
+
+    Every pose between two checks is within ``step / 2`` of one of them, and every point of a
+    body moves at most its speed bound per metre (the tractor: :func:`rectangle_motion_margin`;
+    trailer ``i``: :func:`trailer_speed_bounds`), so each body lies within ``step / 2`` times
+    that bound of the same body at the nearer check.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> [round(m, 4) for m in body_motion_margins(vehicle("truck-trailer"), 0.1)]
+    [0.0782, 0.059]
+    >>> [round(m, 4) for m in body_motion_margins(vehicle("car"), 0.1)]
+    [0.0769]
+    """
+    step = _check_step(step)
+    if isinstance(vehicle, CarWithTrailers):
+        tractor = rectangle_motion_margin(vehicle.tractor.footprint,
+                                          vehicle.min_turning_radius, step)
+        return (tractor, *(0.5 * step * v for v in trailer_speed_bounds(vehicle)))
+    return (motion_margin(vehicle, step),)
+
+
 def motion_margin(vehicle: VehicleModel, step: float) -> float:
     """The margin that makes checking a motion of ``vehicle`` every ``step`` metres exact.
 
     See :func:`rectangle_motion_margin`; for a rigid vehicle of several bodies (a car with a
-    bull bar or a rack) the bound is taken over every body's corners.  Raises
-    :class:`~nhplan.errors.InputError` for articulated vehicles or a ``step`` that is not > 0.
+    bull bar or a rack) the bound is taken over every body's corners.  For an articulated
+    vehicle (:class:`~nhplan.vehicles.CarWithTrailers`; ``step`` is metres of tractor arc) it
+    is the largest of :func:`body_motion_margins`, since the checker grows every body by one
+    margin.  Raises :class:`~nhplan.errors.InputError` for a ``step`` that is not > 0.
 
     Examples
     --------
     >>> from nhplan.vehicles import vehicle
     >>> round(motion_margin(vehicle("tpcap"), 0.02), 4)
     0.0182
+    >>> round(motion_margin(vehicle("truck-trailer"), 0.1), 4)
+    0.0782
     """
+    if isinstance(vehicle, CarWithTrailers):
+        return max(body_motion_margins(vehicle, step))
     return _points_margin(rigid_corners(vehicle), float(vehicle.min_turning_radius), step)
