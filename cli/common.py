@@ -18,8 +18,7 @@ from typing import Any, BinaryIO
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.render.files import atomic_write
-from nhplan.vehicles import Car, load_vehicle
-from nhplan.vehicles.presets import require_car
+from nhplan.vehicles import Vehicle, load_vehicle
 
 __all__ = [
     "CMDLINE",
@@ -274,12 +273,12 @@ def for_cli(err: InputError) -> InputError:
     )
 
 
-def resolve_vehicle(spec: str | None) -> Car | None:
+def resolve_vehicle(spec: str | None) -> Vehicle | None:
     """The vehicle named by ``--vehicle`` (a preset name or a YAML file), or ``None``."""
     if spec is None:
         return None
     try:
-        return require_car(load_vehicle(spec), source=CMDLINE, field="--vehicle")
+        return load_vehicle(spec)
     except InputError as err:
         if err.source is None:
             raise InputError(err.message, source=CMDLINE, field="--vehicle") from None

@@ -19,7 +19,7 @@ from nhplan_cli.common import (
 )
 
 from nhplan.errors import InputError, NhplanError
-from nhplan.vehicles import Car
+from nhplan.vehicles import Vehicle
 from nhplan.world import World
 
 __all__ = ["add_parser", "run", "summary"]
@@ -55,7 +55,7 @@ def _fmt(v: float) -> str:
     return f"{v:.6g}"
 
 
-def summary(world: World, vehicle: Car | None) -> tuple[str, bool]:
+def summary(world: World, vehicle: Vehicle | None) -> tuple[str, bool]:
     """One summary line for ``world`` and whether its start and goal (if any) are free."""
     b = world.bounds
     parts = [
@@ -76,7 +76,10 @@ def summary(world: World, vehicle: Car | None) -> tuple[str, bool]:
         from nhplan.collision import CollisionChecker
 
         checker = CollisionChecker(world, vehicle)
-        free = np.asarray(checker.is_valid(np.array([p.as_array() for _, p in poses])))
+        from nhplan.vehicles.car import pose_states
+
+        states = pose_states(vehicle, np.array([p.as_array() for _, p in poses]))
+        free = np.asarray(checker.is_valid(states))
         for (name, pose), is_free in zip(poses, free, strict=True):
             state = f"({_fmt(pose.x)}, {_fmt(pose.y)}, {pose.yaw:.3f})"
             if is_free:

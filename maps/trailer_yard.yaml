@@ -1,36 +1,23 @@
-# A trailer docking yard: a warehouse along the north edge with loading docks (dividers 6 m
-# long, bays 3.7 m wide), semi-trailers docked at some bays and parked in the yard.
-# Trailers (articulated vehicles) come in a later issue: for now the yard ships with the
-# passenger car, which must reverse into the free dock bay at x = 32, nose out.
+# The semi-trailer's dock: the truck-trailer preset (tractor wheelbase 3.5 m, 3.0 m wide,
+# semi-trailer axle 8 m behind the kingpin over the tractor's rear axle) reverses its trailer
+# into a loading dock 12 m wide and 23 m deep (x = -6 .. 6, y = 0 .. 23) whose mouth opens onto
+# a 15 m deep yard (y = 23 .. 38).  It starts 18 m to the side of the dock, in the yard, heading
+# west with the trailer in line behind it; the goal faces out of the dock (north) with the
+# tractor's rear axle 12 m inside and the trailer in line, its axle 8 m deeper (y = 4), so the
+# whole trailer is inside the dock.  Warehouse blocks stand on both sides of the dock; a lamp
+# post and a barrier stand at the yard's far corners, out of the way.
 name: trailer_yard
 description: >-
-  Loading yard with docks; reverse into the free dock at x = 32 between dock dividers.
-  (Ships with the car preset until trailer vehicles exist.)
-bounds: [0, 0, 60, 40]
-vehicle: car
+  Reverse the semi-trailer into a 12 m wide, 23 m deep dock from 18 m to the side (start
+  heading west, goal facing out of the dock with the trailer deep inside).
+bounds: [-35, 0, 35, 38]
+vehicle: truck-trailer
 obstacles:
-  # warehouse building
-  - rectangle: {center: [30, 38], size: [44, 4]}
-  # dock dividers (0.3 m walls, y = 30 .. 36), bays 3.7 m wide between them
-  - rectangle: {center: [14, 33], size: [0.3, 6]}
-  - rectangle: {center: [18, 33], size: [0.3, 6]}
-  - rectangle: {center: [22, 33], size: [0.3, 6]}
-  - rectangle: {center: [26, 33], size: [0.3, 6]}
-  - rectangle: {center: [30, 33], size: [0.3, 6]}
-  - rectangle: {center: [34, 33], size: [0.3, 6]}
-  - rectangle: {center: [38, 33], size: [0.3, 6]}
-  - rectangle: {center: [42, 33], size: [0.3, 6]}
-  - rectangle: {center: [46, 33], size: [0.3, 6]}
-  # semi-trailers (13.6 m x 2.5 m) docked at the bays x = 16, 20 and 44
-  - rectangle: {center: [16, 29.2], size: [2.5, 13.6]}
-  - rectangle: {center: [20, 29.2], size: [2.5, 13.6]}
-  - rectangle: {center: [44, 29.2], size: [2.5, 13.6]}
-  # trailers parked in the yard, one at an angle
-  - rectangle: {center: [12, 4], size: [13.6, 2.5]}
-  - rectangle: {center: [30, 4], size: [13.6, 2.5]}
-  - rectangle: {center: [50, 9], size: [13.6, 2.5], yaw: 0.35}
-  # a guard hut and a lamp post
-  - rectangle: {center: [3, 36], size: [3, 3]}
-  - circle: {center: [38, 16], radius: 0.4}
-start: [3.0, 15.0, 0.0]
-goal: [32.0, 34.8, -1.5707963]
+  # warehouses either side of the dock (its walls are their faces at x = -6 and x = 6)
+  - rectangle: {center: [-20.5, 11.5], size: [29, 23]}
+  - rectangle: {center: [20.5, 11.5], size: [29, 23]}
+  # a lamp post and a barrier at the yard's far corners
+  - circle: {center: [-33, 36], radius: 0.4}
+  - rectangle: {center: [33.5, 25.0], size: [1.0, 2.0]}
+start: [18.0, 34.0, 3.14159265358979]
+goal: [0.0, 12.0, 1.5707963267949]

@@ -234,6 +234,14 @@ VEHICLE = (
     b"  rear_overhang: 0.85\n  max_steer_deg: 34.4\n  max_speed: 2.0\n"
 )
 VEHICLE_PRESET = b"preset: tpcap\nmin_turning_radius: 3.2\nname: tpcap-wide\n"
+VEHICLE_TRAILERS = (
+    b"# a car with two trailers, written out\n"
+    b"vehicle:\n  name: rig\n  tractor: {preset: car, width: 1.9}\n  hitch_offset: -1.0\n"
+    b"  trailers:\n    - {length: 2.3, width: 1.6, front: 1.2, rear: 1.2, hitch_offset: -1.5,"
+    b" max_hitch_angle_deg: 60}\n"
+    b"    - {length: 2.0, width: 1.5, front: 1.0, rear: 1.0, max_hitch_angle: 1.0}\n"
+)
+VEHICLE_TRAILER_PRESET = b"preset: truck-trailer\nhitch_offset: -0.4\n"
 
 
 def _world_yaml(work: Path, index: int, blob: bytes) -> None:
@@ -309,7 +317,8 @@ scen_case = st.tuples(
     lines_any(SCEN_BYTES, b"\t"), st.one_of(st.none(), st.none(), lines_any(MAP_BYTES, b" "))
 )
 tpcap_case = st.sampled_from(TPCAP_BYTES).flatmap(lambda d: lines_any(d, b","))
-vehicle_case = st.sampled_from([VEHICLE, VEHICLE_PRESET]).flatmap(yaml_any)
+vehicle_case = st.sampled_from(
+    [VEHICLE, VEHICLE_PRESET, VEHICLE_TRAILERS, VEHICLE_TRAILER_PRESET]).flatmap(yaml_any)
 
 
 def _run_world(work: Path, case: tuple[int, bytes]) -> None:
@@ -364,7 +373,7 @@ def test_the_real_files_load(work: Path) -> None:
         assert nhplan.load_world(p).grid is not None
     assert len(nhplan.load_scenarios(KEI / "random-32-32-10-random-1.scen")) > 1
     assert nhplan.load_world(TPCAP / "Case1.csv").start is not None
-    for blob in (VEHICLE, VEHICLE_PRESET):
+    for blob in (VEHICLE, VEHICLE_PRESET, VEHICLE_TRAILERS, VEHICLE_TRAILER_PRESET):
         p = work / "van.yaml"
         p.write_bytes(blob)
         car = nhplan.load_vehicle(p)

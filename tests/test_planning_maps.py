@@ -11,6 +11,8 @@ import pytest
 import nhplan
 from nhplan import Car, Pose, Status
 from nhplan.collision import CollisionChecker
+from nhplan.planning.planner import vehicle_kind
+from nhplan.planning.registry import SPECS
 
 REPO = Path(__file__).resolve().parents[1]
 EXTERNAL = REPO / "data"
@@ -39,6 +41,14 @@ def test_shipped_maps_exist() -> None:
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_every_shipped_map(path: Path) -> None:
     world = nhplan.load_world(path)
+    assert world.vehicle is not None
+    kind = vehicle_kind(world.vehicle)
+    if kind not in SPECS["rrtconnect"].vehicles:
+        # articulated worlds: planned by the planners that declare them (their own tests);
+        # rrtconnect must refuse them in one clear error, not plan a car
+        with pytest.raises(nhplan.InputError, match=f"does not plan for {kind} vehicles"):
+            nhplan.plan(world, planner="rrtconnect", time_limit=1.0, seed=1)
+        return
     r = nhplan.plan(world, planner="rrtconnect", time_limit=8.0, seed=1, simplify=True)
     verified(r)
     assert r.vehicle == world.vehicle

@@ -29,12 +29,14 @@ from nhplan.tracking import SimulationConfig, make_controller, simulate
 MAPS = Path(__file__).resolve().parents[1] / "maps"
 
 CONTROLLERS = ["pid", "pure-pursuit", "stanley", "lqr", "mpc"]
-MAP_NAMES = sorted(p.stem for p in MAPS.glob("*.yaml"))
+#: Tracking drives cars: the worlds whose vehicle pulls trailers are left out.
+MAP_NAMES = sorted(p.stem for p in MAPS.glob("*.yaml")
+                   if isinstance(nhplan.load_world(p).vehicle, nhplan.Car))
 
-#: Cells that met every criterion when this was written (trailer_yard-lqr and
+#: Cells that met every criterion when this was written (loading_yard-lqr and
 #: bay_parking-stanley are borderline: they pass or touch by a few millimetres depending on
 #: the plan, so they stay xfail).
-PASSING = {("maze", "pid"), ("maze", "stanley"), ("maze", "lqr"), ("trailer_yard", "pid")}
+PASSING = {("maze", "pid"), ("maze", "stanley"), ("maze", "lqr"), ("loading_yard", "pid")}
 
 
 @functools.cache

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from nhplan.errors import InputError
 from nhplan.geometry import Rectangle, finite_float
 
-__all__ = ["Body", "Car", "VehicleModel"]
+__all__ = ["Body", "Car", "VehicleModel", "pose_states"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -343,3 +343,20 @@ class Car:
             "max_steer": self.max_steer,
             "min_turning_radius": self.min_turning_radius,
         }
+
+
+def pose_states(vehicle: VehicleModel, poses: ArrayLike) -> NDArray[np.float64]:
+    """States ``(n, len(state_names))`` for poses ``(n, 3)``: any further state (a trailer's
+    heading) equal to the pose's yaw, i.e. a car with trailers standing in line.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> pose_states(vehicle("car-trailer"), [[1.0, 2.0, 0.5]]).tolist()
+    [[1.0, 2.0, 0.5, 0.5]]
+    >>> pose_states(vehicle("car"), [1.0, 2.0, 0.5]).tolist()
+    [[1.0, 2.0, 0.5]]
+    """
+    p = np.asarray(poses, dtype=float).reshape(-1, 3)
+    extra = len(vehicle.state_names) - 3
+    return np.concatenate([p, np.repeat(p[:, 2:3], extra, axis=1)], axis=1)

@@ -8,10 +8,11 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from nhplan._input import YamlDoc, check_number, describe, read_yaml
+from nhplan._input import FieldPath, YamlDoc, check_number, describe, read_yaml
 from nhplan.errors import InputError
 from nhplan.limits import Limits, resolve
 from nhplan.vehicles.car import Car
+from nhplan.vehicles.trailer_spec import articulated, is_articulated, number_paths, parse_field
 from nhplan.vehicles.trailers import CarWithTrailers, Trailer
 
 __all__ = [
@@ -20,6 +21,7 @@ __all__ = [
     "PRESETS",
     "TRAILER_PRESETS",
     "Vehicle",
+    "check_vehicle_numbers",
     "load_vehicle",
     "require_car",
     "vehicle",
@@ -138,6 +140,12 @@ def vehicle(spec: str | Mapping[str, Any] | Vehicle, *, source: str | None = Non
             field="vehicle",
         )
     params: dict[str, Any] = dict(spec)
+    if is_articulated(params, TRAILER_PRESETS):
+        return articulated(
+            params, source=source, preset_lookup=TRAILER_PRESETS.get,
+            car_of=lambda s: require_car(vehicle(s, source=source), source=source,
+                                         field="vehicle.tractor"),
+        )
     unknown = sorted(str(k) for k in params if k not in KEYS)
     if unknown:
         raise InputError(
@@ -297,12 +305,13 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Vehicle:
         return vehicle(text_spec)  # raises the 'unknown preset' error
     doc = read_yaml(path, limits=resolve(limits), error=InputError)
     data = doc.data
-    prefix: tuple[str, ...] = ()
+    prefix: FieldPath = ()
     if isinstance(data, Mapping) and "vehicle" in data and len(data) == 1:
         data = data["vehicle"]
         prefix = ("vehicle",)
     if not isinstance(data, Mapping):
-        doc.fail(f"a vehicle file must be a mapping of Car fields, got {describe(data)}", prefix)
+        doc.fail(f"a vehicle file must be a mapping of Car fields (or a car with trailers), "
+                 f"got {describe(data)}", prefix)
     car = _vehicle_from_doc(doc, data, prefix)
     if "name" not in data and set(data) != {"preset"}:
         # The file's own vehicle (a preset with overrides, or all fields): named after the file.
@@ -310,16 +319,37 @@ def load_vehicle(spec: str | Path, *, limits: Limits | None = None) -> Vehicle:
     return car
 
 
-def _vehicle_from_doc(
-    doc: YamlDoc, data: Mapping[str, Any], prefix: tuple[str, ...]
-) -> Vehicle:
+def check_vehicle_numbers(doc: YamlDoc, data: Mapping[str, Any], prefix: FieldPath) -> None:
+    """Check the type and magnitude of every numeric vehicle field, with its line.
+
+    Examples
+    --------
+    >>> from nhplan._input import read_yaml
+    >>> doc = read_yaml(Path("v.yaml"), "trailers:\\n  - {length: yes}\\n", error=InputError)
+    >>> check_vehicle_numbers(doc, doc.data, ())
+    Traceback (most recent call last):
+    ...
+    nhplan.errors.InputError: v.yaml:2: field 'trailers[0].length': must be a number, got ...True
+    """
     for key in NUMBER_KEYS:  # type and magnitude, with the line of the field
         if key in data:
             doc.number((*prefix, key))
+    if isinstance(data, Mapping) and is_articulated(data, TRAILER_PRESETS):
+        for path in number_paths(data):
+            doc.number((*prefix, *path))
+        tractor = data.get("tractor")
+        if isinstance(tractor, Mapping):
+            for key in NUMBER_KEYS:
+                if key in tractor:
+                    doc.number((*prefix, "tractor", key))
+
+
+def _vehicle_from_doc(doc: YamlDoc, data: Mapping[str, Any], prefix: FieldPath) -> Vehicle:
+    check_vehicle_numbers(doc, data, prefix)
     try:
         return vehicle(data, source=doc.source)
     except InputError as err:
-        path: tuple[str, ...] = prefix
+        path: FieldPath = prefix
         if err.field and err.field.startswith("vehicle."):
-            path = (*prefix, err.field.split(".", 1)[1])
+            path = (*prefix, *parse_field(err.field.split(".", 1)[1]))
         doc.fail(err.message, path)

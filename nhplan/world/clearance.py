@@ -60,7 +60,7 @@ class Conflict:
 
 
 def footprint(vehicle: Car | VehicleModel, pose: Pose) -> BaseGeometry:
-    """The union of the vehicle's body rectangles at ``pose`` (extra states 0).
+    """The union of the vehicle's body rectangles at ``pose`` (trailers in line).
 
     Examples
     --------
@@ -68,9 +68,9 @@ def footprint(vehicle: Car | VehicleModel, pose: Pose) -> BaseGeometry:
     >>> round(footprint(vehicle("car"), Pose(0, 0)).area, 2)
     8.1
     """
-    state = np.zeros(len(vehicle.state_names))
-    state[:3] = (pose.x, pose.y, pose.yaw)
-    poses = np.asarray(vehicle.body_poses(state[None, :]), dtype=float)
+    from nhplan.vehicles.car import pose_states
+
+    poses = np.asarray(vehicle.body_poses(pose_states(vehicle, pose.as_array())), dtype=float)
     rects = [
         shapely.Polygon(rectangle_corners(poses[:, b], body.rectangle)[0])
         for b, body in enumerate(vehicle.bodies)

@@ -13,7 +13,7 @@ from shapely.geometry.base import BaseGeometry
 
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
-from nhplan.vehicles import Car
+from nhplan.vehicles import Vehicle
 
 __all__ = ["Bounds", "OccupancyGrid", "World"]
 
@@ -245,7 +245,7 @@ class World:
     obstacles: tuple[BaseGeometry, ...] = ()
     start: Pose | None = None
     goal: Pose | None = None
-    vehicle: Car | None = None
+    vehicle: Vehicle | None = None
     grid: OccupancyGrid | None = None
     source: str | None = None
     format: str = "python"

@@ -29,8 +29,9 @@ from shapely.validation import explain_validity
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.limits import Limits, limit_error, resolve
-from nhplan.vehicles import Car, load_vehicle, vehicle
-from nhplan.vehicles.presets import NUMBER_KEYS, require_car
+from nhplan.vehicles import Vehicle, load_vehicle, vehicle
+from nhplan.vehicles.presets import check_vehicle_numbers
+from nhplan.vehicles.trailer_spec import parse_field
 from nhplan.world.io._common import FieldPath, YamlDoc, describe, read_yaml
 from nhplan.world.model import Bounds, World
 
@@ -202,7 +203,7 @@ def _pose(doc: YamlDoc, key: str, bounds: Bounds) -> Pose:
     return Pose(x, y, yaw)
 
 
-def _vehicle(doc: YamlDoc, limits: Limits) -> Car:
+def _vehicle(doc: YamlDoc, limits: Limits) -> Vehicle:
     spec = doc.data["vehicle"]
     if not isinstance(spec, (str, Mapping)):
         doc.fail(f"must be a preset name or a mapping, got {describe(spec)}", ("vehicle",))
@@ -213,17 +214,15 @@ def _vehicle(doc: YamlDoc, limits: Limits) -> Car:
         if not vpath.is_file():
             doc.fail(f"vehicle file not found: {vpath}", ("vehicle",))
         try:
-            return require_car(load_vehicle(vpath, limits=limits), source=doc.source)
+            return load_vehicle(vpath, limits=limits)
         except InputError as err:  # name this file and field, then the vehicle file's error
             doc.fail_referenced(err, ("vehicle",))
     if isinstance(spec, Mapping):
-        for key in NUMBER_KEYS:  # type and magnitude, with the line of the field
-            if key in spec:
-                doc.number(("vehicle", key))
+        check_vehicle_numbers(doc, spec, ("vehicle",))
     try:
-        return require_car(vehicle(spec, source=doc.source), source=doc.source)
+        return vehicle(spec, source=doc.source)
     except InputError as err:
         sub: FieldPath = ("vehicle",)
         if err.field and err.field.startswith("vehicle.") and isinstance(spec, Mapping):
-            sub = ("vehicle", err.field.split(".", 1)[1])
+            sub = ("vehicle", *parse_field(err.field.split(".", 1)[1]))
         doc.fail(err.message, sub)
