@@ -11,7 +11,11 @@ tangency are estimated from consecutive states alone.  A path passes when
   of the heading and as the turning of the trace itself (the direction of motion);
 * the motion is tangent to the heading (no sideways motion) and agrees with ``directions``;
 * consecutive states are at most ``max_spacing`` (0.05 m) apart;
-* the first and last states equal the start and goal.
+* the first and last states equal the start and goal;
+* for a car with trailers (:mod:`nhplan.verify_articulated`): the bodies are placed from the
+  vehicle's published hitch geometry, not by the model, and every body is checked as above;
+  each hitch angle stays within its limit, the model's bodies meet at the hitches (1e-6 m),
+  and no trailer axle slips sideways.  Curvature and sideways checks apply to the tractor.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.vehicles import VehicleModel
+from nhplan.verify_articulated import articulated_checks, hitches_of, place_bodies
 from nhplan.world import World
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -44,6 +49,9 @@ VIOLATION_NAMES: tuple[str, ...] = (
     "gap",
     "start",
     "goal",
+    "hitch_angle",
+    "hitch",
+    "slip",
 )
 
 
@@ -270,17 +278,25 @@ def verify(
     empty = np.zeros(0, dtype=np.intp)
 
     # --- collision and bounds, at a fine resolution --------------------------------------
-    reach = max(
-        math.hypot(max(abs(b.rectangle.xmin), abs(b.rectangle.xmax)),
-                   max(abs(b.rectangle.ymin), abs(b.rectangle.ymax)))
-        for b in vehicle.bodies
-    )
-    # Trailer bodies swing with the hitch angles, farther from the lead reference point.
-    reach *= len(vehicle.bodies)
+    hitches = hitches_of(vehicle) if len(names) > 3 else None
+    if hitches is not None:
+        # each heading moves the points of the bodies after it by at most the chain's length
+        # per radian; the headings change one after another in the worst case
+        reach = hitches.reach * (len(names) - 2)
+    else:
+        reach = max(
+            math.hypot(max(abs(b.rectangle.xmin), abs(b.rectangle.xmax)),
+                       max(abs(b.rectangle.ymin), abs(b.rectangle.ymax)))
+            for b in vehicle.bodies
+        )
+        reach *= len(vehicle.bodies)
     dense, owner = _densify(arr, check_step, reach)
-    body_poses = np.asarray(vehicle.body_poses(dense), dtype=float).reshape(
-        len(dense), len(vehicle.bodies), 3
-    )
+    if hitches is not None:
+        body_poses = place_bodies(hitches, dense)
+    else:
+        body_poses = np.asarray(vehicle.body_poses(dense), dtype=float).reshape(
+            len(dense), len(vehicle.bodies), 3
+        )
     hit = np.zeros(len(dense), dtype=bool)
     out = np.zeros(len(dense), dtype=bool)
     b = world.bounds
@@ -364,13 +380,24 @@ def verify(
         for key in ("curvature", "sideways", "gear", "gap"):
             idx[key] = empty
 
+    if hitches is not None:
+        model_poses = np.asarray(vehicle.body_poses(arr), dtype=float)
+        idx.update(articulated_checks(hitches, arr, model_poses, dense, owner,
+                                      slip_tolerance=sideways_tolerance))
+    else:
+        for key in ("hitch_angle", "hitch", "slip"):
+            idx[key] = empty
+
     # --- endpoints --------------------------------------------------------------------------
     def off(state: NDArray[np.float64], pose: Any, dp_tol: float, dy_tol: float) -> bool:
         if pose is None:
             return False
-        p = np.asarray(list(pose), dtype=np.float64).reshape(-1)[:3]
+        full = np.asarray(list(pose), dtype=np.float64).reshape(-1)
+        p = full[:3]
         dp = math.hypot(state[0] - p[0], state[1] - p[1])
         dy = abs(float(_wrap(np.array([state[2] - p[2]]))[0]))
+        if len(full) > 3 and len(full) == len(state):  # trailer headings given too
+            dy = max(dy, float(np.max(np.abs(_wrap(state[3:] - full[3:])))))
         return dp > dp_tol or dy > dy_tol
 
     def off_goal(state: NDArray[np.float64], pose: Any) -> bool:
