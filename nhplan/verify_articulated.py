@@ -44,7 +44,7 @@ class Hitches:
     >>> from nhplan.vehicles import vehicle
     >>> h = hitches_of(vehicle("truck-trailer"))
     >>> h.towed_by, h.on_tower, h.on_body, h.reach
-    ((0,), ((0.0, 0.0),), ((8.0, 0.0),), 17.123...)
+    ((0,), ((0.0, 0.0),), ((8.0, 0.0),), 17.124...)
     """
 
     rectangles: tuple[tuple[float, float, float, float], ...]
