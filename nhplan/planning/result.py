@@ -63,7 +63,8 @@ def _float(x: float | None) -> float | None:
 
 
 def vehicle_dict(vehicle: VehicleModel) -> dict[str, Any]:
-    """The JSON description of any vehicle model: its parameters and every body's rectangle.
+    """The JSON description of any vehicle model: its parameters and every body's rectangle
+    (with, for a car with trailers, each body's hitch geometry from its ``to_dict``).
 
     Examples
     --------
@@ -71,6 +72,8 @@ def vehicle_dict(vehicle: VehicleModel) -> dict[str, Any]:
     >>> d = vehicle_dict(vehicle("car"))
     >>> d["name"], len(d["bodies"])
     ('car', 1)
+    >>> vehicle_dict(vehicle("truck-trailer"))["bodies"][1]["hitch_on_body"]
+    [8.0, 0.0]
     """
     out: dict[str, Any] = {}
     to_dict = getattr(vehicle, "to_dict", None)
@@ -78,7 +81,11 @@ def vehicle_dict(vehicle: VehicleModel) -> dict[str, Any]:
         out.update(to_dict())
     out["name"] = vehicle.name
     out["min_turning_radius"] = float(vehicle.min_turning_radius)
-    out["bodies"] = [{"name": b.name, "rectangle": b.rectangle.as_list()} for b in vehicle.bodies]
+    given = out.get("bodies")
+    bodies = [{"name": b.name, "rectangle": b.rectangle.as_list()} for b in vehicle.bodies]
+    if isinstance(given, list) and len(given) == len(bodies):
+        bodies = [{**g, **b} for g, b in zip(given, bodies, strict=True)]
+    out["bodies"] = bodies
     return out
 
 
@@ -398,6 +405,9 @@ class Result:
             "cusp_indices": self.cusp_indices.tolist(),
             "segments": [seg.to_dict() for seg in self.segments],
         }
+        hitch_angles = getattr(self.vehicle, "hitch_angles", None)
+        if callable(hitch_angles) and len(traj.states):
+            out["hitch_angles"] = np.asarray(hitch_angles(traj.states), dtype=float).tolist()
         if traj.times is not None:
             out["times"] = np.asarray(traj.times, dtype=float).tolist()
         if traj.controls is not None:

@@ -352,8 +352,8 @@ def draw_pose(
     ax = _axes(ax, None)
     p = Pose.of(pose)
     if vehicle is not None:
-        if state is None:  # extra state variables (hitch angles) default to 0: bodies in line
-            st = np.zeros(len(vehicle.state_names))
+        if state is None:  # further headings (trailers) default to the pose's: bodies in line
+            st = np.full(len(vehicle.state_names), p.yaw)
             st[:3] = (p.x, p.y, p.yaw)
         else:
             st = np.asarray(state, dtype=float)

@@ -320,10 +320,11 @@ def _draw_invalid(result: Result, pose: Pose, ax: Axes) -> None:
     from nhplan.world.clearance import footprint_conflicts
 
     which = "start" if result.status.value == "invalid_start" else "goal"
-    draw_footprints(result.vehicle, np.array([pose.x, pose.y, pose.yaw]), ax,
+    state = np.full(len(result.vehicle.state_names), pose.yaw)  # trailers in line
+    state[:3] = (pose.x, pose.y, pose.yaw)
+    draw_footprints(result.vehicle, state, ax,
                     color=COLORS["violation"], fill=True, alpha=0.45, lw=0, zorder=6)
-    draw_footprints(result.vehicle, np.array([pose.x, pose.y, pose.yaw]), ax,
-                    color=COLORS["violation"], lw=2.0, zorder=6)
+    draw_footprints(result.vehicle, state, ax, color=COLORS["violation"], lw=2.0, zorder=6)
     conflicts = footprint_conflicts(result.world, result.vehicle, pose)
     for c in conflicts:
         draw_geometry(c.overlap, ax, color=COLORS["overlap"], hatch="xxxx", zorder=7)
