@@ -31,7 +31,9 @@ from nhplan.planning.problem import (
     PoseLike,
     Problem,
     as_vehicle,
+    goal_state,
     kinodynamic_goal,
+    start_state,
 )
 from nhplan.planning.registry import PlannerSpec, check_config, resolve
 from nhplan.planning.result import Result, Status
@@ -255,7 +257,7 @@ class Planner:
     ) -> tuple[PlannerConfig, Outcome | None]:
         """Check start and goal: invalid ones end the call; ones closer to an obstacle than the
         backend's check margin shrink its check step (and so the margin) until they clear."""
-        ends = np.array([local.start.as_array(), local.goal.pose.as_array()])
+        ends = np.array([start_state(local), goal_state(local)])
         required = config.margin or 0.0
         margins_of = getattr(backend, "margins", None)
         if margins_of is not None and self._ends_clear(margins_of(self.vehicle, config), ends):

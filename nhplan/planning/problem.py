@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from nhplan.errors import InputError
 from nhplan.geometry import Pose, wrap_angle
-from nhplan.vehicles import VehicleModel
+from nhplan.vehicles import CarWithTrailers, VehicleModel
 from nhplan.world import World
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -27,12 +27,19 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = [
     "DEFAULT_KINODYNAMIC_TOLERANCE",
+    "DEFAULT_TRAILER_TOLERANCE",
     "GoalRegion",
     "PlannerConfig",
     "Problem",
     "as_vehicle",
+    "goal_state",
     "kinodynamic_goal",
+    "split_state",
+    "start_state",
 ]
+
+#: Heading tolerance (rad) of every trailer at the goal when none is given (about 5.7 degrees).
+DEFAULT_TRAILER_TOLERANCE = 0.1
 
 PoseLike = Pose | ArrayLike
 
@@ -42,6 +49,27 @@ def _pose(value: PoseLike, name: str) -> Pose:
         return value if isinstance(value, Pose) else Pose.of(value)
     except InputError as err:
         raise InputError(err.message, field=name) from None
+
+
+def split_state(value: PoseLike, name: str) -> tuple[Pose, tuple[float, ...]]:
+    """A pose and the trailer headings after it: ``(x, y, yaw[, yaw_1, ...])``.
+
+    Examples
+    --------
+    >>> split_state((1, 2, 0.5, 0.25), "goal")
+    (Pose(x=1.0, y=2.0, yaw=0.5), (0.25,))
+    """
+    if isinstance(value, Pose):
+        return value, ()
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or len(arr) <= 3:
+        return _pose(value, name), ()
+    if not np.all(np.isfinite(arr)):
+        raise InputError("must be finite numbers", field=name)
+    return Pose.of(arr[:3]), tuple(float(v) for v in arr[3:])
 
 
 def _tolerance(value: float, name: str) -> float:
@@ -74,11 +102,21 @@ class GoalRegion:
         Optional region for the reference point (as CommonRoad goal shapes give).
     heading_interval
         Optional ``(low, high)`` heading interval (rad), walked counter-clockwise from ``low``.
+    trailer_headings
+        A car with trailers: each trailer's goal heading; ``None`` means in line with the
+        tractor (``pose.yaw``).  Ignored for rigid vehicles.
+    trailer_tolerance
+        Largest difference (rad) of each trailer's heading from its goal heading.
 
     Examples
     --------
     >>> g = GoalRegion(Pose(10, 5, 0), position_tolerance=0.5, heading_tolerance=0.1)
     >>> g.contains([[10.3, 5.0, 0.05], [10.0, 5.0, 0.5]]).tolist()
+    [True, False]
+
+    With a trailer, its heading (the fourth column) counts too:
+
+    >>> g.contains([[10.0, 5.0, 0.0, 0.05], [10.0, 5.0, 0.0, 0.3]]).tolist()
     [True, False]
     """
 
@@ -87,9 +125,19 @@ class GoalRegion:
     heading_tolerance: float = 0.0
     polygon: BaseGeometry | None = None
     heading_interval: tuple[float, float] | None = None
+    trailer_headings: tuple[float, ...] | None = None
+    trailer_tolerance: float = DEFAULT_TRAILER_TOLERANCE
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "pose", _pose(self.pose, "goal"))
+        object.__setattr__(self, "trailer_tolerance",
+                           _tolerance(self.trailer_tolerance, "goal_tolerance.trailer"))
+        if self.trailer_headings is not None:
+            heads = tuple(float(v) for v in self.trailer_headings)
+            if not heads or not all(math.isfinite(v) for v in heads):
+                raise InputError("must be one finite heading per trailer",
+                                 field="goal.trailer_headings")
+            object.__setattr__(self, "trailer_headings", heads)
         object.__setattr__(
             self, "position_tolerance",
             _tolerance(self.position_tolerance, "goal_tolerance.position"),
@@ -142,6 +190,14 @@ class GoalRegion:
             ok = (s[:, 2] - lo) % (2 * math.pi) <= width + eps
         else:
             ok = np.abs(wrap_angle(s[:, 2] - self.pose.yaw)) <= self.heading_tolerance + eps
+        if s.shape[1] > 3:
+            heads = np.asarray(self.trailer_headings if self.trailer_headings is not None
+                               else [self.pose.yaw] * (s.shape[1] - 3), dtype=float)
+            if len(heads) != s.shape[1] - 3:
+                raise InputError(f"{len(heads)} trailer headings for {s.shape[1] - 3} trailers",
+                                 field="goal.trailer_headings")
+            off = np.abs(wrap_angle(s[:, 3:] - heads[None]))
+            ok &= np.all(off <= self.trailer_tolerance + eps, axis=1)
         return np.asarray(inside & ok, dtype=bool)
 
     def to_dict(self) -> dict[str, Any]:
@@ -161,6 +217,10 @@ class GoalRegion:
             out["polygon"] = [list(map(float, c)) for c in self.polygon.exterior.coords]
         if self.heading_interval is not None:
             out["heading_interval"] = list(self.heading_interval)
+        if self.trailer_headings is not None:
+            out["trailer_headings"] = list(self.trailer_headings)
+        if self.trailer_headings is not None or self.trailer_tolerance != DEFAULT_TRAILER_TOLERANCE:
+            out["trailer"] = self.trailer_tolerance
         return out
 
 
@@ -208,6 +268,8 @@ class Problem:
     vehicle: VehicleModel
     start: Pose
     goal: GoalRegion
+    #: A car with trailers: the trailers' start headings (empty: in line with the tractor).
+    start_trailers: tuple[float, ...] = ()
 
     @classmethod
     def create(
@@ -228,7 +290,9 @@ class Problem:
         vehicle
             A vehicle model or a preset name.
         start, goal
-            Poses ``(x, y, yaw)``; ``goal`` may be a :class:`GoalRegion`.
+            Poses ``(x, y, yaw)``, for a car with trailers optionally followed by the trailers'
+            headings (``(x, y, yaw, yaw_1, ...)``; without them the trailers are in line);
+            ``goal`` may be a :class:`GoalRegion`.
         goal_tolerance
             ``(position m, heading rad)`` around a goal pose.
 
@@ -247,7 +311,14 @@ class Problem:
         if not isinstance(world, World):
             raise InputError(f"expected a World, got {type(world).__name__}", field="world")
         veh = as_vehicle(vehicle, world)
-        s = _pose(start, "start") if start is not None else world.start
+        k = len(veh.state_names) - 3
+        trailers: tuple[float, ...] = ()
+        s = world.start
+        if start is not None:
+            s, trailers = split_state(start, "start")
+        if trailers and len(trailers) != k:
+            raise InputError(f"gives {len(trailers)} trailer headings, the vehicle has {k} "
+                             "trailers", field="start")
         if s is None:
             raise InputError("no start given and the world has none", field="start")
         if isinstance(goal, GoalRegion):
@@ -258,12 +329,18 @@ class Problem:
                     heading_tolerance=goal_tolerance[1],
                 )
         else:
-            g = _pose(goal, "goal") if goal is not None else world.goal
+            g, heads = split_state(goal, "goal") if goal is not None else (world.goal, ())
             if g is None:
                 raise InputError("no goal given and the world has none", field="goal")
+            if heads and len(heads) != k:
+                raise InputError(f"gives {len(heads)} trailer headings, the vehicle has {k} "
+                                 "trailers", field="goal")
             pos, head = goal_tolerance if goal_tolerance is not None else (0.0, 0.0)
-            region = GoalRegion(g, pos, head)
-        return cls(world, veh, s, region)
+            region = GoalRegion(g, pos, head, trailer_headings=heads or None)
+        if region.trailer_headings is not None and len(region.trailer_headings) != k:
+            raise InputError(f"gives {len(region.trailer_headings)} trailer headings, the "
+                             f"vehicle has {k} trailers", field="goal")
+        return cls(world, veh, s, region, trailers)
 
     def translated(self, dx: float, dy: float, world: World | None = None) -> Problem:
         """The same problem moved by ``(dx, dy)`` (to and from a local planning frame).
@@ -286,7 +363,50 @@ class Problem:
         goal = replace(g, pose=Pose(g.pose.x + dx, g.pose.y + dy, g.pose.yaw), polygon=polygon)
         start = Pose(self.start.x + dx, self.start.y + dy, self.start.yaw)
         moved = self.world.translated(dx, dy) if world is None else world
-        return Problem(moved, self.vehicle, start, goal)
+        return replace(self, world=moved, start=start, goal=goal)
+
+
+def start_state(problem: Problem) -> NDArray[np.float64]:
+    """The full start state: the pose, then the trailers' headings (in line if none given).
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> p = Problem.create(nhplan.World(nhplan.Bounds(0, 0, 50, 20)), "car-trailer",
+    ...                    (10, 5, 0.5), (30, 5, 0))
+    >>> start_state(p).tolist()
+    [10.0, 5.0, 0.5, 0.5]
+    """
+    pose = problem.start.as_array()
+    k = len(problem.vehicle.state_names) - 3
+    if k == 0:
+        return pose
+    if problem.start_trailers:
+        return np.concatenate([pose, np.asarray(problem.start_trailers, dtype=float)])
+    if not isinstance(problem.vehicle, CarWithTrailers):
+        raise InputError("a vehicle with more than a pose must be a CarWithTrailers",
+                         field="vehicle")
+    return np.asarray(problem.vehicle.in_line(pose[None]), dtype=float)[0]
+
+
+def goal_state(problem: Problem) -> NDArray[np.float64]:
+    """The goal pose and the trailers' goal headings (in line if none given).
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> p = Problem.create(nhplan.World(nhplan.Bounds(0, 0, 50, 20)), "car-trailer",
+    ...                    (10, 5, 0), (30, 5, 0, 0.2))
+    >>> goal_state(p).tolist()
+    [30.0, 5.0, 0.0, 0.2]
+    """
+    g = problem.goal
+    pose = g.pose.as_array()
+    k = len(problem.vehicle.state_names) - 3
+    if k == 0:
+        return pose
+    heads = g.trailer_headings if g.trailer_headings is not None else (g.pose.yaw,) * k
+    return np.concatenate([pose, np.asarray(heads, dtype=float)])
 
 
 #: Settings every planner accepts (they do not change what is planned, only how it is run).

@@ -183,12 +183,14 @@ SPECS: dict[str, PlannerSpec] = {
             description="Hybrid A*: lattice search with RS analytic expansion and an "
             "obstacle-aware heuristic, then RS shortcuts; made for parking",
             family="hybrid-astar", kind="geometric", metrics=("reeds_shepp",), anytime=True,
-            deterministic=True, symmetric_metric=False, vehicles=("car", "rigid"),
+            deterministic=True, symmetric_metric=False,
+            vehicles=("car", "rigid", "articulated"),
             settings=frozenset({"metric", "resolution", "margin", "simplify",
                                 "planner_options"}),
             options=frozenset({
                 "check_step", "fine_check_step", "polish_tries", "final_polish_tries",
                 "max_expansions", "weight", "xy_resolution", "yaw_bins", "portfolio",
+                "hitch_resolution", "articulated_portfolio",
             }),
             backend="nhplan.planning.hybrid.solver:BACKEND", isolated=False,
         ),

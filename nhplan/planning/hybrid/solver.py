@@ -160,6 +160,10 @@ class HybridAStar:
         >>> math.isclose(coarse, 0.3 + motion_margin(car, COARSE_STEP))
         True
         """
+        if len(vehicle.state_names) > 3:  # a car with trailers: its own bound
+            from nhplan.planning.hybrid.articulated_solver import articulated_margins
+
+            return articulated_margins(vehicle, config)
         coarse, fine = _steps(config)
         extra = config.margin or 0.0
         return (extra + motion_margin(vehicle, fine), extra + motion_margin(vehicle, coarse))
@@ -191,9 +195,10 @@ class HybridAStar:
 
         t0 = time.perf_counter()
         veh = problem.vehicle
-        if tuple(veh.state_names) != ("x", "y", "yaw"):
-            raise InputError("hybrid-astar plans for rigid vehicles (state x, y, yaw)",
-                             field="vehicle")
+        if len(veh.state_names) > 3:  # a car with trailers (hybrid/articulated.py)
+            from nhplan.planning.hybrid.articulated_solver import solve_articulated
+
+            return solve_articulated(problem, checkers, config, deadline)
         opts = config.planner_options
         check_step, fine_check_step = _steps(config)
         portfolio = _portfolio(config)
