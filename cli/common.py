@@ -37,6 +37,7 @@ __all__ = [
     "read_pose",
     "resolve_vehicle",
     "select_problem",
+    "split_trailers",
     "stdout_to_stderr",
     "write_bytes_atomic",
     "write_output",
@@ -69,6 +70,43 @@ def parse_pose(text: str, option: str, *, degrees: bool = False) -> Pose:
     True
     """
     return read_pose(text, option, degrees=degrees)[0]
+
+
+def split_trailers(text: str | None, option: str, *,
+                   degrees: bool = False) -> tuple[str | None, tuple[float, ...]]:
+    """Split ``"X,Y,YAW,YAW_1,..."`` into the pose's text and the trailers' headings (rad).
+
+    Each heading is read like the pose's yaw (degrees with ``degrees=True`` or a ``deg``
+    suffix).
+
+    >>> split_trailers("1,2,0,90deg", "--goal")
+    ('1,2,0', (1.5707963267948966,))
+    >>> split_trailers("1,2,0", "--goal")
+    ('1,2,0', ())
+    """
+    if text is None:
+        return None, ()
+    parts = [p.strip() for p in text.replace(" ", ",").split(",") if p.strip()]
+    if len(parts) <= 3:
+        return text, ()
+    heads = []
+    for i, part in enumerate(parts[3:], start=1):
+        low, unit = part.lower(), "degrees" if degrees else "radians"
+        for suffix, name in (("degrees", "degrees"), ("deg", "degrees"), ("°", "degrees"),
+                             ("radians", "radians"), ("rad", "radians")):
+            if low.endswith(suffix) and low != suffix:
+                low, unit = low[: -len(suffix)].strip(), name
+                break
+        try:
+            v = float(low)
+        except ValueError:
+            raise InputError(f"YAW_{i} is not a number: {part!r} (expected X,Y,YAW,YAW_1,...)",
+                             source=CMDLINE, field=option) from None
+        if not math.isfinite(v) or abs(v) > 1e6:
+            raise InputError(f"YAW_{i} must be finite, got {part!r}", source=CMDLINE,
+                             field=option)
+        heads.append(math.radians(v) if unit == "degrees" else v)
+    return ",".join(parts[:3]), tuple(heads)
 
 
 def read_pose(text: str, option: str, *, degrees: bool = False) -> tuple[Pose, str]:
@@ -164,7 +202,9 @@ def add_pose_options(p: argparse.ArgumentParser, *, problem_range: bool = False)
     p.add_argument("--start", metavar="X,Y,YAW",
                    help="start pose (m, m, rad; a yaw like 90deg is in degrees); "
                         "default: the map's")
-    p.add_argument("--goal", metavar="X,Y,YAW", help="goal pose, as --start; default: the map's")
+    p.add_argument("--goal", metavar="X,Y,YAW", help="goal pose, as --start; default: the map's"
+                   " (plan: a car with trailers takes X,Y,YAW,YAW_1,... for the trailers' "
+                   "headings, in line without them; --start too)")
     p.add_argument("--degrees", action="store_true",
                    help="read the yaw of --start and --goal in degrees (default: radians)")
     if problem_range:

@@ -18,6 +18,7 @@ from nhplan_cli.common import (
     positive_float,
     progress,
     resolve_vehicle,
+    split_trailers,
     stdout_to_stderr,
     write_bytes_atomic,
     write_output,
@@ -109,8 +110,9 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
     k.add_argument("--control-duration", metavar="MIN,MAX", help="steps a control is held")
     k.add_argument("--control-samples", type=int, metavar="K", help="controls per extension")
     k.add_argument("--tree-metric", metavar="NAME", help="se2, dubins or reeds_shepp")
-    k.add_argument("--goal-tolerance", metavar="M,RAD",
-                   help="goal region (kinodynamic default 0.5,0.2)")
+    k.add_argument("--goal-tolerance", metavar="M,RAD[,TRAILER_RAD]",
+                   help="goal region (kinodynamic default 0.5,0.2); a third value is every "
+                   "trailer's heading tolerance (default 0.1)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="planners --planner portfolio runs at once, one process each "
                    "(default: the cores, at most 4)")
@@ -167,6 +169,8 @@ _OPTIONS = {
     "goal_tolerance": "--goal-tolerance",
     "goal_tolerance.position": "--goal-tolerance",
     "goal_tolerance.heading": "--goal-tolerance",
+    "goal_tolerance.trailer": "--goal-tolerance",
+    "goal.trailer_headings": "--goal",
     "workers": "--workers",
 }
 
@@ -226,7 +230,14 @@ def run_plan(args: argparse.Namespace) -> int:
             tree_metric=args.tree_metric,
             workers=args.workers,
         )
-        tolerance = _pair(args.goal_tolerance, "--goal-tolerance", float)
+        degrees = bool(getattr(args, "degrees", False))
+        args.start, start_heads = split_trailers(args.start, "--start", degrees=degrees)
+        args.goal, goal_heads = split_trailers(args.goal, "--goal", degrees=degrees)
+        tol_text, trailer_tol = args.goal_tolerance, None
+        if tol_text is not None and tol_text.count(",") == 2:
+            tol_text, _, last = tol_text.rpartition(",")
+            trailer_tol = _pair(f"{last},0", "--goal-tolerance", float)[0]
+        tolerance = _pair(tol_text, "--goal-tolerance", float)
     except InputError as err:
         raise _as_option(err) from None
     if args.out is not None:
@@ -254,9 +265,19 @@ def run_plan(args: argparse.Namespace) -> int:
         raise _as_option(err) from None
     say(f"planning with {spec.name} over {resolved.metric} for up to {args.time:g} s "
         f"(seed {args.seed}, vehicle {vehicle.name}, r_min {vehicle.min_turning_radius:.3g} m)")
+    goal_arg: Any = goal
+    if goal_heads or trailer_tol is not None:
+        from nhplan.planning.problem import DEFAULT_TRAILER_TOLERANCE, GoalRegion
+
+        pos, head = tolerance if tolerance is not None else (0.0, 0.0)
+        goal_arg = GoalRegion(goal, pos, head, trailer_headings=goal_heads or None,
+                              trailer_tolerance=DEFAULT_TRAILER_TOLERANCE if trailer_tol is None
+                              else trailer_tol)
+        tolerance = None
+    start_arg: Any = (*start, *start_heads) if start_heads else start
     with stdout_to_stderr(args.verbose):  # OMPL's progress log goes to stdout otherwise
         try:
-            result = planner.plan(start, goal, goal_tolerance=tolerance)
+            result = planner.plan(start_arg, goal_arg, goal_tolerance=tolerance)
         except InputError as err:
             raise _as_option(err) from None
     if args.verbose:

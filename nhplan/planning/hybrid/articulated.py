@@ -99,6 +99,8 @@ class ArticulatedConfig:
 
 #: Searches run one after another: a greedy quick one, then finer and less greedy ones.
 ARTICULATED_PORTFOLIO: tuple[ArticulatedConfig, ...] = (
+    ArticulatedConfig(xy_resolution=2.0, yaw_bins=36, hitch_resolution=0.2, lengths=(2.0, 4.0),
+                      weight=3.0, max_expansions=3000),
     ArticulatedConfig(xy_resolution=1.5, yaw_bins=48, hitch_resolution=0.15, lengths=(1.5, 3.0),
                       weight=3.0, max_expansions=8000),
     ArticulatedConfig(weight=2.0, max_expansions=20000),

@@ -47,7 +47,7 @@ __all__ = ["articulated_margins", "solve_articulated"]
 FloatArray = NDArray[np.float64]
 
 #: Default (fine, coarse) check steps (m) along the tractor's path.
-FINE_STEP, COARSE_STEP = 0.02, 0.1
+FINE_STEP, COARSE_STEP = 0.05, 0.25
 _SEARCH_OPTIONS = ("max_expansions", "weight", "xy_resolution", "yaw_bins", "hitch_resolution")
 
 
