@@ -1,0 +1,188 @@
+"""Hybrid A* for cars with trailers: kernels, margins, heuristic terms, goals and planned paths.
+
+Every planned path is checked here independently of the planner: the trailer headings against
+the no-slip condition (each axle moves along its own heading), the hitch points coinciding, every
+hitch angle within its limit, and nhplan.verify (every body against the obstacles at 1 cm).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import nhplan
+from nhplan.collision.trailer_margin import articulated_bounds, articulated_motion_margin
+from nhplan.errors import InputError
+from nhplan.geometry import wrap_angle
+from nhplan.planning.hybrid._articulated_kernel import arc_rows, curve_ends
+from nhplan.planning.hybrid.articulated import TrailerGoal, arc_states, chain_geometry, curve_states
+from nhplan.planning.hybrid.articulated_solver import trailer_radii
+from nhplan.planning.problem import GoalRegion, Problem, goal_state, start_state
+from nhplan.vehicles import CarWithTrailers
+
+REPO = Path(__file__).resolve().parents[1]
+DOCK = REPO / "data" / "scenarios" / "trailer" / "dock_reverse_demo.yaml"
+PRESETS = ("car-trailer", "truck-trailer", "tug-2")
+
+
+def random_states(veh: CarWithTrailers, n: int, rng: np.random.Generator) -> np.ndarray:
+    pose = np.column_stack([rng.uniform(-5, 5, n), rng.uniform(-5, 5, n),
+                            rng.uniform(-math.pi, math.pi, n)])
+    s = veh.in_line(pose)
+    for i in range(veh.n_trailers):
+        s[:, 3 + i] = wrap_angle(s[:, 2 + i] - rng.uniform(-0.8, 0.8, n))
+    return s
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_kernel_matches_integrate_arc(name: str) -> None:
+    veh = nhplan.vehicle(name)
+    rng = np.random.default_rng(3)
+    s0 = random_states(veh, 12, rng)
+    offs, links = chain_geometry(veh)
+    for sign in (1.0, -1.0):
+        for kappa in (0.0, 1.0 / veh.min_turning_radius, -0.5 / veh.min_turning_radius):
+            ref = veh.integrate_arc(s0, sign, kappa, 3.7, 0.3)
+            fast = arc_rows(s0, np.full(12, sign), np.full(12, kappa), np.full(12, 3.7),
+                            ref.shape[0] - 1, offs, links)
+            assert fast.shape == ref.shape
+            err = np.abs(wrap_angle(fast - ref))
+            assert err.max() < 1e-12
+
+
+def test_curve_ends_match_dense_states() -> None:
+    veh = nhplan.vehicle("truck-trailer")
+    s0 = veh.in_line(np.array([[0.0, 0.0, 0.3]]))[0]
+    s0[3] = 0.1
+    curve = nhplan.reeds_shepp_path((0.0, 0.0, 0.3), (-12.0, 6.0, -1.2), veh.min_turning_radius)
+    dense = curve_states(veh, s0, curve, 0.05)
+    offs, links = chain_geometry(veh)
+    segs = [(k, s) for k, s in zip(curve.kinds, curve.segments, strict=True)]
+    kap = np.array([[{"L": 1, "S": 0, "R": -1}[k] / curve.radius for k, _ in segs]])
+    lng = np.array([[s for _, s in segs]])
+    end = curve_ends(s0[None], kap, lng, offs, links)[0]
+    assert np.allclose(dense[-1, :3], [-12.0, 6.0, -1.2], atol=1e-9)
+    assert abs(wrap_angle(end[3] - dense[-1, 3])) < 1e-9
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_margin_bounds_every_body_point_speed(name: str) -> None:
+    """No body corner moves faster per metre of the tractor's path than the bound says."""
+    veh = nhplan.vehicle(name)
+    bound = articulated_bounds(veh).body_speed
+    rng = np.random.default_rng(5)
+    s0 = random_states(veh, 40, rng)
+    worst = np.zeros(len(veh.bodies))
+    for sign in (1.0, -1.0):
+        for kappa in (-1.0, 0.0, 1.0):
+            path = arc_states(veh, s0, kappa / veh.min_turning_radius, sign * 2.0, 0.002)
+            poses = veh.body_poses(path.reshape(-1, path.shape[2])).reshape(
+                path.shape[0], path.shape[1], -1, 3)
+            for b, body in enumerate(veh.bodies):
+                c = body.rectangle.corners()
+                x = poses[..., b, 0:1] + np.cos(poses[..., b, 2:3]) * c[:, 0] \
+                    - np.sin(poses[..., b, 2:3]) * c[:, 1]
+                y = poses[..., b, 1:2] + np.sin(poses[..., b, 2:3]) * c[:, 0] \
+                    + np.cos(poses[..., b, 2:3]) * c[:, 1]
+                speed = np.hypot(np.diff(x, axis=0), np.diff(y, axis=0)) / 0.002
+                worst[b] = max(worst[b], float(speed.max()))
+    assert np.all(worst <= bound + 1e-6), (worst, bound)
+    assert np.any(worst > 0.8 * bound)  # the bound is not vacuous
+    assert articulated_motion_margin(veh, 0.1) == pytest.approx(0.05 * bound.max())
+
+
+def test_trailer_radius_bounds_axle_curvature() -> None:
+    veh = nhplan.vehicle("truck-trailer")
+    (radius,) = trailer_radii(veh)
+    # the hitch angle at its limit, backing at full lock: the axle turns at tan(limit) / d
+    assert radius == pytest.approx(8.0 / math.tan(veh.trailers[0].max_hitch_angle))
+
+
+def test_start_and_goal_states_with_trailer_headings() -> None:
+    world = nhplan.World(nhplan.Bounds(0, 0, 60, 30))
+    p = Problem.create(world, "car-trailer", (10, 15, 0.2, 0.1), (40, 15, 0.0))
+    assert np.allclose(start_state(p), [10.0, 15.0, 0.2, 0.1], atol=1e-12)
+    assert goal_state(p).tolist() == [40.0, 15.0, 0.0, 0.0]
+    q = Problem.create(world, "car-trailer", (10, 15, 0), (40, 15, 0, 0.25))
+    assert q.goal.trailer_headings == (0.25,)
+    assert q.translated(1.0, 0.0).start_trailers == ()
+    with pytest.raises(InputError, match="2 trailer headings, the vehicle has 1"):
+        Problem.create(world, "car-trailer", (10, 15, 0, 0.1, 0.2), (40, 15, 0))
+    g = GoalRegion(nhplan.Pose(0, 0, 0), trailer_headings=(0.5,), trailer_tolerance=0.1)
+    assert g.contains([[0, 0, 0, 0.55], [0, 0, 0, 0.3]]).tolist() == [True, False]
+    assert g.to_dict()["trailer_headings"] == [0.5]
+
+
+def test_trailer_goal_targets_stay_in_the_region() -> None:
+    g = TrailerGoal(np.array([5.0, 5.0, 1.0, 1.0]), 0.5, 0.1, np.array([0.1]))
+    for t in g.targets():
+        assert g.contains(np.concatenate([t, [1.0]])[None])[0]
+
+
+def check_articulated_path(r: nhplan.Result) -> None:
+    """What the issue asks of every planned articulated path, checked here from the states."""
+    assert r.status is nhplan.Status.EXACT, r.stats
+    veh = r.vehicle
+    assert isinstance(veh, CarWithTrailers)
+    s = r.states
+    assert s.shape[1] == 3 + veh.n_trailers
+    assert bool(np.all(veh.within_limits(s)))
+    hp = veh.hitch_points(s)
+    assert float(np.abs(hp[:, :, 0] - hp[:, :, 1]).max()) <= 1e-6
+    # no slip: every axle moves along its own heading (between samples 5 cm apart)
+    poses = veh.body_poses(s)
+    for b in range(1, veh.n_trailers + 1):
+        d = np.diff(poses[:, b, :2], axis=0)
+        mid = poses[:-1, b, 2] + 0.5 * wrap_angle(np.diff(poses[:, b, 2]))
+        side = -np.sin(mid) * d[:, 0] + np.cos(mid) * d[:, 1]
+        assert float(np.abs(side).max()) <= 1e-4 * max(1.0, float(np.abs(d).max()) * 100)
+    v = nhplan.verify(s, r.directions, r.world, veh, r.start, r.goal,
+                      goal_tolerance=(r.goal_region.position_tolerance,
+                                      r.goal_region.heading_tolerance),
+                      check_step=0.01)
+    assert v.feasible, v.summary()
+    assert r.feasible
+    assert r.goal_region.contains(s[-1:])[0]
+
+
+def test_car_trailer_backs_into_a_bay_quickly() -> None:
+    """A non-slow planning case: the car with its box trailer reverses into a bay."""
+    import shapely
+
+    world = nhplan.World(nhplan.Bounds(0, 0, 40, 24),
+                         (shapely.box(0, 14, 17, 24), shapely.box(23, 14, 40, 24)))
+    r = nhplan.plan(world, "car-trailer", start=(8, 6, 0.0), goal=(20, 17, -math.pi / 2),
+                    goal_tolerance=(0.3, 0.1), planner="hybrid-astar", seed=0, time_limit=30,
+                    simplify=False)
+    check_articulated_path(r)
+    assert r.cusps >= 1
+    assert r.stats["articulated"] is True
+
+
+def test_trailer_goal_heading_is_honoured() -> None:
+    world = nhplan.World(nhplan.Bounds(0, 0, 60, 30))
+    goal = GoalRegion(nhplan.Pose(40, 15, 0.0), trailer_headings=(0.3,), trailer_tolerance=0.1)
+    r = nhplan.plan(world, "car-trailer", start=(10, 15, 0.0), goal=goal, planner="auto",
+                    seed=1, time_limit=30)
+    check_articulated_path(r)
+    assert abs(wrap_angle(r.states[-1, 3] - 0.3)) <= 0.1 + 1e-9
+
+
+def test_hybrid_astar_is_what_auto_picks_for_trailers() -> None:
+    world = nhplan.World(nhplan.Bounds(0, 0, 60, 30))
+    spec, _ = nhplan.Planner(world, "truck-trailer").resolved()
+    assert spec.name == "hybrid-astar"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_semi_trailer_reversed_into_the_dock(seed: int) -> None:
+    world = nhplan.load_world(DOCK)
+    goal = GoalRegion(world.goal, trailer_tolerance=math.radians(3.0))
+    r = nhplan.plan(world, "truck-trailer", goal=goal, seed=seed, time_limit=15)
+    check_articulated_path(r)
+    assert r.cusps >= 1
+    assert r.states[-1, 1] < 23.0 - 3.0  # the whole truck is inside the dock
