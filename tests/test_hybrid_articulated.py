@@ -186,3 +186,35 @@ def test_semi_trailer_reversed_into_the_dock(seed: int) -> None:
     check_articulated_path(r)
     assert r.cusps >= 1
     assert r.states[-1, 1] < 23.0 - 3.0  # the whole truck is inside the dock
+
+
+def test_trailer_dynamics_model_is_a_dynamics_model() -> None:
+    from nhplan.dynamics import DynamicsModel
+    from nhplan.dynamics.trailers import KinematicCarWithTrailers
+
+    truck = nhplan.vehicle("truck-trailer")
+    m = KinematicCarWithTrailers.for_vehicle(truck, v_max=2.0, reverse=True)
+    assert isinstance(m, DynamicsModel)
+    x = np.array([[0.0, 0.0, 0.3, 0.1], [1.0, 2.0, -0.2, 0.4]])
+    u = np.array([-1.5, 0.4])
+    assert np.allclose(m(x, u), truck.derivative(x, np.broadcast_to(u, (2, 2))), atol=0)
+    assert m(x[None], u[None, None]).shape == (1, 2, 4)
+
+
+def test_control_sst_plans_the_articulated_state() -> None:
+    """The kinodynamic SST grows its tree over (x, y, yaw, yaw_1) and ends with the trailer
+    inside the goal's trailer tolerance."""
+    world = nhplan.World(nhplan.Bounds(0, 0, 40, 20))
+    goal = GoalRegion(nhplan.Pose(20, 10, 0.0), 1.0, 0.3, trailer_tolerance=0.2)
+    r = nhplan.plan(world, "car-trailer", start=(8, 10, 0.0), goal=goal, planner="control-sst",
+                    seed=2, time_limit=60, planner_options={"improve_iterations": 0})
+    assert r.status is nhplan.Status.EXACT, r.stats
+    s = r.states
+    assert s.shape[1] == 4
+    assert goal.contains(s[-1:])[0]
+    veh = r.vehicle
+    assert isinstance(veh, CarWithTrailers)
+    assert bool(np.all(veh.within_limits(s)))
+    v = nhplan.verify(s, r.directions, world, veh, r.start, r.goal, goal_tolerance=(1.0, 0.3),
+                      check_step=0.01)
+    assert v.feasible, v.summary()

@@ -253,8 +253,8 @@ SPECS.update({
             description="nhplan's SST: best-near selection and witness pruning over batched "
             "propagation; anytime, asymptotically near-optimal",
             family="kinodynamic", kind="kinodynamic", metrics=("reeds_shepp", "dubins"),
-            anytime=True, deterministic=True, symmetric_metric=False, vehicles=("car",),
-            settings=_KINO_SETTINGS,
+            anytime=True, deterministic=True, symmetric_metric=False,
+            vehicles=("car", "articulated"), settings=_KINO_SETTINGS,
             options=_MODEL_OPTIONS | {"delta_bn", "delta_s", "goal_bias", "batch",
                                       "max_iterations", "improve_iterations", "shoot_radius",
                                       "steer_fraction", "steer_reach"},

@@ -32,6 +32,7 @@ from nhplan.collision.margin import motion_margin
 from nhplan.dynamics import KinematicCar, SecondOrderCar, get_integrator
 from nhplan.dynamics.base import DynamicsModel
 from nhplan.dynamics.integrators import wrap_yaw
+from nhplan.dynamics.trailers import KinematicCarWithTrailers
 from nhplan.errors import InputError
 from nhplan.geometry import wrap_angle
 from nhplan.planning.backend import CheckerSource, ValidityChecker
@@ -109,8 +110,15 @@ def make_model(vehicle: VehicleModel, config: PlannerConfig) -> DynamicsModel:
     >>> make_model(vehicle("car"), PlannerConfig(dynamics="second_order")).state_names
     ('x', 'y', 'yaw', 'v', 'steer')
     """
-    from nhplan.vehicles import Car
+    from nhplan.vehicles import Car, CarWithTrailers
 
+    if isinstance(vehicle, CarWithTrailers):  # the articulated state (dynamics/trailers.py)
+        if (config.dynamics or "kinematic") != "kinematic":
+            raise InputError("cars with trailers plan with the kinematic model only",
+                             field="dynamics")
+        return KinematicCarWithTrailers.for_vehicle(
+            vehicle, v_max=_option(config, "v_max", vehicle.tractor.max_speed),
+            reverse=config.metric != "dubins")
     if not isinstance(vehicle, Car):
         raise InputError("kinodynamic planners need a car model (wheelbase, steering limit)",
                          field="vehicle")
@@ -148,6 +156,12 @@ def kinodynamic_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[f
     """
     model = make_model(vehicle, config)
     _, length = _step_and_length(model, config)
+    if model.n_config > 3:  # trailers: the bound of collision/trailer_margin.py
+        from nhplan.collision.trailer_margin import articulated_motion_margin
+        from nhplan.vehicles import CarWithTrailers
+
+        assert isinstance(vehicle, CarWithTrailers)
+        return ((config.margin or 0.0) + articulated_motion_margin(vehicle, length) + 1e-3,)
     return ((config.margin or 0.0) + motion_margin(vehicle, length) + 1e-3,)
 
 
@@ -202,6 +216,11 @@ class KinoSetup:
     checker: ValidityChecker
     step_length: float
     bounds: tuple[float, float, float, float]
+    #: A car with trailers: the trailers' goal headings and their tolerance (rad).
+    goal_trailers: FloatArray | None = None
+    trailer_tolerance: float = 0.0
+    #: A car with trailers: each trailer's jackknife limit (for sampling targets).
+    hitch_limits: FloatArray | None = None
 
     def in_goal(self, states: FloatArray) -> NDArray[np.bool_]:
         """Which states ``(K, n)`` lie in the goal region (and are stopped, second order).
@@ -220,7 +239,10 @@ class KinoSetup:
         g = self.goal_pose
         ok = np.hypot(s[:, 0] - g[0], s[:, 1] - g[1]) <= self.position_tolerance
         ok &= np.abs(wrap_angle(s[:, 2] - g[2])) <= self.heading_tolerance
-        if s.shape[1] > 3:
+        if self.goal_trailers is not None:
+            off = np.abs(wrap_angle(s[:, 3:] - self.goal_trailers[None]))
+            ok &= np.all(off <= self.trailer_tolerance, axis=1)
+        elif s.shape[1] > 3:
             ok &= np.abs(s[:, 3]) <= self.goal_speed
         return np.asarray(ok, dtype=bool)
 
@@ -283,6 +305,15 @@ def build_setup(problem: Problem, checkers: CheckerSource, config: PlannerConfig
     start = np.zeros(len(model.state_names))
     start[:3] = problem.start.as_array()
     g = problem.goal
+    trailers: dict[str, Any] = {}
+    if isinstance(model, KinematicCarWithTrailers):  # a car with trailers: the whole config
+        from nhplan.planning.problem import goal_state, start_state
+
+        start = start_state(problem)
+        trailers = {"goal_trailers": goal_state(problem)[3:],
+                    "trailer_tolerance": g.trailer_tolerance,
+                    "hitch_limits": np.array([t.max_hitch_angle
+                                              for t in model.vehicle.trailers])}
     if g.polygon is not None or g.heading_interval is not None:
         raise InputError("kinodynamic planners take a goal pose with tolerances",
                          field="goal_region")
@@ -297,7 +328,7 @@ def build_setup(problem: Problem, checkers: CheckerSource, config: PlannerConfig
         start=start, goal_pose=g.pose.as_array(),
         position_tolerance=g.position_tolerance, heading_tolerance=g.heading_tolerance,
         goal_speed=goal_speed, checker=checker, step_length=length,
-        bounds=(b.xmin, b.ymin, b.xmax, b.ymax),
+        bounds=(b.xmin, b.ymin, b.xmax, b.ymax), **trailers,
     )
 
 
@@ -341,7 +372,7 @@ def within_limits(model: DynamicsModel, x: FloatArray, u: FloatArray, steps: NDA
     >>> u.tolist(), n.tolist()
     ([[1.0, 0.0]], [10])
     """
-    if x.shape[1] <= 3:
+    if x.shape[1] <= model.n_config:  # no rate states (kinematic car, trailers)
         return u, steps
     u = u.copy()
     steps = steps.copy()
@@ -408,7 +439,7 @@ def trajectory_of(setup: KinoSetup, edges: list[Edge]) -> tuple[Trajectory, Floa
             times.append(t)
             controls.append(e.control)
     full = np.array(states)
-    cfg = full[:, :3].copy()
+    cfg = full[:, : model.n_config].copy()
     m = len(model.control_names)
     traj = Trajectory(
         cfg,

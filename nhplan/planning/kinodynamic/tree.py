@@ -26,6 +26,10 @@ IntArray = NDArray[np.int64]
 _COARSE = 0.5
 #: Candidates by SE(2) distance that the Dubins/Reeds-Shepp tree metrics re-rank.
 _RERANK = 12
+#: Weight of a trailer heading in the tree metric: one radian counts as this many turning
+#: radii (the tractor's own heading counts as one): a trailer swung the wrong way costs as
+#: much to undo as turning the tractor round, and more (it needs the hitch angle reversed).
+TRAILER_WEIGHT = 2.0
 
 
 class Tree:
@@ -87,8 +91,16 @@ class Tree:
         d = np.square(a[..., 0] - b[..., 0]) + np.square(a[..., 1] - b[..., 1])
         d = d + np.square(self.radius * wrap_angle(a[..., 2] - b[..., 2]))
         if a.shape[-1] > 3:
-            d = d + np.sum(np.square(a[..., 3:] - b[..., 3:]), axis=-1)
+            d = d + self._extra(a, b)
         return np.asarray(np.sqrt(d), dtype=float)
+
+    def _extra(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """Squared distance of the states past the pose: rates as they are; a trailer's
+        heading, wrapped, as ``TRAILER_WEIGHT * radius`` metres per radian."""
+        diff = a[..., 3:] - b[..., 3:]
+        if self.ks.goal_trailers is not None:
+            diff = TRAILER_WEIGHT * self.radius * wrap_angle(diff)
+        return np.asarray(np.sum(np.square(diff), axis=-1), dtype=float)
 
     def target_distance(self, ends: FloatArray, targets: FloatArray) -> FloatArray:
         """Distance from each end state to its target (rows paired), in the tree metric.
@@ -113,7 +125,7 @@ class Tree:
             return self._se2(ends, targets)
         d = np.asarray(self._metric(ends[:, :3], targets[:, :3], self.radius), dtype=float)
         if ends.shape[1] > 3:
-            d = d + np.sqrt(np.sum(np.square(ends[:, 3:] - targets[:, 3:]), axis=1))
+            d = d + np.sqrt(self._extra(ends, targets))
         return d
 
     # --- sampling and selection ---------------------------------------------------------------
@@ -143,12 +155,18 @@ class Tree:
         t[:, 0] = rng.uniform(x0, x1, count)
         t[:, 1] = rng.uniform(y0, y1, count)
         t[:, 2] = rng.uniform(-math.pi, math.pi, count)
-        if n > 3:
+        lim = self.ks.hitch_limits
+        if lim is not None:  # trailers: hitch angles within their limits
+            for i in range(n - 3):
+                t[:, 3 + i] = wrap_angle(t[:, 2 + i] - rng.uniform(-lim[i], lim[i], count))
+        elif n > 3:
             t[:, 3:] = rng.uniform(self._rate_low, self._rate_high, size=(count, n - 3))
         goal = rng.random(count) < goal_bias
         if goal.any():
             t[goal, :3] = self.ks.goal_pose
-            if n > 3:
+            if self.ks.goal_trailers is not None:
+                t[goal, 3:] = self.ks.goal_trailers
+            elif n > 3:
                 t[goal, 3:] = 0.0
         return t
 
@@ -496,6 +514,8 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
     from nhplan import metrics
 
     ks = tree.ks
+    if ks.goal_trailers is not None:
+        return _trailer_shot(tree, nodes, radius, stats, tries)
     model: Any = ks.model
     g = ks.goal_pose
     cand = [i for i in nodes if math.hypot(tree.X[i, 0] - g[0], tree.X[i, 1] - g[1]) <= radius]
@@ -528,6 +548,43 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
         if not prop.completed.all():
             continue
         cost = float(tree.cost[i] + length)
+        if best is None or cost < best[0]:
+            best = (cost, tree.edges_to(i) + edges)
+    return best
+
+
+def _trailer_shot(tree: Tree, nodes: list[int], radius: float, stats: dict[str, Any],
+                  tries: int) -> tuple[float, list[Edge]] | None:
+    """Goal shots of a car with trailers: the tractor's exact curve to the goal pose, its
+    segments integrated one after another (each segment's start carries the trailers where
+    the last one left them), kept only if free and if the trailers end in the goal region."""
+    from nhplan import metrics
+
+    ks = tree.ks
+    model: Any = ks.model
+    g = ks.goal_pose
+    cand = [i for i in nodes if math.hypot(tree.X[i, 0] - g[0], tree.X[i, 1] - g[1]) <= radius]
+    reverse = model.v_min < 0
+    curve = metrics.reeds_shepp_path if reverse else metrics.dubins_path
+    best: tuple[float, list[Edge]] | None = None
+    for i in cand[:tries]:
+        path = curve(tuple(tree.X[i, :3]), tuple(g), tree.radius)
+        if path is None or path.length <= 0:
+            continue
+        edges = _curve_edges(path, model.v_max, model.max_steer)
+        stats["shots"] += 1
+        x = tree.X[i : i + 1].copy()
+        ok = True
+        for e in edges:
+            prop = propagate_while_valid(model, x, e.control[None], np.array([e.duration]),
+                                         ks.dt, ks.method, ks.checker, max_step=ks.step_length)
+            if not prop.completed.all():
+                ok = False
+                break
+            x = prop.final_states
+        if not ok or not ks.in_goal(x)[0]:
+            continue
+        cost = float(tree.cost[i] + path.length)
         if best is None or cost < best[0]:
             best = (cost, tree.edges_to(i) + edges)
     return best
