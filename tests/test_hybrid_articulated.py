@@ -14,11 +14,10 @@ import numpy as np
 import pytest
 
 import nhplan
-from nhplan.collision.trailer_margin import articulated_bounds, articulated_motion_margin
 from nhplan.errors import InputError
 from nhplan.geometry import wrap_angle
 from nhplan.planning.hybrid._articulated_kernel import arc_rows, curve_ends
-from nhplan.planning.hybrid.articulated import TrailerGoal, arc_states, chain_geometry, curve_states
+from nhplan.planning.hybrid.articulated import TrailerGoal, chain_geometry, curve_states
 from nhplan.planning.hybrid.articulated_solver import trailer_radii
 from nhplan.planning.problem import GoalRegion, Problem, goal_state, start_state
 from nhplan.vehicles import CarWithTrailers
@@ -66,32 +65,6 @@ def test_curve_ends_match_dense_states() -> None:
     end = curve_ends(s0[None], kap, lng, offs, links)[0]
     assert np.allclose(dense[-1, :3], [-12.0, 6.0, -1.2], atol=1e-9)
     assert abs(wrap_angle(end[3] - dense[-1, 3])) < 1e-9
-
-
-@pytest.mark.parametrize("name", PRESETS)
-def test_margin_bounds_every_body_point_speed(name: str) -> None:
-    """No body corner moves faster per metre of the tractor's path than the bound says."""
-    veh = nhplan.vehicle(name)
-    bound = articulated_bounds(veh).body_speed
-    rng = np.random.default_rng(5)
-    s0 = random_states(veh, 40, rng)
-    worst = np.zeros(len(veh.bodies))
-    for sign in (1.0, -1.0):
-        for kappa in (-1.0, 0.0, 1.0):
-            path = arc_states(veh, s0, kappa / veh.min_turning_radius, sign * 2.0, 0.002)
-            poses = veh.body_poses(path.reshape(-1, path.shape[2])).reshape(
-                path.shape[0], path.shape[1], -1, 3)
-            for b, body in enumerate(veh.bodies):
-                c = body.rectangle.corners()
-                x = poses[..., b, 0:1] + np.cos(poses[..., b, 2:3]) * c[:, 0] \
-                    - np.sin(poses[..., b, 2:3]) * c[:, 1]
-                y = poses[..., b, 1:2] + np.sin(poses[..., b, 2:3]) * c[:, 0] \
-                    + np.cos(poses[..., b, 2:3]) * c[:, 1]
-                speed = np.hypot(np.diff(x, axis=0), np.diff(y, axis=0)) / 0.002
-                worst[b] = max(worst[b], float(speed.max()))
-    assert np.all(worst <= bound + 1e-6), (worst, bound)
-    assert np.any(worst > 0.8 * bound)  # the bound is not vacuous
-    assert articulated_motion_margin(veh, 0.1) == pytest.approx(0.05 * bound.max())
 
 
 def test_trailer_radius_bounds_axle_curvature() -> None:

@@ -10,9 +10,9 @@ The search is the car's (:mod:`nhplan.planning.hybrid.search`) on the articulate
   curvatures); the trailer headings are integrated along each by the vehicle's
   ``integrate_arc`` (RK4 sub-steps of the hitch ODE), from each node's own hitch angles.
 * **Jackknife pruning.**  A motion is dropped when any of its check states has a hitch angle
-  past ``max_hitch_angle - step / 2 * rate`` (``rate`` bounds how fast that angle changes per
-  metre, :func:`nhplan.collision.trailer_margin.articulated_bounds`), so between checks no
-  hitch angle passes its limit.
+  past ``max_hitch_angle`` less :func:`nhplan.collision.margin.hitch_angle_margins` (half a
+  step times how fast that angle can change per metre), so between checks no hitch angle
+  passes its limit.
 * **Analytic expansion.**  The Reeds-Shepp curve of the *tractor* to its goal pose, with the
   trailers integrated along its segments; it ends the search only when every trailer's final
   heading lies within the goal's tolerance, no hitch angle passes its limit on the way, and
@@ -39,6 +39,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from nhplan.collision.margin import hitch_angle_margins
 from nhplan.geometry import wrap_angle
 from nhplan.metrics import SteeringPath
 from nhplan.planning.hybrid._articulated_kernel import arc_rows, curve_ends
@@ -247,10 +248,10 @@ def curve_states(vehicle: CarWithTrailers, state: FloatArray, curve: SteeringPat
     return np.concatenate(parts)
 
 
-def _limits(vehicle: CarWithTrailers, step: float, rates: FloatArray) -> FloatArray:
+def _limits(vehicle: CarWithTrailers, step: float) -> FloatArray:
     """Hitch limits tightened by how far each angle can move in half a check step."""
     lim = np.array([t.max_hitch_angle for t in vehicle.trailers], dtype=float)
-    return cast(FloatArray, lim - 0.5 * step * (rates[:-1] + rates[1:]))
+    return cast(FloatArray, lim - np.asarray(hitch_angle_margins(vehicle, step)))
 
 
 class ArticulatedSearch:
@@ -272,8 +273,6 @@ class ArticulatedSearch:
         ``states (N, 3 + k) -> (N,)``.
     steer
         Tractor steering curve ``(q0 (3,), q1 (3,)) -> SteeringPath | None``.
-    rates
-        ``(k + 1,)`` heading rate bounds per metre (tractor, trailers).
 
     Examples
     --------
@@ -289,7 +288,6 @@ class ArticulatedSearch:
         goal: TrailerGoal,
         heuristic: Callable[[FloatArray], FloatArray],
         steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
-        rates: FloatArray,
     ) -> None:
         self.m, self.cfg, self.veh = m, cfg, vehicle
         self.k = int(vehicle.n_trailers)
@@ -297,7 +295,7 @@ class ArticulatedSearch:
         self.goal = goal
         self.h = heuristic
         self.steer = steer
-        self.lim_c = _limits(vehicle, m.ds, rates)
+        self.lim_c = _limits(vehicle, m.ds)
         self.offs, self.links = chain_geometry(vehicle)
         self.targets = goal.targets()
         r = float(m.r_min)
@@ -354,6 +352,17 @@ class ArticulatedSearch:
 
         Returns the motions ``(kappa, signed length)`` from the source to the goal (the last
         ones the analytic curve's segments), or ``None`` (see :attr:`ended`).
+
+        Examples
+        --------
+        The solver runs one search per portfolio entry and reports how each ended:
+
+        >>> import nhplan
+        >>> world = nhplan.World(nhplan.Bounds(0, 0, 60, 30))
+        >>> r = nhplan.plan(world, "car-trailer", start=(10, 15, 0), goal=(30, 15, 0),
+        ...                 planner="hybrid-astar", simplify=False)
+        >>> r.stats["searches"][0]["ended"]
+        'found'
         """
         cfg, m = self.cfg, self.m
         states: list[FloatArray] = [self.source]

@@ -6,7 +6,7 @@ every term a lower bound on the tractor's remaining arc length (so the maximum i
 * ``RS`` and ``field_0`` are the car's (:class:`~nhplan.planning.hybrid.heuristics.Heuristic`):
   the tractor alone must reach its goal pose, and its rear axle must go round the obstacles.
 * **heading term**: trailer ``i`` turns at most ``U_i / d_i`` rad per metre of the tractor's
-  path (:func:`nhplan.collision.trailer_margin.articulated_bounds`), so a heading still
+  path (:func:`chain_speeds`), so a heading still
   ``e_i = max(|yaw_i - goal_i| - tol_i, 0)`` away needs at least ``e_i d_i / U_i`` metres.
   Backing a semi-trailer into a dock from the side is mostly this term: the trailer must turn
   by 90 degrees over a link of 8 m, at least 12.6 m of driving wherever the tractor is.
@@ -22,6 +22,7 @@ its weight like the car's.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -30,10 +31,35 @@ from numpy.typing import NDArray
 
 from nhplan.geometry import wrap_angle
 from nhplan.planning.hybrid.heuristics import DistanceField
+from nhplan.vehicles import CarWithTrailers
 
-__all__ = ["ArticulatedHeuristic"]
+__all__ = ["ArticulatedHeuristic", "chain_speeds"]
 
 FloatArray = NDArray[np.float64]
+
+
+def chain_speeds(vehicle: CarWithTrailers) -> tuple[FloatArray, FloatArray]:
+    """Per trailer, per metre of the tractor's path: the most its hitch (so its axle) moves,
+    and the most its heading turns (rad), whatever the hitch angles.
+
+    The chain of :func:`nhplan.collision.margin.trailer_speed_bounds`: hitch 1 moves at most
+    ``U_1 = sqrt(1 + h_0^2 / r_min^2)``; trailer ``i`` turns at most ``U_i / d_i``; the next
+    hitch, ``h_i`` along trailer ``i``, moves at most ``U_i max(1, |h_i| / d_i)``.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> [a.round(4).tolist() for a in chain_speeds(vehicle("truck-trailer"))]
+    [[1.0], [0.125]]
+    """
+    r = float(vehicle.min_turning_radius)
+    u = math.sqrt(1.0 + (vehicle.hitch_offset / r) ** 2)
+    speed, rate = [], []
+    for t in vehicle.trailers:
+        speed.append(u)
+        rate.append(u / t.length)
+        u *= max(1.0, abs(t.hitch_offset) / t.length)
+    return np.asarray(speed, dtype=float), np.asarray(rate, dtype=float)
 
 
 class ArticulatedHeuristic:

@@ -1,7 +1,7 @@
 """Hybrid A* for cars with trailers behind the backend contract (``hybrid-astar`` calls it).
 
 Margins: checks ``check_step`` (coarse) and ``fine_check_step`` apart along the tractor's path,
-footprints inflated by :func:`nhplan.collision.trailer_margin.articulated_motion_margin` for
+footprints inflated by :func:`nhplan.collision.margin.motion_margin` (the trailer bound) for
 each step (plus the clearance asked for), which covers the swept area of every body between
 two checks; every node is clear by the fine margin (the start and goal are checked so first)
 and every motion's checks include both its ends, as in the car's search.
@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nhplan.collision.trailer_margin import articulated_bounds, articulated_motion_margin
+from nhplan.collision.margin import motion_margin
 from nhplan.errors import InputError
 from nhplan.geometry import Rectangle
 from nhplan.metrics import SteeringPath
@@ -34,7 +34,7 @@ from nhplan.planning.hybrid.articulated import (
     TrailerGoal,
     drive,
 )
-from nhplan.planning.hybrid.articulated_heuristic import ArticulatedHeuristic
+from nhplan.planning.hybrid.articulated_heuristic import ArticulatedHeuristic, chain_speeds
 from nhplan.planning.hybrid.heuristics import DistanceField, clearance_raster, distance_field
 from nhplan.planning.hybrid.search import OUTPUT_STEP, Motions
 from nhplan.planning.hybrid.trailer_table import trailer_table
@@ -69,14 +69,13 @@ def articulated_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[f
     >>> from nhplan import PlannerConfig, vehicle
     >>> fine, coarse = articulated_margins(vehicle("truck-trailer"), PlannerConfig())
     >>> round(fine, 4), round(coarse, 4)
-    (0.0156, 0.0782)
+    (0.0391, 0.1955)
     """
     if not isinstance(vehicle, CarWithTrailers):
         raise InputError("expected a CarWithTrailers", field="vehicle")
     coarse, fine = _steps(config)
     extra = config.margin or 0.0
-    return (extra + articulated_motion_margin(vehicle, fine),
-            extra + articulated_motion_margin(vehicle, coarse))
+    return (extra + motion_margin(vehicle, fine), extra + motion_margin(vehicle, coarse))
 
 
 #: Turning radius (m) the default portfolio's cells and primitive lengths are made for (the
@@ -193,7 +192,7 @@ def solve_articulated(
     q_start = start_state(problem)
     goal = _trailer_goal(problem)
     m_f, m_c = articulated_margins(veh, config)
-    bounds = articulated_bounds(veh)
+    hitch_speed, heading_rate = chain_speeds(veh)
     stats: dict[str, Any] = {
         "expansions": 0, "tree_vertices": 0, "checker_calls": 0, "states_checked": 0,
         "resolution": check_step, "fine_resolution": fine_step,
@@ -226,7 +225,7 @@ def solve_articulated(
     ]
     heur = ArticulatedHeuristic(
         field, trailer_fields, g_state, goal.trailer_tolerance,
-        _slack(veh, goal.trailer_tolerance), r_min, bounds.hitch_speed, bounds.heading_rate[1:],
+        _slack(veh, goal.trailer_tolerance), r_min, hitch_speed, heading_rate,
         reeds_shepp_distance,
         lambda q: np.asarray(veh.body_poses(q), dtype=float)[:, 1:],
     )
@@ -250,8 +249,7 @@ def solve_articulated(
     for cfg in portfolio:
         if best is not None and (not improve or time.perf_counter() > deadline):
             break
-        search = ArticulatedSearch(motions, cfg, veh, q_start, goal, heur, steer,
-                                   bounds.heading_rate)
+        search = ArticulatedSearch(motions, cfg, veh, q_start, goal, heur, steer)
         found = search.run(deadline)
         endings.append(search.ended)
         stats["expansions"] += search.expansions

@@ -156,12 +156,6 @@ def kinodynamic_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[f
     """
     model = make_model(vehicle, config)
     _, length = _step_and_length(model, config)
-    if model.n_config > 3:  # trailers: the bound of collision/trailer_margin.py
-        from nhplan.collision.trailer_margin import articulated_motion_margin
-        from nhplan.vehicles import CarWithTrailers
-
-        assert isinstance(vehicle, CarWithTrailers)
-        return ((config.margin or 0.0) + articulated_motion_margin(vehicle, length) + 1e-3,)
     return ((config.margin or 0.0) + motion_margin(vehicle, length) + 1e-3,)
 
 
