@@ -11,6 +11,7 @@ import pytest
 import nhplan
 from nhplan import Car, Pose, Status
 from nhplan.collision import CollisionChecker
+from nhplan.vehicles import CarWithTrailers
 
 REPO = Path(__file__).resolve().parents[1]
 EXTERNAL = REPO / "data"
@@ -23,8 +24,8 @@ def verified(result: nhplan.Result) -> None:
     assert result.status is Status.EXACT, result
     s = result.states
     assert np.hypot(*np.diff(s[:, :2], axis=0).T).max() <= 0.05 + 1e-9
-    assert np.allclose(s[0], result.start.as_array(), atol=1e-9)
-    assert np.allclose(s[-1], result.goal.as_array(), atol=1e-9)
+    assert np.allclose(s[0, :3], result.start.as_array(), atol=1e-9)  # trailers follow
+    assert np.allclose(s[-1, :3], result.goal.as_array(), atol=1e-9)
     v = nhplan.verify(s, result.directions, result.world, result.vehicle, result.start,
                       result.goal, check_step=result.stats["resolution"] / 4)
     assert v.feasible, v.summary()
@@ -39,7 +40,13 @@ def test_shipped_maps_exist() -> None:
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_every_shipped_map(path: Path) -> None:
     world = nhplan.load_world(path)
-    r = nhplan.plan(world, planner="rrtconnect", time_limit=8.0, seed=1, simplify=True)
+    if isinstance(world.vehicle, CarWithTrailers):  # trailer worlds: the default planner
+        r = nhplan.plan(world, time_limit=10.0, seed=1)
+        assert r.planner == "hybrid-astar"
+        assert bool(np.all(world.vehicle.within_limits(r.states)))
+        assert r.goal_region.contains(r.states[-1:])[0]  # every trailer in its tolerance
+    else:
+        r = nhplan.plan(world, planner="rrtconnect", time_limit=8.0, seed=1, simplify=True)
     verified(r)
     assert r.vehicle == world.vehicle
 
