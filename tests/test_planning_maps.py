@@ -11,6 +11,8 @@ import pytest
 import nhplan
 from nhplan import Car, Pose, Status
 from nhplan.collision import CollisionChecker
+from nhplan.planning.planner import vehicle_kind
+from nhplan.planning.registry import SPECS
 from nhplan.vehicles import CarWithTrailers
 
 REPO = Path(__file__).resolve().parents[1]
@@ -40,7 +42,14 @@ def test_shipped_maps_exist() -> None:
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_every_shipped_map(path: Path) -> None:
     world = nhplan.load_world(path)
-    if isinstance(world.vehicle, CarWithTrailers):  # trailer worlds: the default planner
+    assert world.vehicle is not None
+    kind = vehicle_kind(world.vehicle)
+    if kind not in SPECS["rrtconnect"].vehicles:
+        # rrtconnect must refuse a car with trailers in one clear error, not plan a car ...
+        with pytest.raises(nhplan.InputError, match=f"does not plan for {kind} vehicles"):
+            nhplan.plan(world, planner="rrtconnect", time_limit=1.0, seed=1)
+        # ... and the default planner (hybrid-astar) solves the world
+        assert isinstance(world.vehicle, CarWithTrailers)
         r = nhplan.plan(world, time_limit=10.0, seed=1)
         assert r.planner == "hybrid-astar"
         assert bool(np.all(world.vehicle.within_limits(r.states)))
