@@ -50,7 +50,7 @@ def test_every_shipped_map(path: Path) -> None:
             nhplan.plan(world, planner="rrtconnect", time_limit=1.0, seed=1)
         # ... and the default planner (hybrid-astar) solves the world
         assert isinstance(world.vehicle, CarWithTrailers)
-        r = nhplan.plan(world, time_limit=10.0, seed=1)
+        r = nhplan.plan(world, time_limit=30.0, seed=1)  # benchmarks/trailers.py times it
         assert r.planner == "hybrid-astar"
         assert bool(np.all(world.vehicle.within_limits(r.states)))
         assert r.goal_region.contains(r.states[-1:])[0]  # every trailer in its tolerance
