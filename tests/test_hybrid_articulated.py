@@ -191,3 +191,27 @@ def test_control_sst_plans_the_articulated_state() -> None:
     v = nhplan.verify(s, r.directions, world, veh, r.start, r.goal, goal_tolerance=(1.0, 0.3),
                       check_step=0.01)
     assert v.feasible, v.summary()
+
+
+def test_cli_takes_trailer_goal_headings_and_tolerance(tmp_path: Path) -> None:
+    import json
+    import subprocess
+    import sys
+
+    world = tmp_path / "open.yaml"
+    world.write_text("name: open\nbounds: [0, 0, 60, 30]\nvehicle: car-trailer\nobstacles: []\n"
+                     "start: [10, 15, 0]\ngoal: [40, 15, 0]\n")
+    out = tmp_path / "plan.json"
+    cmd = [sys.executable, "-m", "nhplan_cli", "plan", str(world), "--goal", "40,15,0,10deg",
+           "--goal-tolerance", "0.3,0.1,0.05", "--seed", "1", "--time", "60", "--out", str(out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    data = json.loads(out.read_text())
+    assert data["goal_tolerance"]["trailer_headings"] == [pytest.approx(math.radians(10))]
+    assert data["goal_tolerance"]["trailer"] == 0.05
+    assert abs(data["states"][-1][3] - math.radians(10)) <= 0.05 + 1e-9
+    bad = subprocess.run([*cmd[:5], "--goal", "40,15,0,x"], capture_output=True, text=True,
+                         timeout=120)
+    assert bad.returncode == 2
+    assert "--goal" in bad.stderr and "YAW_1 is not a number" in bad.stderr
+    assert "Traceback" not in bad.stderr
