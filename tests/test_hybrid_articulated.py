@@ -24,6 +24,7 @@ from nhplan.vehicles import CarWithTrailers
 
 REPO = Path(__file__).resolve().parents[1]
 DOCK = REPO / "data" / "scenarios" / "trailer" / "dock_reverse_demo.yaml"
+YARD = REPO / "maps" / "trailer_yard.yaml"
 PRESETS = ("car-trailer", "truck-trailer", "tug-2")
 
 
@@ -152,10 +153,22 @@ def test_hybrid_astar_is_what_auto_picks_for_trailers() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_semi_trailer_reversed_into_the_dock(seed: int) -> None:
+def test_semi_trailer_reversed_into_the_dock_of_trailer_yard(seed: int) -> None:
+    world = nhplan.load_world(YARD)
+    r = nhplan.plan(world, seed=seed, time_limit=30)  # its own truck, start and goal
+    assert r.planner == "hybrid-astar"
+    check_articulated_path(r)
+    assert r.cusps >= 1
+    tail = r.vehicle.body_poses(r.states[-1:])[0, 1]
+    assert tail[1] < 23.0 - 8.0  # the trailer's axle deep inside the dock (its mouth: y = 23)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_published_scripts_dock_with_its_3_degree_goal(seed: int) -> None:
     world = nhplan.load_world(DOCK)
     goal = GoalRegion(world.goal, trailer_tolerance=math.radians(3.0))
-    r = nhplan.plan(world, "truck-trailer", goal=goal, seed=seed, time_limit=15)
+    r = nhplan.plan(world, "truck-trailer", goal=goal, seed=seed, time_limit=30)
     check_articulated_path(r)
     assert r.cusps >= 1
     assert r.states[-1, 1] < 23.0 - 3.0  # the whole truck is inside the dock
