@@ -13,6 +13,7 @@ from nhplan import Car, Pose, Status
 from nhplan.collision import CollisionChecker
 from nhplan.planning.planner import vehicle_kind
 from nhplan.planning.registry import SPECS
+from nhplan.vehicles import CarWithTrailers
 
 REPO = Path(__file__).resolve().parents[1]
 EXTERNAL = REPO / "data"
@@ -25,8 +26,8 @@ def verified(result: nhplan.Result) -> None:
     assert result.status is Status.EXACT, result
     s = result.states
     assert np.hypot(*np.diff(s[:, :2], axis=0).T).max() <= 0.05 + 1e-9
-    assert np.allclose(s[0], result.start.as_array(), atol=1e-9)
-    assert np.allclose(s[-1], result.goal.as_array(), atol=1e-9)
+    assert np.allclose(s[0, :3], result.start.as_array(), atol=1e-9)  # trailers follow
+    assert np.allclose(s[-1, :3], result.goal.as_array(), atol=1e-9)
     v = nhplan.verify(s, result.directions, result.world, result.vehicle, result.start,
                       result.goal, check_step=result.stats["resolution"] / 4)
     assert v.feasible, v.summary()
@@ -44,12 +45,17 @@ def test_every_shipped_map(path: Path) -> None:
     assert world.vehicle is not None
     kind = vehicle_kind(world.vehicle)
     if kind not in SPECS["rrtconnect"].vehicles:
-        # articulated worlds: planned by the planners that declare them (their own tests);
-        # rrtconnect must refuse them in one clear error, not plan a car
+        # rrtconnect must refuse a car with trailers in one clear error, not plan a car ...
         with pytest.raises(nhplan.InputError, match=f"does not plan for {kind} vehicles"):
             nhplan.plan(world, planner="rrtconnect", time_limit=1.0, seed=1)
-        return
-    r = nhplan.plan(world, planner="rrtconnect", time_limit=8.0, seed=1, simplify=True)
+        # ... and the default planner (hybrid-astar) solves the world
+        assert isinstance(world.vehicle, CarWithTrailers)
+        r = nhplan.plan(world, time_limit=30.0, seed=1)  # benchmarks/trailers.py times it
+        assert r.planner == "hybrid-astar"
+        assert bool(np.all(world.vehicle.within_limits(r.states)))
+        assert r.goal_region.contains(r.states[-1:])[0]  # every trailer in its tolerance
+    else:
+        r = nhplan.plan(world, planner="rrtconnect", time_limit=8.0, seed=1, simplify=True)
     verified(r)
     assert r.vehicle == world.vehicle
 

@@ -183,12 +183,14 @@ SPECS: dict[str, PlannerSpec] = {
             description="Hybrid A*: lattice search with RS analytic expansion and an "
             "obstacle-aware heuristic, then RS shortcuts; made for parking",
             family="hybrid-astar", kind="geometric", metrics=("reeds_shepp",), anytime=True,
-            deterministic=True, symmetric_metric=False, vehicles=("car", "rigid"),
+            deterministic=True, symmetric_metric=False,
+            vehicles=("car", "rigid", "articulated"),
             settings=frozenset({"metric", "resolution", "margin", "simplify",
                                 "planner_options"}),
             options=frozenset({
                 "check_step", "fine_check_step", "polish_tries", "final_polish_tries",
                 "max_expansions", "weight", "xy_resolution", "yaw_bins", "portfolio",
+                "hitch_resolution", "articulated_portfolio",
             }),
             backend="nhplan.planning.hybrid.solver:BACKEND", isolated=False,
         ),
@@ -251,8 +253,8 @@ SPECS.update({
             description="nhplan's SST: best-near selection and witness pruning over batched "
             "propagation; anytime, asymptotically near-optimal",
             family="kinodynamic", kind="kinodynamic", metrics=("reeds_shepp", "dubins"),
-            anytime=True, deterministic=True, symmetric_metric=False, vehicles=("car",),
-            settings=_KINO_SETTINGS,
+            anytime=True, deterministic=True, symmetric_metric=False,
+            vehicles=("car", "articulated"), settings=_KINO_SETTINGS,
             options=_MODEL_OPTIONS | {"delta_bn", "delta_s", "goal_bias", "batch",
                                       "max_iterations", "improve_iterations", "shoot_radius",
                                       "steer_fraction", "steer_reach"},
