@@ -284,7 +284,7 @@ def verify(
     hit = np.zeros(len(dense), dtype=bool)
     out = np.zeros(len(dense), dtype=bool)
     b = world.bounds
-    obstacles = world.obstacle_union
+    tree = world.obstacle_tree  # the obstacles near each footprint, not a union of them all
     for k, body in enumerate(vehicle.bodies):
         corners = _corners(body_poses[:, k, :], body.rectangle)
         eps = 1e-9 * max(1.0, float(np.max(np.abs(corners))))
@@ -295,7 +295,7 @@ def verify(
             | (corners[..., 1] > b.ymax + eps),
             axis=1,
         )
-        if not obstacles.is_empty:
+        if len(tree):
             # Only footprints whose enclosing disc (centre of the corners, radius to the
             # farthest corner, plus the margin) reaches an obstacle can touch one: the exact
             # polygon test runs for those alone; one disc per path state covers the discs of
@@ -307,13 +307,16 @@ def verify(
             anchor = centre[first][np.repeat(np.arange(len(first)), sizes)]
             spread = np.maximum.reduceat(np.hypot(*(centre - anchor).T), first)
             disc = radius * (1 + 1e-9) + 1e-9 + float(margin) + spread
-            near_state = shapely.dwithin(shapely.points(centre[first]), obstacles, disc)
+            near_state = np.zeros(len(first), dtype=bool)
+            pairs = tree.query(shapely.points(centre[first]), predicate="dwithin", distance=disc)
+            near_state[pairs[0]] = True
             rows = np.flatnonzero(np.repeat(near_state, sizes))
             if len(rows):
                 polys = shapely.polygons(corners[rows])
                 if margin > 0:
                     polys = shapely.buffer(polys, float(margin), quad_segs=4)
-                hit[rows] |= shapely.intersects(polys, obstacles)
+                pairs = tree.query(polys, predicate="intersects")
+                hit[rows[np.unique(pairs[0])]] = True
     idx["collision"] = np.unique(owner[hit])
     idx["out_of_bounds"] = np.unique(owner[out])
 

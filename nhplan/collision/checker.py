@@ -23,23 +23,21 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
 import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
 from nhplan.collision.cover import BodyShape, body_shape
-from nhplan.collision.distance_field import ClearanceField, build_clearance_field
+from nhplan.collision.distance_field import ClearanceField
 from nhplan.collision.prefilter import Prefilter
+from nhplan.collision.regions import ObstacleIndex, TiledField, TiledModel, grid_cells
 from nhplan.collision.stats import CheckerStats
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.vehicles import Car, VehicleModel
 from nhplan.world import World
-
-if TYPE_CHECKING:
-    from nhplan.collision.fcl_model import FclObstacleModel
 
 __all__ = ["CollisionChecker"]
 
@@ -50,16 +48,17 @@ StatesLike = ArrayLike | Pose | Sequence[Pose]
 MAX_CELLS = 2_500_000
 #: Batches up to this size go through the scalar path (measured break-even on 2 cores).
 _SCALAR_BATCH = 8
+#: FCL distances are exact up to this far from a body (m); beyond it shapely's are used.
+_DISTANCE_REACH = 2.0
 
 
 @dataclass
 class _Shared:
-    """What checkers of one world share whatever their margin: triangulated obstacles, the
-    obstacle union's parts, and the widest clearance field built so far."""
+    """What checkers of one world share whatever their margin: the obstacles indexed by
+    region, and the widest clearance field built so far (filled tile by tile)."""
 
-    triangles: Any
-    union: list[Any]
-    field: ClearanceField | None
+    index: ObstacleIndex
+    field: TiledField | None
 
 
 class CollisionChecker:
@@ -114,7 +113,7 @@ class CollisionChecker:
         prefilter: bool = True,
         shared: _Shared | None = None,
     ) -> None:
-        from nhplan.collision.fcl_model import FclObstacleModel, polygon_parts, triangulate
+        from nhplan.collision.fcl_model import polygon_parts
 
         if vehicle is None:
             if world.vehicle is None:
@@ -150,20 +149,29 @@ class CollisionChecker:
             local = polygon_parts(
                 shapely.transform(np.array(world.obstacles, dtype=object), lambda c: c - (rx, ry))
             )
-            union = polygon_parts([shapely.union_all(local)]) if local else []
-            shared = _Shared(triangulate(local), union, None)
+            shared = _Shared(ObstacleIndex(local, grid_cells(world, self._ref)), None)
         self._shared = shared
-        self.model: FclObstacleModel = FclObstacleModel(
-            shared.triangles, [(g.hx, g.hy) for g in self._bodies]
-        )
+        origin, h, shape = self._raster_frame()
+        # the farthest a looked-up cell is from its body's centre: a disc centre lies in the
+        # inflated rectangle, and the tight test reads the cells around it
+        halo = max(math.hypot(g.hx, g.hy) for g in self._bodies) + 2.0 * h
+        self._tiled: TiledField | None = None
         self.prefilter: Prefilter | None = None
         if self._use_prefilter:
             reach = max(g.covers[0].radius for g in self._bodies) + self.cell_size
-            field = shared.field
-            if field is None or field.reach < reach or field.cell != self.cell_size:
-                field = build_clearance_field(shared.union, *self._raster_frame(), reach=reach)
-                shared.field = field
-            self.prefilter = Prefilter(field, self._bodies)
+            tiled = shared.field
+            if (tiled is None or tiled.field.reach < reach or tiled.field.cell != h
+                    or tiled.side < halo):
+                tiled = TiledField(shared.index, origin, h, shape, reach=reach, halo=halo)
+                shared.field = tiled
+            self._tiled = tiled
+            self.prefilter = Prefilter(tiled.field, self._bodies)
+            side, tiles = tiled.side, tiled.tiles
+        else:
+            side = max(halo, 4.0)
+            tiles = (math.ceil(shape[0] * h / side), math.ceil(shape[1] * h / side))
+        self.model = TiledModel(shared.index, origin, side, tiles,
+                                [(g.hx, g.hy) for g in self._bodies], _DISTANCE_REACH)
 
     def with_margin(self, margin: float) -> CollisionChecker:
         """The same checker with another footprint margin, sharing the obstacle model.
@@ -322,6 +330,9 @@ class CollisionChecker:
         hit = np.zeros(n, dtype=bool)
         doubt = np.ones((n, len(self._bodies)), dtype=bool)
         pre = self.prefilter
+        if self._tiled is not None:
+            inside = ~outside
+            self._tiled.ensure(x[inside], y[inside])
         if pre is not None:
             for k, g in enumerate(self._bodies):
                 sel = np.flatnonzero(~outside & ~hit)
@@ -428,7 +439,10 @@ class CollisionChecker:
         if pre is None:
             doubtful = list(range(len(self._bodies)))
         else:
+            tiled = self._tiled
             for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
+                if tiled is not None and not tiled.is_ready(X, Y):
+                    tiled.ensure(np.array([X]), np.array([Y]))
                 verdict = pre.first_cover_one(k, X, Y, c, s)
                 if verdict < 0:
                     st.prefilter_collision += 1
@@ -506,6 +520,8 @@ class CollisionChecker:
         bx0, by0, bx1, by1 = self._lbounds
         result = np.full(n, np.inf)
         hit = np.zeros((n, len(self._bodies)), dtype=bool)
+        if self._tiled is not None:
+            self._tiled.ensure(x, y)
         for k, g in enumerate(self._bodies):
             ac, as_ = np.abs(c[:, k]), np.abs(s[:, k])
             ex = ac * g.hx + as_ * g.hy
@@ -581,3 +597,4 @@ def _rebuild(
     return CollisionChecker(
         world, vehicle, margin=margin, cell_size=cell_size, n_discs=n_discs, prefilter=prefilter
     )
+

@@ -31,7 +31,13 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-__all__ = ["ClearanceField", "build_clearance_field"]
+__all__ = [
+    "ClearanceField",
+    "build_clearance_field",
+    "field_rows",
+    "grid_distances",
+    "rows_from_distances",
+]
 
 _SQRT2 = math.sqrt(2.0)
 _PAIRS_PER_CHUNK = 2_000_000  # (cell, segment) pairs evaluated per numpy batch
@@ -263,6 +269,125 @@ def _round_out(values: NDArray[np.float64], direction: float) -> NDArray[np.floa
     return out
 
 
+def rows_from_distances(
+    near: NDArray[np.float64], inside: NDArray[np.bool_], reach: float
+) -> NDArray[np.float32]:
+    """Table rows ``(N, 2)`` (float32 ``lo, hi``, rounded outward) from centre distances.
+
+    ``near`` is exact below ``reach`` (larger values, ``inf`` included, are upper bounds or
+    "not examined"); ``inside`` marks centres inside an obstacle.
+
+    Examples
+    --------
+    >>> rows = rows_from_distances(np.array([0.5, 3.0, np.inf]), np.zeros(3, dtype=bool), 1.0)
+    >>> rows[:, 0].tolist(), rows[1:, 1].round(3).tolist()
+    ([0.4999989867210388, 1.0, 1.0], [3.0, inf])
+    """
+    lo = np.where(near < reach, np.maximum(near - _FLOAT_SLACK, 0.0), reach)
+    hi = near + _FLOAT_SLACK
+    lo[inside] = 0.0
+    hi[inside] = 0.0
+    out = np.empty((len(near), 2), dtype=np.float32)
+    out[:, 0] = _round_out(lo, -np.inf)
+    out[:, 1] = _round_out(hi, np.inf)
+    return out
+
+
+def field_rows(
+    polygons: Sequence[shapely.Polygon],
+    origin: tuple[float, float],
+    cell: float,
+    shape: tuple[int, int],
+    reach: float,
+) -> NDArray[np.float32]:
+    """The table rows ``(rows * cols, 2)`` of a block of cells (no sentinel): what
+    :func:`build_clearance_field` computes, for any block (the polygons need only include
+    those within ``reach`` of it; the parts of several obstacles may overlap or touch).
+
+    Examples
+    --------
+    >>> import shapely
+    >>> field_rows([shapely.box(0, 0, 1, 1)], (1.0, 0.0), 0.5, (1, 2), reach=1.0).round(5)
+    array([[0.25, 0.25],
+           [0.75, 0.75]], dtype=float32)
+    """
+    rows, cols = int(shape[0]), int(shape[1])
+    ox, oy = float(origin[0]), float(origin[1])
+    h, reach = float(cell), float(reach)
+    inside = _inside_centres(polygons, ox, oy, h, rows, cols).ravel()
+    segments = _ring_segments(polygons, max(2.0 * reach, 4.0 * h))
+    near = _centre_distances(segments, ox, oy, h, rows, cols, reach)
+    return rows_from_distances(near, inside, reach)
+
+
+def grid_distances(
+    occupied: NDArray[np.bool_],
+    gx: float,
+    gy: float,
+    res: float,
+    xs: NDArray[np.float64],
+    ys: NDArray[np.float64],
+    reach: float,
+) -> NDArray[np.float64]:
+    """Exact distances ``(len(ys), len(xs))`` from the points ``(xs[j], ys[i])`` to the union
+    of the occupied cells (closed squares) of a grid with lower-left corner ``(gx, gy)``.
+
+    ``ys`` must be ascending.  Exact below ``reach``; larger values are true distances to some cell or ``inf`` (cells
+    farther than ``reach`` in x or y are not examined).  Separable: per grid row, the nearest
+    occupied cell left and right of each point (running maxima/minima of column indices), then
+    ``min over rows of dx**2 + dy**2``, so the cost is (points x rows within reach), with no
+    polygon at all.  Cells off the grid are free.
+
+    Examples
+    --------
+    >>> occ = np.array([[False, False, False], [False, True, False]])
+    >>> d = grid_distances(occ, 0.0, 0.0, 1.0, np.array([0.5, 1.5, 3.5]), np.array([0.5]), 5.0)
+    >>> d.round(4).tolist()
+    [[0.7071, 0.5, 1.5811]]
+    """
+    xs = np.asarray(xs, dtype=float)
+    ys = np.asarray(ys, dtype=float)
+    out = np.full((len(ys), len(xs)), np.inf)
+    if len(xs) == 0 or len(ys) == 0:
+        return out
+    rows, cols = occupied.shape
+    i0 = math.floor((float(ys.min()) - reach - gy) / res) - 1
+    i1 = math.floor((float(ys.max()) + reach - gy) / res) + 2
+    j0 = math.floor((float(xs.min()) - reach - gx) / res) - 1
+    j1 = math.floor((float(xs.max()) + reach - gx) / res) + 2
+    sub = np.zeros((i1 - i0, j1 - j0), dtype=bool)  # padded with free cells off the grid
+    a0, a1 = max(i0, 0), min(i1, rows)
+    b0, b1 = max(j0, 0), min(j1, cols)
+    if a0 < a1 and b0 < b1:
+        sub[a0 - i0 : a1 - i0, b0 - j0 : b1 - j0] = occupied[a0:a1, b0:b1]
+    keep = np.flatnonzero(sub.any(axis=1))
+    if len(keep) == 0:
+        return out
+    sub = sub[keep]
+    width = sub.shape[1]
+    idx = np.arange(width)
+    left = np.maximum.accumulate(np.where(sub, idx, -1), axis=1)
+    right = np.minimum.accumulate(np.where(sub, idx, width)[:, ::-1], axis=1)[:, ::-1]
+    jq = np.clip(np.floor((xs - gx) / res).astype(np.int64) - j0, 0, width - 1)
+    L, R = left[:, jq], right[:, jq]  # (rows kept, points)
+    with np.errstate(invalid="ignore"):
+        d_left = np.where(L >= 0, xs - (gx + (j0 + L + 1) * res), np.inf)
+        d_right = np.where(R < width, (gx + (j0 + R) * res) - xs, np.inf)
+    dx = np.where(sub[:, jq], 0.0, np.maximum(np.minimum(d_left, d_right), 0.0))
+    dx2 = dx * dx
+    cy = gy + (i0 + keep + 0.5) * res
+    dy = np.maximum(np.abs(ys[:, None] - cy[None, :]) - 0.5 * res, 0.0)  # (ys, rows kept)
+    dy2 = dy * dy
+    # rows of points within reach of grid row r in y (ys ascending): a slice each
+    first = np.searchsorted(ys, cy - 0.5 * res - reach, side="left")
+    last = np.searchsorted(ys, cy + 0.5 * res + reach, side="right")
+    for r in range(len(keep)):
+        a, b = int(first[r]), int(last[r])
+        if a < b:
+            np.minimum(out[a:b], dy2[a:b, r, None] + dx2[r][None, :], out=out[a:b])
+    return np.sqrt(out)
+
+
 def build_clearance_field(
     polygons: Sequence[shapely.Polygon],
     origin: tuple[float, float],
@@ -270,7 +395,7 @@ def build_clearance_field(
     shape: tuple[int, int],
     reach: float,
 ) -> ClearanceField:
-    """Build the distance bounds of ``polygons`` on a raster.
+    """Build the distance bounds of ``polygons`` on a raster (every cell, now).
 
     Parameters
     ----------
@@ -300,17 +425,8 @@ def build_clearance_field(
     True
     """
     rows, cols = int(shape[0]), int(shape[1])
-    ox, oy = float(origin[0]), float(origin[1])
-    h, reach = float(cell), float(reach)
-    inside = _inside_centres(polygons, ox, oy, h, rows, cols).ravel()
-    segments = _ring_segments(polygons, max(2.0 * reach, 4.0 * h))
-    near = _centre_distances(segments, ox, oy, h, rows, cols, reach)
-    lo = np.where(near < reach, np.maximum(near - _FLOAT_SLACK, 0.0), reach)
-    hi = near + _FLOAT_SLACK
-    lo[inside] = 0.0
-    hi[inside] = 0.0
     table = np.empty((rows * cols + 1, 2), dtype=np.float32)
-    table[:-1, 0] = _round_out(lo, -np.inf)
-    table[:-1, 1] = _round_out(hi, np.inf)
+    table[:-1] = field_rows(polygons, origin, cell, (rows, cols), reach)
     table[-1] = (-np.inf, np.inf)
-    return ClearanceField((ox, oy), h, rows, cols, reach, table)
+    return ClearanceField((float(origin[0]), float(origin[1])), float(cell), rows, cols,
+                          float(reach), table)

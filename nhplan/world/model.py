@@ -279,6 +279,53 @@ class World:
         shapely.prepare(union)
         return union
 
+    @cached_property
+    def obstacles_are_grid(self) -> bool:
+        """Whether the obstacles are exactly the grid's merged cell boxes (as the map readers
+        make them), so that distances may be taken from the cells instead of the polygons.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)).obstacles_are_grid
+        False
+        """
+        from nhplan.world.io.cells import grid_rectangles
+
+        g = self.grid
+        if g is None or not self.obstacles:
+            return False
+        rects = grid_rectangles(g.occupied)
+        if len(rects) != len(self.obstacles):
+            return False
+        res = float(g.resolution)
+        gx, gy = g.origin
+        expect = np.column_stack([gx + rects[:, 1] * res, gy + rects[:, 0] * res,
+                                  gx + rects[:, 3] * res, gy + rects[:, 2] * res])
+        arr = np.empty(len(self.obstacles), dtype=object)
+        arr[:] = list(self.obstacles)
+        if not np.all(shapely.get_type_id(arr) == 3):  # polygons
+            return False
+        got = shapely.bounds(arr)
+        tol = 1e-12 + 1e-13 * float(np.max(np.abs(expect)))  # rounding of moves, < 1e-6 m
+        box_area = (got[:, 2] - got[:, 0]) * (got[:, 3] - got[:, 1])
+        return bool(np.allclose(got, expect, rtol=0.0, atol=tol)
+                    and np.allclose(shapely.area(arr), box_area, rtol=1e-9, atol=0.0))
+
+    @cached_property
+    def obstacle_tree(self) -> shapely.STRtree:
+        """The obstacles in a shapely ``STRtree`` (milliseconds to build, where the union of a
+        large occupancy map's boxes takes seconds), for queries near a region.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> world.obstacle_tree.query(shapely.box(10, 1, 12, 2), predicate="intersects").tolist()
+        [0]
+        """
+        return shapely.STRtree(list(self.obstacles))
+
     def with_problem(self, start: Pose | None = None, goal: Pose | None = None) -> World:
         """A copy with other start and/or goal poses (``None`` keeps the current one).
 

@@ -29,9 +29,9 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from nhplan.world import World
+from nhplan.world import Bounds, World
 
-__all__ = ["DistanceField", "Heuristic", "clearance_raster", "distance_field"]
+__all__ = ["DistanceField", "Heuristic", "clearance_raster", "distance_field", "field_window"]
 
 FloatArray = NDArray[np.float64]
 
@@ -76,6 +76,38 @@ class DistanceField:
     clearance: FloatArray | None = None
     #: Distance (m) from the target to the centre of its cell (taken off every lookup).
     target_offset: float = 0.0
+    #: ``(xmin, ymin, xmax, ymax)`` of the world when the grid covers only a window of it:
+    #: positions there but off the grid are not blocked and get the lower bound 0.
+    open_bounds: tuple[float, float, float, float] | None = None
+
+    def _open(self, p: FloatArray) -> NDArray[np.bool_]:
+        if self.open_bounds is None:
+            return np.zeros(len(p), dtype=bool)
+        x0, y0, x1, y1 = self.open_bounds
+        return (p[:, 0] >= x0) & (p[:, 0] <= x1) & (p[:, 1] >= y0) & (p[:, 1] <= y1)
+
+    def blocked(self, xy: FloatArray) -> NDArray[np.bool_]:
+        """Positions ``(N, 2)`` that are certainly in collision: blocked cells, and positions
+        off the grid (unless the grid is a window of :attr:`open_bounds` and they lie there).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import Bounds, World
+        >>> world = World(Bounds(0, 0, 10, 4), (shapely.box(4, 0, 6, 3),))  # gap at the top
+        >>> field = distance_field(world, target=(1.5, 1.5), clearance=0.5, resolution=1.0)
+        >>> field.blocked(np.array([[1.5, 1.5], [5.0, 1.5], [20.0, 0.0]])).tolist()
+        [False, True, True]
+        """
+        p = np.asarray(xy, dtype=float).reshape(-1, 2)
+        j = np.floor((p[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        i = np.floor((p[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        rows, cols = self.free.shape
+        off = (i < 0) | (i >= rows) | (j < 0) | (j >= cols)
+        out = off & ~self._open(p)
+        ins = ~off
+        out[ins] = ~self.free[i[ins], j[ins]]
+        return out
 
     def cell_clearance(self, xy: FloatArray) -> FloatArray:
         """:attr:`clearance` of the cells holding points ``(N, 2)`` (0 outside the grid).
@@ -120,16 +152,40 @@ class DistanceField:
         i = np.floor(fi).astype(np.int64)
         rows, cols = self.dist.shape
         inside = (i >= 0) & (i < rows) & (j >= 0) & (j < cols)
-        out = np.full(len(p), np.inf)
+        out = np.where(self._open(p) & ~inside, 0.0, np.inf)
         ii, jj = i[inside], j[inside]
         off = np.hypot(fj[inside] - jj - 0.5, fi[inside] - ii - 0.5) * res
         out[inside] = np.maximum(self.dist[ii, jj] - off - self.target_offset, 0.0)
         return out
 
 
-def _cell_centres(world: World, resolution: float) -> tuple[FloatArray, FloatArray]:
-    """x and y of the cell centres of a grid of ``resolution`` over the world's bounds."""
+def field_window(
+    world: World, start: FloatArray, goal: FloatArray, pad: float = 15.0
+) -> Bounds:
+    """The part of a large world a query's 2D field covers: the box around start and goal
+    grown by ``max(pad, half their distance)`` (the whole bounds when that is most of them).
+
+    Examples
+    --------
+    >>> from nhplan import Bounds, World
+    >>> big = World(Bounds(0, 0, 200, 100))
+    >>> field_window(big, np.array([10.0, 10.0]), np.array([30.0, 10.0])).as_list()
+    [0.0, 0.0, 45.0, 25.0]
+    >>> field_window(World(Bounds(0, 0, 20, 10)), np.zeros(2), np.ones(2)).as_list()
+    [0.0, 0.0, 20.0, 10.0]
+    """
     b = world.bounds
+    grow = max(pad, 0.5 * math.hypot(goal[0] - start[0], goal[1] - start[1]))
+    w = Bounds(max(b.xmin, min(start[0], goal[0]) - grow), max(b.ymin, min(start[1], goal[1]) - grow),
+               min(b.xmax, max(start[0], goal[0]) + grow), min(b.ymax, max(start[1], goal[1]) + grow))
+    if w.width * w.height > 0.5 * b.width * b.height:
+        return b
+    return w
+
+
+def _cell_centres(world: World | Bounds, resolution: float) -> tuple[FloatArray, FloatArray]:
+    """x and y of the cell centres of a grid of ``resolution`` over the bounds (a world's)."""
+    b = world.bounds if isinstance(world, World) else world
     res = float(resolution)
     cols = max(1, math.ceil(b.width / res))
     rows = max(1, math.ceil(b.height / res))
@@ -138,11 +194,20 @@ def _cell_centres(world: World, resolution: float) -> tuple[FloatArray, FloatArr
     return np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
 
 
-def clearance_raster(world: World, resolution: float) -> FloatArray:
+def clearance_raster(
+    world: World,
+    resolution: float,
+    window: Bounds | None = None,
+    cells: tuple[NDArray[np.bool_], float, float, float] | None = None,
+    cap: float = math.inf,
+) -> FloatArray:
     """Distance (m) from every cell centre to the nearest obstacle or bound (0 inside one).
 
     Independent of the target, so a :class:`~nhplan.Planner` computes it once per world and
-    cell size and every query's :func:`distance_field` reuses it.
+    cell size and every query's :func:`distance_field` reuses it.  ``window`` lays the cells
+    over part of the bounds only; ``cells`` (:func:`nhplan.collision.regions.grid_cells`) takes
+    the distances from the occupancy grid the obstacles are made of, exact below ``cap`` and
+    ``cap`` above (no polygon union of a large map).
 
     Examples
     --------
@@ -154,9 +219,15 @@ def clearance_raster(world: World, resolution: float) -> FloatArray:
     ((4, 10), [0.5, 1.5, 1.5, 0.5, 0.0, 0.0, 0.5, 1.5, 1.5, 0.5])
     """
     b = world.bounds
-    cx, cy = _cell_centres(world, resolution)
+    cx, cy = _cell_centres(window or b, resolution)
     X, Y = np.meshgrid(cx, cy)
     clear = np.minimum(np.minimum(X - b.xmin, b.xmax - X), np.minimum(Y - b.ymin, b.ymax - Y))
+    if cells is not None:
+        from nhplan.collision.distance_field import grid_distances
+
+        occupied, gx, gy, res = cells
+        d = np.minimum(grid_distances(occupied, gx, gy, res, cx, cy, cap), cap)
+        return np.asarray(np.minimum(clear, d), dtype=float)
     union = world.obstacle_union
     if not union.is_empty:
         d = shapely.distance(shapely.points(X.ravel(), Y.ravel()), union).reshape(X.shape)
@@ -171,6 +242,7 @@ def distance_field(
     clearance: float,
     resolution: float,
     raster: FloatArray | None = None,
+    window: Bounds | None = None,
 ) -> DistanceField:
     """Dijkstra distances from ``target`` (x, y) over rear-axle positions.
 
@@ -187,6 +259,10 @@ def distance_field(
         Cell size (m).
     raster
         :func:`clearance_raster` of ``world`` at ``resolution``, when the caller kept one.
+    window
+        Lay the grid over this part of the bounds only (:func:`field_window`); positions
+        outside it are then open with lower bound 0, and so are free cells not reached inside
+        it whose region touches the window's edge (the way may lead out and back).
 
     Examples
     --------
@@ -198,13 +274,13 @@ def distance_field(
     >>> field.dist[3].round(2).tolist()  # the top row, which the way round uses
     [2.24, 2.0, 2.24, 2.83, 3.65, 4.65, 5.65, 6.65, 7.65, 8.65]
     """
-    b = world.bounds
+    b = window or world.bounds
     res = float(resolution)
-    cx, cy = _cell_centres(world, res)
+    cx, cy = _cell_centres(b, res)
     rows, cols = len(cy), len(cx)
     slack = res / math.sqrt(2.0)
     need = clearance - slack
-    clear = clearance_raster(world, res) if raster is None else raster
+    clear = clearance_raster(world, res, window) if raster is None else raster
     free = clear > max(need, 0.0)
     ti = min(max(int((target[1] - b.ymin) // res), 0), rows - 1)
     tj = min(max(int((target[0] - b.xmin) // res), 0), cols - 1)
@@ -232,9 +308,35 @@ def distance_field(
     graph = coo_matrix((w, (s, t)), shape=(rows * cols, rows * cols)).tocsr()
     dist = dijkstra(graph, directed=False, indices=int(idx[ti, tj]))
     toff = math.hypot(target[0] - cx[tj], target[1] - cy[ti])
-    return DistanceField(
-        np.asarray(dist, dtype=float).reshape(rows, cols), free, (b.xmin, b.ymin), res, clear, toff
-    )
+    dist = np.asarray(dist, dtype=float).reshape(rows, cols)
+    wb = world.bounds
+    open_bounds = None
+    if (b.xmin, b.ymin, b.xmax, b.ymax) != (wb.xmin, wb.ymin, wb.xmax, wb.ymax):
+        open_bounds = (wb.xmin, wb.ymin, wb.xmax, wb.ymax)
+        _open_unreached(dist, free, b, wb)
+    return DistanceField(dist, free, (b.xmin, b.ymin), res, clear, toff, open_bounds)
+
+
+def _open_unreached(dist: FloatArray, free: NDArray[np.bool_], window: Bounds, world: Bounds) -> None:
+    """Free cells Dijkstra did not reach inside the window, in a region that touches a window
+    edge inside the world (the way may leave the window), get the lower bound 0."""
+    from scipy.ndimage import label
+
+    lost = free & ~np.isfinite(dist)
+    if not lost.any():
+        return
+    labels, _ = label(free, structure=np.ones((3, 3), dtype=int))
+    edge = np.zeros_like(free)
+    if window.xmin > world.xmin:
+        edge[:, 0] = True
+    if window.xmax < world.xmax:
+        edge[:, -1] = True
+    if window.ymin > world.ymin:
+        edge[0, :] = True
+    if window.ymax < world.ymax:
+        edge[-1, :] = True
+    touching = np.unique(labels[edge & free])
+    dist[lost & np.isin(labels, touching[touching > 0])] = 0.0
 
 
 class Heuristic:

@@ -102,14 +102,7 @@ class Motions:
         >>> m.blocked(np.array([[2.0, 5.0], [10.0, 2.0], [-1.0, 5.0]])).tolist()  # free, in, out
         [False, True, True]
         """
-        f = self.field
-        j = np.floor((xy[:, 0] - f.origin[0]) / f.resolution).astype(np.int64)
-        i = np.floor((xy[:, 1] - f.origin[1]) / f.resolution).astype(np.int64)
-        rows, cols = f.free.shape
-        out = (i < 0) | (i >= rows) | (j < 0) | (j >= cols)
-        ins = ~out
-        out[ins] = ~f.free[i[ins], j[ins]]
-        return out
+        return self.field.blocked(xy)
 
     def valid_groups(
         self,

@@ -82,11 +82,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nhplan.collision.margin import motion_margin
+from nhplan.collision.regions import grid_cells
 from nhplan.errors import InputError
 from nhplan.metrics import SteeringPath
 from nhplan.planning.backend import CheckerSource, Outcome
 from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, TIGHT, HybridAStarConfig
-from nhplan.planning.hybrid.heuristics import Heuristic, clearance_raster, distance_field
+from nhplan.planning.hybrid.heuristics import (
+    Heuristic,
+    clearance_raster,
+    distance_field,
+    field_window,
+)
 from nhplan.planning.hybrid.path import random_shortcut, shortcut
 from nhplan.planning.hybrid.search import OUTPUT_STEP, Motions, Search, search_path
 from nhplan.planning.problem import PlannerConfig, Problem
@@ -240,14 +246,18 @@ class HybridAStar:
                 return None
             return path
 
-        # At most ~250k field cells, so that large maps keep a quick set-up.
-        area = local.bounds.width * local.bounds.height
+        # The field covers the region around start and goal of a large map (the whole of a
+        # small one), at most ~250k cells; occupancy maps take distances from their cells.
+        window = field_window(local, q_start, q_goal)
+        area = window.width * window.height
         res0 = max(portfolio[0].field_resolution, math.sqrt(area / 250_000.0))
         stats["field_resolution"] = res0
-        raster = checkers.memo(("hybrid-clearance", res0),
-                               lambda: clearance_raster(local, res0))
+        cells = checkers.memo(("grid-cells",), lambda: grid_cells(local))
+        cap = 2.0 * max(c.fine_clearance for c in portfolio) + rect.inradius() + res0
+        raster = checkers.memo(("hybrid-clearance", res0, *window.as_list()),
+                               lambda: clearance_raster(local, res0, window, cells, cap))
         field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0,
-                               raster)
+                               raster, window)
         heur = Heuristic(field, target, r_min, reeds_shepp_distance)
         motions = Motions(
             local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, fine
@@ -275,8 +285,13 @@ class HybridAStar:
         setup_time = time.perf_counter() - t0
         search_time = 0.0
 
+        # no path is shorter than the obstacle-free RS curve: one that long needs no polish
+        shortest = float(reeds_shepp_distance(q_start[None], q_goal[None], r_min)[0])
+
         def refine(path: Trajectory, n: int) -> None:
             """Greedy RS shortcuts (until no gain, at most 3 passes), then the seeded polish."""
+            if path.length <= shortest + 1e-9:
+                return
             for _ in range(3):
                 shorter = shortcut(path, steer, motions.valid_curve, OUTPUT_STEP, deadline=over)
                 if shorter.length >= path.length - 1e-6:
@@ -317,7 +332,8 @@ class HybridAStar:
                     refine(path, n)
             if search.ended in ("time", "unreachable"):
                 break  # no other search can do better
-        if improve and best is not None and final_polish_tries > 0 and not over():
+        if (improve and best is not None and final_polish_tries > 0 and not over()
+                and best.length > shortest + 1e-9):
             polished = random_shortcut(
                 best, steer, motions.valid_curve, OUTPUT_STEP, tries=final_polish_tries,
                 rng=rng, deadline=over,
