@@ -163,8 +163,11 @@ def test_hand_world_matches_shapely(preset: str) -> None:
 def test_random_world_matches_shapely(rand_world: World) -> None:
     veh = vehicle("car")
     cc = CollisionChecker(rand_world, veh)
+    lazy = assert_agrees(rand_world, veh, uniform_states(rand_world, N_POSES, 3), checker=cc)
+    assert lazy["fcl_states"] > 0.5 * N_POSES  # few poses per tile: FCL, no field filled
+    cc = CollisionChecker(rand_world, veh).prepare()
     info = assert_agrees(rand_world, veh, uniform_states(rand_world, N_POSES, 3), checker=cc)
-    assert info["fcl_states"] < 0.1 * N_POSES  # the prefilter decides most uniform poses
+    assert info["fcl_states"] < 0.1 * N_POSES  # the filled field decides most uniform poses
     assert_agrees(rand_world, veh, near_obstacle_states(rand_world, N_POSES, 4, 3.0), checker=cc)
 
 

@@ -32,7 +32,13 @@ from numpy.typing import ArrayLike, NDArray
 from nhplan.collision.cover import BodyShape, body_shape
 from nhplan.collision.distance_field import ClearanceField
 from nhplan.collision.prefilter import Prefilter
-from nhplan.collision.regions import ObstacleIndex, TiledField, TiledModel, grid_cells
+from nhplan.collision.regions import (
+    MIN_FCL_TILE,
+    ObstacleIndex,
+    TiledField,
+    TiledModel,
+    grid_cells,
+)
 from nhplan.collision.stats import CheckerStats
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
@@ -166,10 +172,8 @@ class CollisionChecker:
                 shared.field = tiled
             self._tiled = tiled
             self.prefilter = Prefilter(tiled.field, self._bodies)
-            side, tiles = tiled.side, tiled.tiles
-        else:
-            side = max(halo, 4.0)
-            tiles = (math.ceil(shape[0] * h / side), math.ceil(shape[1] * h / side))
+        side = max(halo, MIN_FCL_TILE, 4.0 * self._tiled.side if self._tiled is not None else 0.0)
+        tiles = (math.ceil(shape[0] * h / side), math.ceil(shape[1] * h / side))
         self.model = TiledModel(shared.index, origin, side, tiles,
                                 [(g.hx, g.hy) for g in self._bodies], _DISTANCE_REACH)
 
@@ -196,6 +200,24 @@ class CollisionChecker:
             self.world, self.vehicle, margin=margin, cell_size=self.cell_size,
             n_discs=self._n_discs, prefilter=self._use_prefilter, shared=self._shared,
         )
+
+    def prepare(self) -> CollisionChecker:
+        """Fill the whole clearance field now (it is otherwise filled tile by tile, where
+        queries keep coming back; see :mod:`nhplan.collision.regions`), for callers that will
+        check states all over the world.  Returns the checker.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> w = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> cc = CollisionChecker(w, vehicle("car")).prepare()
+        >>> cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0]]).tolist(), cc.stats.fcl_states
+        ([True, False], 0)
+        """
+        if self._tiled is not None:
+            self._tiled.ensure_all()
+        return self
 
     @property
     def field(self) -> ClearanceField | None:
@@ -330,12 +352,12 @@ class CollisionChecker:
         hit = np.zeros(n, dtype=bool)
         doubt = np.ones((n, len(self._bodies)), dtype=bool)
         pre = self.prefilter
-        if self._tiled is not None:
-            inside = ~outside
-            self._tiled.ensure(x[inside], y[inside])
+        usable = ~outside
+        if self._tiled is not None:  # bodies in unfilled tiles go to FCL (see regions.HOT)
+            usable[usable] = ~self._tiled.cold(x[usable], y[usable]).any(axis=1)
         if pre is not None:
             for k, g in enumerate(self._bodies):
-                sel = np.flatnonzero(~outside & ~hit)
+                sel = np.flatnonzero(usable & ~hit)
                 for level, cov in enumerate(g.covers):
                     if sel.size == 0:
                         break
@@ -441,8 +463,9 @@ class CollisionChecker:
         else:
             tiled = self._tiled
             for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
-                if tiled is not None and not tiled.is_ready(X, Y):
-                    tiled.ensure(np.array([X]), np.array([Y]))
+                if tiled is not None and not tiled.is_ready(X, Y) and not tiled.warm_one(X, Y):
+                    doubtful.append(k)  # its tile is not filled: FCL decides
+                    continue
                 verdict = pre.first_cover_one(k, X, Y, c, s)
                 if verdict < 0:
                     st.prefilter_collision += 1
@@ -520,8 +543,9 @@ class CollisionChecker:
         bx0, by0, bx1, by1 = self._lbounds
         result = np.full(n, np.inf)
         hit = np.zeros((n, len(self._bodies)), dtype=bool)
+        warm = np.ones(n, dtype=bool)
         if self._tiled is not None:
-            self._tiled.ensure(x, y)
+            warm = ~self._tiled.cold(x, y).any(axis=1)
         for k, g in enumerate(self._bodies):
             ac, as_ = np.abs(c[:, k]), np.abs(s[:, k])
             ex = ac * g.hx + as_ * g.hy
@@ -530,7 +554,7 @@ class CollisionChecker:
             edge = np.minimum.reduce([X - ex - bx0, bx1 - X - ex, Y - ey - by0, by1 - Y - ey])
             result = np.minimum(result, edge)
             if self.prefilter is not None:
-                hit[:, k] = self.prefilter.decide(g.covers[-1], X, Y, c[:, k], s[:, k])[1]
+                hit[:, k] = self.prefilter.decide(g.covers[-1], X, Y, c[:, k], s[:, k])[1] & warm
         self.stats.clearance_queries += n
         xs, ys, yaws = x.tolist(), y.tolist(), yaw.tolist()
         res = result.tolist()

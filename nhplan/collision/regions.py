@@ -13,10 +13,9 @@ only where they are needed:
   instead (exact point-to-cell distances, separable, no polygon work at all).
 
 :class:`TiledField` is a :class:`~nhplan.collision.distance_field.ClearanceField` whose table
-starts as "unknown" everywhere (bounds ``(-inf, inf)``: the prefilter decides nothing there and
-FCL decides, so an unfilled cell can never change an answer) and is filled tile by tile, the
-first time a body centre falls in a tile (its 3 x 3 neighbourhood, since a tile is at least as
-wide as the farthest disc centre of a body from the body centre).
+is filled tile by tile, the first time a body centre falls in a tile (its 3 x 3 neighbourhood,
+since a tile is at least as wide as the farthest cell a body's covers read from the body
+centre), so its memory pages too are taken only where queries went.
 """
 
 from __future__ import annotations
@@ -42,6 +41,12 @@ __all__ = ["ObstacleIndex", "TiledField", "TiledModel", "grid_cells"]
 
 #: The smallest tile side (m): smaller tiles waste less but cost more bookkeeping per build.
 MIN_TILE = 4.0
+#: Lookups that fall in an unfilled tile before it is filled: until then FCL decides those
+#: bodies (a uniform sampler that visits each part of a large map a few times does not pay for
+#: filling the whole field; a search that keeps coming back fills what it uses).
+HOT = 24
+#: Smallest side (m) of the regions that get their own FCL model.
+MIN_FCL_TILE = 16.0
 
 
 class ObstacleIndex:
@@ -207,9 +212,11 @@ class TiledField:
         halo: float,
     ) -> None:
         rows, cols = int(shape[0]), int(shape[1])
-        table = np.empty((rows * cols + 1, 2), dtype=np.float32)
-        table[:, 0] = -np.inf
-        table[:, 1] = np.inf
+        # zeros: memory pages are only taken by the tiles filled; an unfilled cell would read
+        # "touching", which never proves a body free (and :meth:`ensure` fills every cell a
+        # lookup reads before it reads it)
+        table = np.zeros((rows * cols + 1, 2), dtype=np.float32)
+        table[-1] = (-np.inf, np.inf)
         self.field = ClearanceField((float(origin[0]), float(origin[1])), float(cell), rows,
                                     cols, float(reach), table)
         self.index = index
@@ -219,8 +226,14 @@ class TiledField:
         self.tiles = (math.ceil(rows / self.n), math.ceil(cols / self.n))
         self.computed = np.zeros(self.tiles, dtype=bool)
         self.ready = np.zeros(self.tiles[0] * self.tiles[1], dtype=bool)
+        self.misses = np.zeros(self.tiles[0] * self.tiles[1], dtype=np.int64)
         self._ready_list: list[bool] = [False] * len(self.ready)
         self.build_time = 0.0
+        if len(index) == 0:  # nothing to compute: every cell is at least ``reach`` away
+            table[:-1] = (reach, np.inf)
+            self.computed[:] = True
+            self.ready[:] = True
+            self._ready_list = [True] * len(self.ready)
 
     def tile_of(self, X: float, Y: float) -> int:
         """Flat tile index of the tile holding local point ``(X, Y)`` (clipped to the raster).
@@ -228,7 +241,7 @@ class TiledField:
         Examples
         --------
         >>> import shapely
-        >>> t = TiledField(ObstacleIndex([]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.tile_of(5.0, 1.0), t.tile_of(-3.0, 99.0)
         (1, 6)
         """
@@ -242,30 +255,82 @@ class TiledField:
 
         Examples
         --------
-        >>> t = TiledField(ObstacleIndex([]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> import shapely
+        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.is_ready(1.0, 1.0)
         False
         """
         return self._ready_list[self.tile_of(X, Y)]
+
+    def cold(self, X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Which bodies centred at ``X, Y`` (any shape) must not use the field: their tile is
+        not filled.  Each such lookup counts for its tile, and a tile looked up :data:`HOT`
+        times is filled (then its bodies use the field).
+
+        Examples
+        --------
+        >>> import numpy as np, shapely
+        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> t.cold(np.array([1.0]), np.array([1.0])).tolist()
+        [True]
+        >>> bool(t.cold(np.full(HOT, 1.0), np.full(HOT, 1.0)).any()), t.is_ready(1.0, 1.0)
+        (False, True)
+        """
+        if X.size == 0:
+            return np.zeros(X.shape, dtype=bool)
+        flat = self._tiles_of(X, Y)
+        ok = self.ready.take(flat)
+        if ok.all():
+            return ~ok
+        miss = flat[~ok]
+        np.add.at(self.misses, miss, 1)
+        hot = np.unique(miss[self.misses.take(miss) >= HOT])
+        if hot.size:
+            for t in hot.tolist():
+                self._make_ready(int(t))
+            ok = self.ready.take(flat)
+        return ~ok
+
+    def warm_one(self, X: float, Y: float) -> bool:
+        """The scalar :meth:`cold`: counts one lookup of an unfilled tile and whether the
+        tile is filled now.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> [t.warm_one(1.0, 1.0) for _ in range(HOT)][-2:]
+        [False, True]
+        """
+        t = self.tile_of(X, Y)
+        if self._ready_list[t]:
+            return True
+        self.misses[t] += 1
+        if self.misses[t] >= HOT:
+            self._make_ready(t)
+        return self._ready_list[t]
+
+    def _tiles_of(self, X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.intp]:
+        f = self.field
+        ti = ((Y - f.origin[1]) * (1.0 / self.side)).astype(np.intp)
+        tj = ((X - f.origin[0]) * (1.0 / self.side)).astype(np.intp)
+        np.clip(ti, 0, self.tiles[0] - 1, out=ti)
+        np.clip(tj, 0, self.tiles[1] - 1, out=tj)
+        return ti * self.tiles[1] + tj
 
     def ensure(self, X: NDArray[np.float64], Y: NDArray[np.float64]) -> None:
         """Fill the tiles that bodies centred at ``X, Y`` (local frame, any shape) can look up.
 
         Examples
         --------
-        >>> import numpy as np
-        >>> t = TiledField(ObstacleIndex([]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> import numpy as np, shapely
+        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.ensure(np.array([1.0]), np.array([1.0])); t.is_ready(1.0, 1.0)
         True
         """
         if X.size == 0:
             return
-        f = self.field
-        ti = ((Y - f.origin[1]) * (1.0 / self.side)).astype(np.intp)
-        tj = ((X - f.origin[0]) * (1.0 / self.side)).astype(np.intp)
-        np.clip(ti, 0, self.tiles[0] - 1, out=ti)
-        np.clip(tj, 0, self.tiles[1] - 1, out=tj)
-        flat = ti * self.tiles[1] + tj
+        flat = self._tiles_of(X, Y)
         if self.ready.take(flat).all():
             return
         for t in np.unique(flat[~self.ready.take(flat)]).tolist():
@@ -276,7 +341,8 @@ class TiledField:
 
         Examples
         --------
-        >>> t = TiledField(ObstacleIndex([]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> import shapely
+        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.ensure_all(); bool(t.computed.all())
         True
         """
@@ -312,7 +378,8 @@ class TiledField:
 
         Examples
         --------
-        >>> t = TiledField(ObstacleIndex([]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> import shapely
+        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.stats()["tiles_total"]
         9
         """
@@ -340,6 +407,9 @@ class TiledModel:
     (True, False)
     >>> model.distance(0, 1.0, 2.25, 0.0), model.distance(0, 1.0, 5.25, 0.0), model.n_models
     (1.0, 4.0, 2)
+
+    Once the tile models hold as many obstacle parts as the world has, one model of them all
+    replaces them (a query that roams the whole map pays for it at most about twice).
     """
 
     def __init__(
@@ -359,6 +429,8 @@ class TiledModel:
         self._halo = max((math.hypot(hx, hy) for hx, hy in self._half), default=0.0)
         self._reach = float(reach)
         self._models: dict[int, Any] = {}
+        self._parts_in_models = 0
+        self._global: Any = None
         self.build_time = 0.0
 
     @property
@@ -376,6 +448,8 @@ class TiledModel:
         return len(self._models)
 
     def _model(self, x: float, y: float) -> Any:
+        if self._global is not None:
+            return self._global
         ti = min(max(int((y - self._origin[1]) / self._side), 0), self._tiles[0] - 1)
         tj = min(max(int((x - self._origin[0]) / self._side), 0), self._tiles[1] - 1)
         key = ti * self._tiles[1] + tj
@@ -390,8 +464,15 @@ class TiledModel:
             x0 = self._origin[0] + tj * self._side - grow
             y0 = self._origin[1] + ti * self._side - grow
             box = (x0, y0, x0 + self._side + 2 * grow, y0 + self._side + 2 * grow)
-            tris = self.index.triangles(self.index.near(box))
-            model = FclObstacleModel(tris, self._half)
+            near = self.index.near(box)
+            self._parts_in_models += len(near)
+            if self._parts_in_models > len(self.index) and len(self._models) > 1:
+                everything = np.arange(len(self.index))
+                self._global = FclObstacleModel(self.index.triangles(everything), self._half)
+                self._models.clear()
+                self.build_time += time.perf_counter() - t0
+                return self._global
+            model = FclObstacleModel(self.index.triangles(near), self._half)
             self._models[key] = model
             self.build_time += time.perf_counter() - t0
         return model

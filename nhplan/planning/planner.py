@@ -16,6 +16,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, TypeVar, cast
@@ -48,6 +49,11 @@ T = TypeVar("T")
 
 #: Smallest check step (m) the start/goal clearance logic shrinks to.
 _MIN_RESOLUTION = 1e-3
+#: Collision checkers a planner keeps (one per footprint margin; least recently used go).
+MAX_CHECKERS = 6
+#: Query-independent set-up values a planner keeps (:meth:`Planner.memo`; least recently
+#: used go): Hybrid A*'s clearance rasters of large maps are one per query window.
+MAX_MEMO = 8
 
 
 def vehicle_kind(vehicle: VehicleModel) -> str:
@@ -107,15 +113,16 @@ class Planner:
         cx, cy = world.bounds.xmin, world.bounds.ymin
         self._offset = (float(cx), float(cy))
         self._local = world.translated(-cx, -cy)
-        self._checkers: dict[float, CollisionChecker] = {}
-        self._memo: dict[Hashable, object] = {}
+        self._checkers: OrderedDict[float, CollisionChecker] = OrderedDict()
+        self._memo: OrderedDict[Hashable, object] = OrderedDict()
         self._owner: int | None = None
 
     # --- CheckerSource ---------------------------------------------------------------------
     def checker(self, margin: float) -> CollisionChecker:
         """The collision checker of the local world with the footprint inflated by ``margin``.
 
-        Built on first use and kept by this planner.
+        Built on first use and kept by this planner (the :data:`MAX_CHECKERS` most recently
+        used margins; they share one obstacle index and clearance field).
 
         Examples
         --------
@@ -135,11 +142,16 @@ class Planner:
             else:
                 hit = CollisionChecker(self._local, self.vehicle, margin=key)
             self._checkers[key] = hit
+            while len(self._checkers) > MAX_CHECKERS:
+                self._checkers.popitem(last=False)
+        else:
+            self._checkers.move_to_end(key)
         return hit
 
     def memo(self, key: Hashable, build: Callable[[], T]) -> T:
         """``build()`` once per ``key``, then the value kept by this planner (set-up that does
-        not depend on the query, such as Hybrid A*'s clearance raster).
+        not depend on the query, such as Hybrid A*'s clearance raster); the :data:`MAX_MEMO`
+        most recently used keys are kept.
 
         Examples
         --------
@@ -148,8 +160,12 @@ class Planner:
         >>> planner.memo("answer", lambda: 42), planner.memo("answer", lambda: 0)
         (42, 42)
         """
-        if key not in self._memo:
+        if key in self._memo:
+            self._memo.move_to_end(key)
+        else:
             self._memo[key] = build()
+            while len(self._memo) > MAX_MEMO:
+                self._memo.popitem(last=False)
         return cast(T, self._memo[key])
 
     # --- planning ----------------------------------------------------------------------------
