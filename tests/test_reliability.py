@@ -103,6 +103,42 @@ def test_ctrl_c_during_plan_exits_130_quickly_without_orphans() -> None:
         assert not os.path.exists(f"/proc/{kid}") or _zombie(kid), kid
 
 
+def _descendants(pid: int) -> list[int]:
+    out, todo = [], [pid]
+    while todo:
+        kids = _children(todo.pop())
+        out.extend(kids)
+        todo.extend(kids)
+    return out
+
+
+def test_ctrl_c_during_compare_exits_130_quickly_without_orphans(tmp_path: Path) -> None:
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "nhplan_cli", "compare", str(MAZE), "--planners",
+         "rrtstar,bitstar", "--runs", "8", "--time", "30", "--workers", "2", "--out",
+         str(tmp_path / "cmp"), "-q"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        cwd=REPO,
+    )
+    t0 = time.perf_counter()
+    kids: list[int] = []
+    while len(kids) < 2 and time.perf_counter() - t0 < 60:  # the workers are planning
+        time.sleep(0.05)
+        kids = _descendants(proc.pid)
+    assert kids, "no worker process started"
+    time.sleep(1.0)
+    kids = _descendants(proc.pid)
+    t_int = time.perf_counter()
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
+    _, err = proc.communicate(timeout=10)
+    assert time.perf_counter() - t_int < 1.5
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    time.sleep(0.3)
+    for kid in kids:
+        assert not os.path.exists(f"/proc/{kid}") or _zombie(kid), kid
+
+
 def _zombie(pid: int) -> bool:
     try:
         with open(f"/proc/{pid}/stat") as fh:

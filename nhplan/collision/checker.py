@@ -543,9 +543,9 @@ class CollisionChecker:
         bx0, by0, bx1, by1 = self._lbounds
         result = np.full(n, np.inf)
         hit = np.zeros((n, len(self._bodies)), dtype=bool)
-        warm = np.ones(n, dtype=bool)
+        warm: NDArray[np.bool_] = np.ones(n, dtype=bool)
         if self._tiled is not None:
-            warm = ~self._tiled.cold(x, y).any(axis=1)
+            warm = ~np.any(self._tiled.cold(x, y), axis=1)
         for k, g in enumerate(self._bodies):
             ac, as_ = np.abs(c[:, k]), np.abs(s[:, k])
             ex = ac * g.hx + as_ * g.hy

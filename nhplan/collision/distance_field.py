@@ -332,16 +332,17 @@ def grid_distances(
     """Exact distances ``(len(ys), len(xs))`` from the points ``(xs[j], ys[i])`` to the union
     of the occupied cells (closed squares) of a grid with lower-left corner ``(gx, gy)``.
 
-    ``ys`` must be ascending.  Exact below ``reach``; larger values are true distances to some cell or ``inf`` (cells
-    farther than ``reach`` in x or y are not examined).  Separable: per grid row, the nearest
-    occupied cell left and right of each point (running maxima/minima of column indices), then
-    ``min over rows of dx**2 + dy**2``, so the cost is (points x rows within reach), with no
-    polygon at all.  Cells off the grid are free.
+    ``ys`` must be ascending.  Exact below ``reach``; larger values are true distances to some
+    cell or ``inf`` (cells farther than ``reach`` in x or y are not examined).  Separable: per
+    grid row, the nearest occupied cell left and right of each point (running maxima/minima
+    of column indices), then ``min over rows of dx**2 + dy**2``, so the cost is (points x rows
+    within reach), with no polygon at all.  Cells off the grid are free.
 
     Examples
     --------
     >>> occ = np.array([[False, False, False], [False, True, False]])
-    >>> d = grid_distances(occ, 0.0, 0.0, 1.0, np.array([0.5, 1.5, 3.5]), np.array([0.5]), 5.0)
+    >>> xs = np.array([0.5, 1.5, 3.5])
+    >>> d = grid_distances(occ, 0.0, 0.0, 1.0, xs, np.array([0.5]), 5.0)
     >>> d.round(4).tolist()
     [[0.7071, 0.5, 1.5811]]
     """
@@ -372,7 +373,7 @@ def grid_distances(
     L, R = left[:, jq], right[:, jq]  # (rows kept, points)
     with np.errstate(invalid="ignore"):
         d_left = np.where(L >= 0, xs - (gx + (j0 + L + 1) * res), np.inf)
-        d_right = np.where(R < width, (gx + (j0 + R) * res) - xs, np.inf)
+        d_right = np.where(width > R, (gx + (j0 + R) * res) - xs, np.inf)
     dx = np.where(sub[:, jq], 0.0, np.maximum(np.minimum(d_left, d_right), 0.0))
     dx2 = dx * dx
     cy = gy + (i0 + keep + 0.5) * res

@@ -28,14 +28,13 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from nhplan.world import World
-
 from nhplan.collision.distance_field import (
     ClearanceField,
     field_rows,
     grid_distances,
     rows_from_distances,
 )
+from nhplan.world import World
 
 __all__ = ["ObstacleIndex", "TiledField", "TiledModel", "grid_cells"]
 
@@ -154,8 +153,8 @@ class ObstacleIndex:
         ox, oy = float(origin[0]), float(origin[1])
         if self.grid is not None:
             occupied, gx, gy, res = self.grid
-            xs = ox + (np.arange(cols) + 0.5) * cell
-            ys = oy + (np.arange(rows) + 0.5) * cell
+            xs = ox + (np.arange(cols, dtype=np.float64) + 0.5) * cell
+            ys = oy + (np.arange(rows, dtype=np.float64) + 0.5) * cell
             d = grid_distances(occupied, gx, gy, res, xs, ys, reach)
             return rows_from_distances(d.ravel(), d.ravel() == 0.0, reach)
         box = (ox - reach, oy - reach, ox + cols * cell + reach, oy + rows * cell + reach)
@@ -198,7 +197,8 @@ class TiledField:
     >>> tiled.tiles, int(tiled.computed.sum())
     ((5, 5), 0)
     >>> tiled.ensure(np.array([0.5]), np.array([0.5]))
-    >>> int(tiled.computed.sum()), float(tiled.field.lookup(np.array([1.5]), np.array([0.5]))[1][0]) < 0.65
+    >>> upper = tiled.field.lookup(np.array([1.5]), np.array([0.5]))[1]
+    >>> int(tiled.computed.sum()), float(upper[0]) < 0.65
     (9, True)
     """
 
@@ -241,7 +241,8 @@ class TiledField:
         Examples
         --------
         >>> import shapely
-        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1)])
+        >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.tile_of(5.0, 1.0), t.tile_of(-3.0, 99.0)
         (1, 6)
         """
@@ -256,7 +257,8 @@ class TiledField:
         Examples
         --------
         >>> import shapely
-        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1)])
+        >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.is_ready(1.0, 1.0)
         False
         """
@@ -270,7 +272,8 @@ class TiledField:
         Examples
         --------
         >>> import numpy as np, shapely
-        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1)])
+        >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.cold(np.array([1.0]), np.array([1.0])).tolist()
         [True]
         >>> bool(t.cold(np.full(HOT, 1.0), np.full(HOT, 1.0)).any()), t.is_ready(1.0, 1.0)
@@ -298,7 +301,8 @@ class TiledField:
         Examples
         --------
         >>> import shapely
-        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1)])
+        >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> [t.warm_one(1.0, 1.0) for _ in range(HOT)][-2:]
         [False, True]
         """
@@ -324,7 +328,8 @@ class TiledField:
         Examples
         --------
         >>> import numpy as np, shapely
-        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1)])
+        >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.ensure(np.array([1.0]), np.array([1.0])); t.is_ready(1.0, 1.0)
         True
         """
@@ -342,7 +347,8 @@ class TiledField:
         Examples
         --------
         >>> import shapely
-        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1)])
+        >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.ensure_all(); bool(t.computed.all())
         True
         """
@@ -379,7 +385,8 @@ class TiledField:
         Examples
         --------
         >>> import shapely
-        >>> t = TiledField(ObstacleIndex([shapely.box(0, 0, 1, 1)]), (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1)])
+        >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.stats()["tiles_total"]
         9
         """

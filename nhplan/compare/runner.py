@@ -98,7 +98,15 @@ def run_one(spec: RunSpec, target: Target | None = None,
     parent, child = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_child, args=(target, spec, child), name=f"nhplan-{spec.label}")
     t0 = time.perf_counter()
-    proc.start()
+    # Started with SIGINT blocked (the mask passes to the fork server it may start, and from it
+    # to the run): a terminal's Ctrl-C reaches the whole process group, and the fork server,
+    # still importing its preload, would print a KeyboardInterrupt traceback; the comparison
+    # itself handles Ctrl-C and stops every run.
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        proc.start()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
     child.close()
     _ACTIVE.add(proc)
     record: dict[str, Any] | None = None

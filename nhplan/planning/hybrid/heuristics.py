@@ -176,8 +176,10 @@ def field_window(
     """
     b = world.bounds
     grow = max(pad, 0.5 * math.hypot(goal[0] - start[0], goal[1] - start[1]))
-    w = Bounds(max(b.xmin, min(start[0], goal[0]) - grow), max(b.ymin, min(start[1], goal[1]) - grow),
-               min(b.xmax, max(start[0], goal[0]) + grow), min(b.ymax, max(start[1], goal[1]) + grow))
+    lo_x, hi_x = sorted((float(start[0]), float(goal[0])))
+    lo_y, hi_y = sorted((float(start[1]), float(goal[1])))
+    w = Bounds(max(b.xmin, lo_x - grow), max(b.ymin, lo_y - grow),
+               min(b.xmax, hi_x + grow), min(b.ymax, hi_y + grow))
     if w.width * w.height > 0.5 * b.width * b.height:
         return b
     return w
@@ -317,7 +319,9 @@ def distance_field(
     return DistanceField(dist, free, (b.xmin, b.ymin), res, clear, toff, open_bounds)
 
 
-def _open_unreached(dist: FloatArray, free: NDArray[np.bool_], window: Bounds, world: Bounds) -> None:
+def _open_unreached(
+    dist: FloatArray, free: NDArray[np.bool_], window: Bounds, world: Bounds
+) -> None:
     """Free cells Dijkstra did not reach inside the window, in a region that touches a window
     edge inside the world (the way may leave the window), get the lower bound 0."""
     from scipy.ndimage import label
