@@ -55,7 +55,7 @@ MAX_CELLS = 2_500_000
 #: Batches up to this size go through the scalar path (measured break-even on 2 cores).
 _SCALAR_BATCH = 8
 #: FCL distances are exact up to this far from a body (m); beyond it shapely's are used.
-_DISTANCE_REACH = 2.0
+_DISTANCE_REACH = 0.5
 
 
 @dataclass

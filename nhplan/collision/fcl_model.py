@@ -156,6 +156,23 @@ class FclObstacleModel:
         self._quat = np.array([1.0, 0.0, 0.0, 0.0])
         self._trans = np.zeros(3)
 
+    def with_bodies(self, half_sizes: Sequence[tuple[float, float]]) -> FclObstacleModel:
+        """A model of the same obstacles (their FCL objects shared, not rebuilt) for other
+        bodies, e.g. the footprint inflated by another margin.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> model = FclObstacleModel(triangulate([shapely.box(0, 0, 2, 1)]), [(0.5, 0.25)])
+        >>> wide = model.with_bodies([(0.5, 0.35)])
+        >>> model.collides(0, 1.0, 1.3, 0.0), wide.collides(0, 1.0, 1.3, 0.0)
+        (False, True)
+        """
+        other = FclObstacleModel(np.zeros((0, 3, 2)), half_sizes)
+        other.n_triangles = self.n_triangles
+        other._obstacle = self._obstacle
+        return other
+
     def _place(self, obj: object, x: float, y: float, yaw: float) -> None:
         q, t = self._quat, self._trans
         q[0] = math.cos(0.5 * yaw)

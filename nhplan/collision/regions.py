@@ -79,6 +79,7 @@ class ObstacleIndex:
         self.tree = shapely.STRtree(self.parts)
         self.grid = grid
         self._triangles: dict[int, NDArray[np.float64]] = {}
+        self._everything: Any = None
 
     def __len__(self) -> int:
         return len(self.parts)
@@ -126,13 +127,30 @@ class ObstacleIndex:
             nxt = np.roll(edge, -1, axis=1)
             cross = edge[..., 0] * nxt[..., 1] - edge[..., 1] * nxt[..., 0]
             convex = np.all(cross > 0, axis=1) | np.all(cross < 0, axis=1)
-            for k, i in enumerate(quads):
-                if convex[k]:
-                    q = ring[k]
-                    self._triangles[i] = np.stack([q[[0, 1, 2]], q[[0, 2, 3]]])
+            pairs = np.stack([ring[:, [0, 1, 2]], ring[:, [0, 2, 3]]], axis=1)  # (Q, 2, 3, 2)
+            for k in np.flatnonzero(convex).tolist():
+                self._triangles[quads[k]] = pairs[k]
         rest = [i for i in todo if i not in self._triangles]
         for i in rest:
             self._triangles[i] = triangulate([self.parts[i]])
+
+    def whole_model(self, half_sizes: Sequence[tuple[float, float]]) -> Any:
+        """An FCL model of every part for bodies of ``half_sizes`` (the triangles' FCL object is
+        built once per index and shared by every margin).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> index = ObstacleIndex([shapely.box(0, 0, 1, 1), shapely.box(5, 5, 6, 7)])
+        >>> index.whole_model([(0.5, 0.5)]).n_triangles
+        4
+        """
+        from nhplan.collision.fcl_model import FclObstacleModel
+
+        if self._everything is None:
+            tris = self.triangles(np.arange(len(self.parts)))
+            self._everything = FclObstacleModel(tris, [])
+        return self._everything.with_bodies(half_sizes)
 
     def field_rows(
         self, origin: tuple[float, float], cell: float, shape: tuple[int, int], reach: float
@@ -474,15 +492,29 @@ class TiledModel:
             near = self.index.near(box)
             self._parts_in_models += len(near)
             if self._parts_in_models > len(self.index) and len(self._models) > 1:
-                everything = np.arange(len(self.index))
-                self._global = FclObstacleModel(self.index.triangles(everything), self._half)
-                self._models.clear()
+                self.use_whole()
                 self.build_time += time.perf_counter() - t0
                 return self._global
             model = FclObstacleModel(self.index.triangles(near), self._half)
             self._models[key] = model
             self.build_time += time.perf_counter() - t0
         return model
+
+    def use_whole(self) -> None:
+        """Use one model of every obstacle from now on (for callers that sample the whole
+        world, such as OMPL's planners: built before they fork, it is built once).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> index = ObstacleIndex([shapely.box(0, 0, 2, 1)])
+        >>> model = TiledModel(index, (-10.0, -10.0), 5.0, (4, 4), [(0.5, 0.25)], reach=1.0)
+        >>> model.use_whole(); model.n_models, model.collides(0, 1.0, 1.2, 0.0)
+        (0, True)
+        """
+        if self._global is None:
+            self._global = self.index.whole_model(self._half)
+            self._models.clear()
 
     def collides(self, body: int, x: float, y: float, yaw: float) -> bool:
         """Whether the body rectangle centred at ``(x, y)`` with heading ``yaw`` meets an

@@ -241,6 +241,8 @@ class Planner:
             deadline = time.perf_counter() + config.time_limit  # compiling is not planning
         t_ready = time.perf_counter()
         config, invalid = self._clear_ends(backend, local, config)
+        if invalid is None and (spec.isolated or spec.family == "portfolio"):
+            self._whole_models(backend, config)  # samplers roam the map: one FCL model, shared
         ends_time = time.perf_counter() - t_ready
         if invalid is not None:
             outcome = invalid
@@ -298,6 +300,18 @@ class Planner:
             config = replace(config, resolution=step / 2)
             if self._ends_clear(margins_of(self.vehicle, config), ends):
                 return config, None
+
+    def _whole_models(self, backend: Backend, config: PlannerConfig) -> None:
+        """Give the checkers of a forking backend one FCL model of every obstacle, built here so
+        that every child inherits it (a child's own builds die with it)."""
+        margins_of = getattr(backend, "margins", None)
+        if margins_of is None:
+            return
+        for m in margins_of(self.vehicle, config):
+            model = getattr(self.checker(m), "model", None)
+            use_whole = getattr(model, "use_whole", None)
+            if use_whole is not None:
+                use_whole()
 
     def _ends_clear(self, margins: tuple[float, ...], ends: np.ndarray) -> bool:
         """Build the checkers of ``margins`` here (so a forked child inherits them), widest

@@ -1,0 +1,90 @@
+"""Large maps: set-up by region, and the same answers as the whole-map constructions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+import nhplan
+from nhplan import CollisionChecker, Planner, vehicle
+from nhplan.collision.distance_field import build_clearance_field, grid_distances
+from nhplan.collision.regions import HOT, ObstacleIndex, TiledField, grid_cells
+from nhplan.world.io.cells import grid_to_boxes
+from nhplan.world.model import OccupancyGrid
+
+REPO = Path(__file__).resolve().parents[1]
+SLAM = REPO / "data" / "maps" / "ros" / "zm0612-Hybrid_A_Star" / "20220630.yaml"
+
+
+@pytest.fixture(scope="module")
+def slam() -> nhplan.World:
+    return nhplan.load_world(SLAM)
+
+
+def test_grid_distances_are_shapely_distances_to_the_cells() -> None:
+    rng = np.random.default_rng(4)
+    occ = rng.random((30, 40)) < 0.08
+    grid = OccupancyGrid(occ, 0.25, (-3.0, 2.0))
+    union = shapely.union_all(grid_to_boxes(grid))
+    xs = np.sort(rng.uniform(-4.0, 8.0, 37))
+    ys = np.sort(rng.uniform(1.0, 10.0, 23))
+    got = grid_distances(occ, -3.0, 2.0, 0.25, xs, ys, reach=1.5)
+    X, Y = np.meshgrid(xs, ys)
+    want = shapely.distance(shapely.points(X.ravel(), Y.ravel()), union).reshape(X.shape)
+    near = want < 1.5
+    assert np.allclose(got[near], want[near], atol=1e-12)
+    assert np.all(got[~near] >= 1.5 - 1e-12)
+
+
+def test_tiled_field_brackets_the_distances_like_the_eager_field() -> None:
+    world = nhplan.world.random_world(25, seed=3, size=40.0)
+    parts = [shapely.Polygon(p) for p in world.obstacles]
+    origin, h, shape, reach = (-1.0, -1.0), 0.1, (420, 420), 1.2
+    eager = build_clearance_field([shapely.union_all(parts)], origin, h, shape, reach)
+    tiled = TiledField(ObstacleIndex(parts), origin, h, shape, reach, halo=2.0)
+    tiled.ensure_all()
+    a, b = eager.table[:-1], tiled.field.table[:-1]
+    assert np.allclose(a, b, atol=2e-6, equal_nan=False)
+    assert tiled.stats()["tiles_filled"] == tiled.stats()["tiles_total"]
+
+
+def test_unfilled_tiles_leave_the_decision_to_fcl(slam: nhplan.World) -> None:
+    car = vehicle("car")
+    lazy = CollisionChecker(slam, car, margin=0.1)
+    exact = CollisionChecker(slam, car, margin=0.1, prefilter=False)
+    rng = np.random.default_rng(2)
+    states = np.column_stack([rng.uniform(-10, 30, 4000), rng.uniform(-10, 10, 4000),
+                              rng.uniform(-3.2, 3.2, 4000)])
+    first = lazy.is_valid(states[:HOT - 1])  # too few lookups to fill a tile
+    assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision == 0
+    assert np.array_equal(first, exact.is_valid(states[:HOT - 1]))
+    got = lazy.is_valid(states)
+    assert np.array_equal(got, exact.is_valid(states))
+    assert lazy.stats.fcl_states < 0.5 * len(states)  # the filled tiles decide most of them
+    filled = lazy.field is not None and lazy._tiled is not None and lazy._tiled.stats()
+    assert filled and filled["tiles_filled"] < 0.2 * filled["tiles_total"]  # a region only
+    one = [lazy.is_state_valid(q) for q in states[:500]]
+    assert one == got[:500].tolist()
+
+
+def test_grid_cells_only_for_worlds_made_of_their_grid(slam: nhplan.World) -> None:
+    assert grid_cells(slam) is not None
+    moved = slam.translated(-slam.bounds.xmin, -slam.bounds.ymin)
+    assert moved.obstacles_are_grid
+    other = nhplan.World(slam.bounds, slam.obstacles[:-1], grid=slam.grid)
+    assert not other.obstacles_are_grid and grid_cells(other) is None
+
+
+def test_slam_queries_set_up_by_region_and_verify(slam: nhplan.World) -> None:
+    planner = Planner(slam, "car", planner="hybrid-astar", time_limit=10.0, seed=1)
+    r = planner.plan((0.0, 0.0, 0.0), (20.0, 0.0, 0.0))
+    assert r.solved and r.feasible and abs(r.length - 20.0) < 1e-6
+    checker = planner.checker(r.stats["margin_fine"])
+    assert checker._tiled is not None
+    st = checker._tiled.stats()
+    assert st["tiles_filled"] < 0.1 * st["tiles_total"]
+    again = planner.plan((1.35, 0.15, 1.272), (18.5, -24.0, -1.0))  # a bend, 30 m
+    assert again.status.value in ("exact", "timeout") and (not again.solved or again.feasible)
