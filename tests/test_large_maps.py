@@ -11,6 +11,7 @@ import shapely
 import nhplan
 from nhplan import CollisionChecker, Planner, vehicle
 from nhplan.collision.distance_field import build_clearance_field, grid_distances
+from nhplan.collision.fcl_model import polygon_parts
 from nhplan.collision.regions import HOT, ObstacleIndex, TiledField, grid_cells
 from nhplan.world.io.cells import grid_to_boxes
 from nhplan.world.model import OccupancyGrid
@@ -41,9 +42,10 @@ def test_grid_distances_are_shapely_distances_to_the_cells() -> None:
 
 def test_tiled_field_brackets_the_distances_like_the_eager_field() -> None:
     world = nhplan.world.random_world(25, seed=3, size=40.0)
-    parts = [shapely.Polygon(p) for p in world.obstacles]
+    parts = polygon_parts(world.obstacles)
     origin, h, shape, reach = (-1.0, -1.0), 0.1, (420, 420), 1.2
-    eager = build_clearance_field([shapely.union_all(parts)], origin, h, shape, reach)
+    eager = build_clearance_field(polygon_parts([shapely.union_all(parts)]), origin, h, shape,
+                                  reach)
     tiled = TiledField(ObstacleIndex(parts), origin, h, shape, reach, halo=2.0)
     tiled.ensure_all()
     a, b = eager.table[:-1], tiled.field.table[:-1]
@@ -86,5 +88,5 @@ def test_slam_queries_set_up_by_region_and_verify(slam: nhplan.World) -> None:
     assert checker._tiled is not None
     st = checker._tiled.stats()
     assert st["tiles_filled"] < 0.1 * st["tiles_total"]
-    again = planner.plan((1.35, 0.15, 1.272), (18.5, -24.0, -1.0))  # a bend, 30 m
-    assert again.status.value in ("exact", "timeout") and (not again.solved or again.feasible)
+    again = planner.plan((24.55, -0.05, 0.892), (-3.21, 0.939, -0.694))  # 28 m, a U-turn
+    assert again.solved and again.feasible and again.length > 27.0
