@@ -50,8 +50,12 @@ __all__ = ["CollisionChecker"]
 #: What the query methods accept: arrays ``(N, n_state)`` or one state, or nhplan Poses.
 StatesLike = ArrayLike | Pose | Sequence[Pose]
 
-#: Upper limit on raster cells of the prefilter (memory ~ 9 bytes per cell).
-MAX_CELLS = 2_500_000
+#: Upper limit on raster cells of the prefilter (8 bytes per cell, taken only where tiles are
+#: filled): 8 MB per field.
+MAX_CELLS = 1_000_000
+#: Smallest default cell (m): finer rasters (a thin bull bar, a small robot) cost more to fill
+#: than the FCL queries they save, and a fill happens inside a planning call.
+MIN_CELL = 0.05
 #: Batches up to this size go through the scalar path (measured break-even on 2 cores).
 _SCALAR_BATCH = 8
 #: FCL distances are exact up to this far from a body (m); beyond it shapely's are used.
@@ -80,9 +84,9 @@ class CollisionChecker:
         Metres added on every side of every body rectangle (>= 0).  Planners that check
         motions at discrete points use it to make the continuous motion safe.
     cell_size
-        Prefilter raster cell (m); by default 1/24 of the narrowest inflated body, never so
-        small that the raster exceeds :data:`MAX_CELLS`.  Occupancy worlds use the grid resolution
-        divided by an integer, aligned with the grid.
+        Prefilter raster cell (m); by default 1/24 of the narrowest inflated body, at least
+        :data:`MIN_CELL`, never so small that the raster exceeds :data:`MAX_CELLS`.  Occupancy
+        worlds use the grid resolution divided by an integer, aligned with the grid.
     n_discs
         Discs of the first (coarsest) cover of each body (default
         ``ceil(1.5 * length / width)``).
@@ -248,11 +252,13 @@ class CollisionChecker:
             narrow = min(
                 min(b.rectangle.length, b.rectangle.width) for b in self.vehicle.bodies
             )
-            h = (narrow + 2.0 * self.margin) / 24.0
+            h = max((narrow + 2.0 * self.margin) / 24.0, MIN_CELL)
+        limited = floor_h > h
         h = max(h, floor_h)
         grid = self.world.grid
-        if grid is not None:
-            h = grid.resolution / max(1, math.ceil(grid.resolution / h - 1e-9))
+        if grid is not None:  # a whole fraction of the grid cell: finer, unless that is too many
+            k = grid.resolution / h
+            h = grid.resolution / max(1, math.floor(k + 1e-9) if limited else math.ceil(k - 1e-9))
         return h
 
     def _raster_frame(self) -> tuple[tuple[float, float], float, tuple[int, int]]:

@@ -41,6 +41,7 @@ __all__ = [
 
 _SQRT2 = math.sqrt(2.0)
 _PAIRS_PER_CHUNK = 2_000_000  # (cell, segment) pairs evaluated per numpy batch
+_BLOCK_CELLS = 40_000  # blocks up to this many cells take every (cell, nearby segment) pair
 #: Widening (m) of the exact centre distances for their float32 evaluation (offsets of at
 #: most a few metres: float32 error well below 1e-6 m).
 _FLOAT_SLACK = 1e-6
@@ -241,6 +242,48 @@ def _centre_distances(
     return best.astype(np.float64)
 
 
+def _block_distances(
+    segments: NDArray[np.float64],
+    ox: float,
+    oy: float,
+    h: float,
+    rows: int,
+    cols: int,
+    reach: float,
+) -> NDArray[np.float64]:
+    """What :func:`_centre_distances` computes, for a small block of cells: every (cell,
+    segment) pair of the segments whose envelope comes within ``reach`` of the block, in
+    float64 (cost: cells x nearby segments, where the windows of long segments cost the
+    square of their length in cells whether or not the block needs them)."""
+    best = np.full(rows * cols, np.inf)
+    if len(segments) == 0:
+        return best
+    x1, y1 = ox + cols * h, oy + rows * h
+    lo = np.minimum(segments[:, 0], segments[:, 1])
+    hi = np.maximum(segments[:, 0], segments[:, 1])
+    keep = ((hi[:, 0] >= ox - reach) & (lo[:, 0] <= x1 + reach)
+            & (hi[:, 1] >= oy - reach) & (lo[:, 1] <= y1 + reach))
+    seg = segments[keep]
+    if len(seg) == 0:
+        return best
+    xs = ox + (np.arange(cols, dtype=np.float64) + 0.5) * h
+    ys = oy + (np.arange(rows, dtype=np.float64) + 0.5) * h
+    X, Y = np.meshgrid(xs, ys)
+    px, py = X.ravel()[:, None], Y.ravel()[:, None]
+    per = max(1, _PAIRS_PER_CHUNK // max(1, rows * cols))
+    for first in range(0, len(seg), per):
+        a, b = seg[first : first + per, 0], seg[first : first + per, 1]
+        dx, dy = (b[:, 0] - a[:, 0])[None, :], (b[:, 1] - a[:, 1])[None, :]
+        qx, qy = px - a[None, :, 0], py - a[None, :, 1]
+        dd = dx * dx + dy * dy
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(dd > 0, (qx * dx + qy * dy) / dd, 0.0)
+        np.clip(t, 0.0, 1.0, out=t)
+        ex, ey = qx - t * dx, qy - t * dy
+        np.minimum(best, np.sqrt(np.min(ex * ex + ey * ey, axis=1)), out=best)
+    return best
+
+
 def _inside_centres(
     polygons: Sequence[shapely.Polygon], ox: float, oy: float, h: float, rows: int, cols: int
 ) -> NDArray[np.bool_]:
@@ -315,8 +358,12 @@ def field_rows(
     ox, oy = float(origin[0]), float(origin[1])
     h, reach = float(cell), float(reach)
     inside = _inside_centres(polygons, ox, oy, h, rows, cols).ravel()
-    segments = _ring_segments(polygons, max(2.0 * reach, 4.0 * h))
-    near = _centre_distances(segments, ox, oy, h, rows, cols, reach)
+    if rows * cols <= _BLOCK_CELLS:  # a tile: every cell against the segments near it
+        segments = _ring_segments(polygons, max(reach, 4.0 * h))
+        near = _block_distances(segments, ox, oy, h, rows, cols, reach)
+    else:
+        segments = _ring_segments(polygons, max(2.0 * reach, 4.0 * h))
+        near = _centre_distances(segments, ox, oy, h, rows, cols, reach)
     return rows_from_distances(near, inside, reach)
 
 

@@ -40,7 +40,7 @@ __all__ = ["ObstacleIndex", "TiledField", "TiledModel", "grid_cells"]
 
 #: The smallest tile side (m): smaller tiles waste less but cost more bookkeeping per build.
 MIN_TILE = 4.0
-#: Lookups that fall in an unfilled tile before it is filled: until then FCL decides those
+#: Calls that look up an unfilled tile before it is filled: until then FCL decides those
 #: bodies (a uniform sampler that visits each part of a large map a few times does not pay for
 #: filling the whole field; a search that keeps coming back fills what it uses).
 HOT = 24
@@ -284,8 +284,8 @@ class TiledField:
 
     def cold(self, X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Which bodies centred at ``X, Y`` (any shape) must not use the field: their tile is
-        not filled.  Each such lookup counts for its tile, and a tile looked up :data:`HOT`
-        times is filled (then its bodies use the field).
+        not filled.  Each call counts once for every unfilled tile it looks up, and a tile
+        looked up in :data:`HOT` calls is filled (then its bodies use the field).
 
         Examples
         --------
@@ -294,8 +294,10 @@ class TiledField:
         >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.cold(np.array([1.0]), np.array([1.0])).tolist()
         [True]
-        >>> bool(t.cold(np.full(HOT, 1.0), np.full(HOT, 1.0)).any()), t.is_ready(1.0, 1.0)
-        (False, True)
+        >>> [bool(t.cold(np.ones(2), np.ones(2)).any()) for _ in range(HOT - 1)][-2:]
+        [True, False]
+        >>> t.is_ready(1.0, 1.0)
+        True
         """
         if X.size == 0:
             return np.zeros(X.shape, dtype=bool)
@@ -303,9 +305,9 @@ class TiledField:
         ok = self.ready.take(flat)
         if ok.all():
             return ~ok
-        miss = flat[~ok]
-        np.add.at(self.misses, miss, 1)
-        hot = np.unique(miss[self.misses.take(miss) >= HOT])
+        miss = np.unique(flat[~ok])  # one count per call: a motion's poses are one visit
+        self.misses[miss] += 1
+        hot = miss[self.misses.take(miss) >= HOT]
         if hot.size:
             for t in hot.tolist():
                 self._make_ready(int(t))

@@ -393,10 +393,12 @@ class OmplGeometric:
             remaining = deadline - time.perf_counter()
             if simplify and exact and remaining > 0:
                 simplifier = og.PathSimplifier(si)
-                # simplifyMax is a fixed amount of work (deterministic); simplify(path, t)
-                # keeps trying random shortcuts until the clock runs out.
-                simplifier.simplifyMax(path)
-                del simplifier
+                # simplifyMax(path) is simplify(path, a condition that never fires): a fixed
+                # amount of work (deterministic).  The same passes stopped by the deadline do the
+                # same work whenever it is met, and keep time_limit a bound on the whole call.
+                polish_ptc = ob.timedPlannerTerminationCondition(remaining)
+                simplifier.simplify(path, polish_ptc, False)  # not one pass past the deadline
+                del simplifier, polish_ptc
                 if time.perf_counter() >= deadline:
                     stopped[0] = "time"
                 short = [_xyz(path.getState(i)) for i in range(path.getStateCount())]
