@@ -54,6 +54,7 @@ bench: warm
 	$(BIN)/python benchmarks/metrics.py
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/planning.py
+	$(BIN)/python benchmarks/large_map.py
 	$(BIN)/python benchmarks/tpcap.py
 	$(BIN)/python benchmarks/replanning.py
 	$(BIN)/python benchmarks/soak.py

@@ -461,6 +461,19 @@ class TiledModel:
         self.build_time = 0.0
 
     @property
+    def n_triangles(self) -> int:
+        """Triangles of every obstacle (what one model of them all holds; triangulates them).
+
+        Examples
+        --------
+        >>> import shapely
+        >>> index = ObstacleIndex([shapely.box(0, 0, 2, 1)])
+        >>> TiledModel(index, (-10.0, -10.0), 5.0, (4, 4), [(0.5, 0.25)], reach=1.0).n_triangles
+        2
+        """
+        return len(self.index.triangles(np.arange(len(self.index))))
+
+    @property
     def n_models(self) -> int:
         """Tile models built so far.
 
