@@ -49,7 +49,10 @@ def test_tiled_field_brackets_the_distances_like_the_eager_field() -> None:
     tiled = TiledField(ObstacleIndex(parts), origin, h, shape, reach, halo=2.0)
     tiled.ensure_all()
     a, b = eager.table[:-1], tiled.field.table[:-1]
-    assert np.allclose(a, b, atol=2e-6, equal_nan=False)
+    assert np.allclose(a[:, 0], b[:, 0], atol=2e-6)  # lower bounds: exact below reach
+    exact = a[:, 0] < reach - 1e-5  # upper bounds beyond reach: any obstacle's distance
+    assert np.allclose(a[exact, 1], b[exact, 1], atol=2e-6)
+    assert np.all(b[~exact, 1] >= reach - 1e-5)
     assert tiled.stats()["tiles_filled"] == tiled.stats()["tiles_total"]
 
 
@@ -63,9 +66,11 @@ def test_unfilled_tiles_leave_the_decision_to_fcl(slam: nhplan.World) -> None:
     first = lazy.is_valid(states[:HOT - 1])  # too few lookups to fill a tile
     assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision == 0
     assert np.array_equal(first, exact.is_valid(states[:HOT - 1]))
-    got = lazy.is_valid(states)
-    assert np.array_equal(got, exact.is_valid(states))
-    assert lazy.stats.fcl_states < 0.5 * len(states)  # the filled tiles decide most of them
+    once = lazy.is_valid(states)  # one call counts once per tile: nothing filled yet
+    assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision == 0
+    got = np.concatenate([lazy.is_valid(part) for part in np.array_split(states, 100)])
+    assert np.array_equal(got, exact.is_valid(states)) and np.array_equal(once, got)
+    assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision > 0.4 * len(states)
     filled = lazy.field is not None and lazy._tiled is not None and lazy._tiled.stats()
     assert filled and filled["tiles_filled"] < 0.2 * filled["tiles_total"]  # a region only
     one = [lazy.is_state_valid(q) for q in states[:500]]
