@@ -26,29 +26,32 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol, cast, runtime_checkable
+from typing import Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 import shapely
 from numpy.typing import ArrayLike, NDArray
 
 from nhplan.collision.cover import BodyShape, body_shape
-from nhplan.collision.distance_field import ClearanceField, build_clearance_field
+from nhplan.collision.distance_field import ClearanceField
 from nhplan.collision.prefilter import Prefilter
+from nhplan.collision.regions import (
+    MIN_FCL_TILE,
+    ObstacleIndex,
+    TiledField,
+    TiledModel,
+    grid_cells,
+)
 from nhplan.collision.stats import CheckerStats
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.vehicles import Car, VehicleModel
 from nhplan.world import World
 
-if TYPE_CHECKING:
-    from nhplan.collision.fcl_model import FclObstacleModel
-
 __all__ = ["CollisionChecker"]
 
 #: What the query methods accept: arrays ``(N, n_state)`` or one state, or nhplan Poses.
 StatesLike = ArrayLike | Pose | Sequence[Pose]
-
 
 
 @runtime_checkable
@@ -60,20 +63,25 @@ class ConfigurationLimited(Protocol):
         ...
 
 
-#: Upper limit on raster cells of the prefilter (memory ~ 9 bytes per cell).
-MAX_CELLS = 2_500_000
+#: Upper limit on raster cells of the prefilter (8 bytes per cell, taken only where tiles are
+#: filled): 8 MB per field.
+MAX_CELLS = 1_000_000
+#: Smallest default cell (m): finer rasters (a thin bull bar, a small robot) cost more to fill
+#: than the FCL queries they save, and a fill happens inside a planning call.
+MIN_CELL = 0.05
 #: Batches up to this size go through the scalar path (measured break-even on 2 cores).
 _SCALAR_BATCH = 8
+#: FCL distances are exact up to this far from a body (m); beyond it shapely's are used.
+_DISTANCE_REACH = 0.5
 
 
 @dataclass
 class _Shared:
-    """What checkers of one world share whatever their margin: triangulated obstacles, the
-    obstacle union's parts, and the widest clearance field built so far."""
+    """What checkers of one world share whatever their margin: the obstacles indexed by
+    region, and the widest clearance field built so far (filled tile by tile)."""
 
-    triangles: Any
-    union: list[Any]
-    field: ClearanceField | None
+    index: ObstacleIndex
+    field: TiledField | None
 
 
 class CollisionChecker:
@@ -89,9 +97,9 @@ class CollisionChecker:
         Metres added on every side of every body rectangle (>= 0).  Planners that check
         motions at discrete points use it to make the continuous motion safe.
     cell_size
-        Prefilter raster cell (m); by default 1/24 of the narrowest inflated body, never so
-        small that the raster exceeds :data:`MAX_CELLS`.  Occupancy worlds use the grid resolution
-        divided by an integer, aligned with the grid.
+        Prefilter raster cell (m); by default 1/24 of the narrowest inflated body, at least
+        :data:`MIN_CELL`, never so small that the raster exceeds :data:`MAX_CELLS`.  Occupancy
+        worlds use the grid resolution divided by an integer, aligned with the grid.
     n_discs
         Discs of the first (coarsest) cover of each body (default
         ``ceil(1.5 * length / width)``).
@@ -128,7 +136,7 @@ class CollisionChecker:
         prefilter: bool = True,
         shared: _Shared | None = None,
     ) -> None:
-        from nhplan.collision.fcl_model import FclObstacleModel, polygon_parts, triangulate
+        from nhplan.collision.fcl_model import polygon_parts
 
         if vehicle is None:
             if world.vehicle is None:
@@ -175,20 +183,27 @@ class CollisionChecker:
             local = polygon_parts(
                 shapely.transform(np.array(world.obstacles, dtype=object), lambda c: c - (rx, ry))
             )
-            union = polygon_parts([shapely.union_all(local)]) if local else []
-            shared = _Shared(triangulate(local), union, None)
+            shared = _Shared(ObstacleIndex(local, grid_cells(world, self._ref)), None)
         self._shared = shared
-        self.model: FclObstacleModel = FclObstacleModel(
-            shared.triangles, [(g.hx, g.hy) for g in self._bodies]
-        )
+        origin, h, shape = self._raster_frame()
+        # the farthest a looked-up cell is from its body's centre: a disc centre lies in the
+        # inflated rectangle, and the tight test reads the cells around it
+        halo = max(math.hypot(g.hx, g.hy) for g in self._bodies) + 2.0 * h
+        self._tiled: TiledField | None = None
         self.prefilter: Prefilter | None = None
         if self._use_prefilter:
             reach = max(g.covers[0].radius for g in self._bodies) + self.cell_size
-            field = shared.field
-            if field is None or field.reach < reach or field.cell != self.cell_size:
-                field = build_clearance_field(shared.union, *self._raster_frame(), reach=reach)
-                shared.field = field
-            self.prefilter = Prefilter(field, self._bodies)
+            tiled = shared.field
+            if (tiled is None or tiled.field.reach < reach or tiled.field.cell != h
+                    or tiled.side < halo):
+                tiled = TiledField(shared.index, origin, h, shape, reach=reach, halo=halo)
+                shared.field = tiled
+            self._tiled = tiled
+            self.prefilter = Prefilter(tiled.field, self._bodies)
+        side = max(halo, MIN_FCL_TILE, 4.0 * self._tiled.side if self._tiled is not None else 0.0)
+        tiles = (math.ceil(shape[0] * h / side), math.ceil(shape[1] * h / side))
+        self.model = TiledModel(shared.index, origin, side, tiles,
+                                [(g.hx, g.hy) for g in self._bodies], _DISTANCE_REACH)
 
     def with_margin(self, margin: float) -> CollisionChecker:
         """The same checker with another footprint margin, sharing the obstacle model.
@@ -213,6 +228,24 @@ class CollisionChecker:
             self.world, self.vehicle, margin=margin, cell_size=self.cell_size,
             n_discs=self._n_discs, prefilter=self._use_prefilter, shared=self._shared,
         )
+
+    def prepare(self) -> CollisionChecker:
+        """Fill the whole clearance field now (it is otherwise filled tile by tile, where
+        queries keep coming back; see :mod:`nhplan.collision.regions`), for callers that will
+        check states all over the world.  Returns the checker.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> w = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> cc = CollisionChecker(w, vehicle("car")).prepare()
+        >>> cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0]]).tolist(), cc.stats.fcl_states
+        ([True, False], 0)
+        """
+        if self._tiled is not None:
+            self._tiled.ensure_all()
+        return self
 
     @property
     def field(self) -> ClearanceField | None:
@@ -243,11 +276,13 @@ class CollisionChecker:
             narrow = min(
                 min(b.rectangle.length, b.rectangle.width) for b in self.vehicle.bodies
             )
-            h = (narrow + 2.0 * self.margin) / 24.0
+            h = max((narrow + 2.0 * self.margin) / 24.0, MIN_CELL)
+        limited = floor_h > h
         h = max(h, floor_h)
         grid = self.world.grid
-        if grid is not None:
-            h = grid.resolution / max(1, math.ceil(grid.resolution / h - 1e-9))
+        if grid is not None:  # a whole fraction of the grid cell: finer, unless that is too many
+            k = grid.resolution / h
+            h = grid.resolution / max(1, math.floor(k + 1e-9) if limited else math.ceil(k - 1e-9))
         return h
 
     def _raster_frame(self) -> tuple[tuple[float, float], float, tuple[int, int]]:
@@ -355,9 +390,12 @@ class CollisionChecker:
         hit = np.zeros(n, dtype=bool)
         doubt = np.ones((n, len(self._bodies)), dtype=bool)
         pre = self.prefilter
+        usable = ~outside
+        if self._tiled is not None:  # bodies in unfilled tiles go to FCL (see regions.HOT)
+            usable[usable] = ~self._tiled.cold(x[usable], y[usable]).any(axis=1)
         if pre is not None:
             for k, g in enumerate(self._bodies):
-                sel = np.flatnonzero(~outside & ~hit)
+                sel = np.flatnonzero(usable & ~hit)
                 for level, cov in enumerate(g.covers):
                     if sel.size == 0:
                         break
@@ -462,7 +500,11 @@ class CollisionChecker:
         if pre is None:
             doubtful = list(range(len(self._bodies)))
         else:
+            tiled = self._tiled
             for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
+                if tiled is not None and not tiled.is_ready(X, Y) and not tiled.warm_one(X, Y):
+                    doubtful.append(k)  # its tile is not filled: FCL decides
+                    continue
                 verdict = pre.first_cover_one(k, X, Y, c, s)
                 if verdict < 0:
                     st.prefilter_collision += 1
@@ -544,6 +586,9 @@ class CollisionChecker:
         bx0, by0, bx1, by1 = self._lbounds
         result = np.full(n, np.inf)
         hit = np.zeros((n, len(self._bodies)), dtype=bool)
+        warm: NDArray[np.bool_] = np.ones(n, dtype=bool)
+        if self._tiled is not None:
+            warm = ~np.any(self._tiled.cold(x, y), axis=1)
         for k, g in enumerate(self._bodies):
             ac, as_ = np.abs(c[:, k]), np.abs(s[:, k])
             ex = ac * g.hx + as_ * g.hy
@@ -552,7 +597,7 @@ class CollisionChecker:
             edge = np.minimum.reduce([X - ex - bx0, bx1 - X - ex, Y - ey - by0, by1 - Y - ey])
             result = np.minimum(result, edge)
             if self.prefilter is not None:
-                hit[:, k] = self.prefilter.decide(g.covers[-1], X, Y, c[:, k], s[:, k])[1]
+                hit[:, k] = self.prefilter.decide(g.covers[-1], X, Y, c[:, k], s[:, k])[1] & warm
         self.stats.clearance_queries += n
         xs, ys, yaws = x.tolist(), y.tolist(), yaw.tolist()
         res = result.tolist()
@@ -619,3 +664,4 @@ def _rebuild(
     return CollisionChecker(
         world, vehicle, margin=margin, cell_size=cell_size, n_discs=n_discs, prefilter=prefilter
     )
+

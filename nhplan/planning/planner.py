@@ -16,6 +16,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, TypeVar, cast
@@ -50,6 +51,11 @@ T = TypeVar("T")
 
 #: Smallest check step (m) the start/goal clearance logic shrinks to.
 _MIN_RESOLUTION = 1e-3
+#: Collision checkers a planner keeps (one per footprint margin; least recently used go).
+MAX_CHECKERS = 6
+#: Query-independent set-up values a planner keeps (:meth:`Planner.memo`; least recently
+#: used go): Hybrid A*'s clearance rasters of large maps are one per query window.
+MAX_MEMO = 8
 
 
 def vehicle_kind(vehicle: VehicleModel) -> str:
@@ -109,15 +115,16 @@ class Planner:
         cx, cy = world.bounds.xmin, world.bounds.ymin
         self._offset = (float(cx), float(cy))
         self._local = world.translated(-cx, -cy)
-        self._checkers: dict[float, CollisionChecker] = {}
-        self._memo: dict[Hashable, object] = {}
+        self._checkers: OrderedDict[float, CollisionChecker] = OrderedDict()
+        self._memo: OrderedDict[Hashable, object] = OrderedDict()
         self._owner: int | None = None
 
     # --- CheckerSource ---------------------------------------------------------------------
     def checker(self, margin: float) -> CollisionChecker:
         """The collision checker of the local world with the footprint inflated by ``margin``.
 
-        Built on first use and kept by this planner.
+        Built on first use and kept by this planner (the :data:`MAX_CHECKERS` most recently
+        used margins; they share one obstacle index and clearance field).
 
         Examples
         --------
@@ -137,11 +144,16 @@ class Planner:
             else:
                 hit = CollisionChecker(self._local, self.vehicle, margin=key)
             self._checkers[key] = hit
+            while len(self._checkers) > MAX_CHECKERS:
+                self._checkers.popitem(last=False)
+        else:
+            self._checkers.move_to_end(key)
         return hit
 
     def memo(self, key: Hashable, build: Callable[[], T]) -> T:
         """``build()`` once per ``key``, then the value kept by this planner (set-up that does
-        not depend on the query, such as Hybrid A*'s clearance raster).
+        not depend on the query, such as Hybrid A*'s clearance raster); the :data:`MAX_MEMO`
+        most recently used keys are kept.
 
         Examples
         --------
@@ -150,8 +162,12 @@ class Planner:
         >>> planner.memo("answer", lambda: 42), planner.memo("answer", lambda: 0)
         (42, 42)
         """
-        if key not in self._memo:
+        if key in self._memo:
+            self._memo.move_to_end(key)
+        else:
             self._memo[key] = build()
+            while len(self._memo) > MAX_MEMO:
+                self._memo.popitem(last=False)
         return cast(T, self._memo[key])
 
     # --- planning ----------------------------------------------------------------------------
@@ -227,6 +243,8 @@ class Planner:
             deadline = time.perf_counter() + config.time_limit  # compiling is not planning
         t_ready = time.perf_counter()
         config, invalid = self._clear_ends(backend, local, config)
+        if invalid is None and (spec.isolated or spec.family == "portfolio"):
+            self._whole_models(backend, config)  # samplers roam the map: one FCL model, shared
         ends_time = time.perf_counter() - t_ready
         if invalid is not None:
             outcome = invalid
@@ -284,6 +302,18 @@ class Planner:
             config = replace(config, resolution=step / 2)
             if self._ends_clear(margins_of(self.vehicle, config), ends):
                 return config, None
+
+    def _whole_models(self, backend: Backend, config: PlannerConfig) -> None:
+        """Give the checkers of a forking backend one FCL model of every obstacle, built here so
+        that every child inherits it (a child's own builds die with it)."""
+        margins_of = getattr(backend, "margins", None)
+        if margins_of is None:
+            return
+        for m in margins_of(self.vehicle, config):
+            model = getattr(self.checker(m), "model", None)
+            use_whole = getattr(model, "use_whole", None)
+            if use_whole is not None:
+                use_whole()
 
     def _ends_clear(self, margins: tuple[float, ...], ends: np.ndarray) -> bool:
         """Build the checkers of ``margins`` here (so a forked child inherits them), widest
