@@ -189,6 +189,8 @@ SPECS: dict[str, PlannerSpec] = {
             options=frozenset({
                 "check_step", "fine_check_step", "polish_tries", "final_polish_tries",
                 "max_expansions", "weight", "xy_resolution", "yaw_bins", "portfolio",
+                "retries", "graph_checks", "final_graph_checks", "graph_spacing", "cusp_cost",
+                "perturb_tries", "final_perturb_tries",
             }),
             backend="nhplan.planning.hybrid.solver:BACKEND", isolated=False,
         ),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["DEFAULT_PORTFOLIO", "TIGHT", "HybridAStarConfig"]
+__all__ = ["DEFAULT_PORTFOLIO", "RETRIES", "TIGHT", "HybridAStarConfig"]
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,7 @@ TIGHT = HybridAStarConfig(
     gear_cost=0.1,
     analytic_clearance=0.25,
     analytic_every=10,
-    max_expansions=40000,
+    max_expansions=1000,  # Case 7 needs 679; a corridor goes on to the finer RETRIES
     batch=8,
 )
 
@@ -111,4 +111,19 @@ DEFAULT_PORTFOLIO: tuple[HybridAStarConfig, ...] = (
                       min_length=math.inf, lengths=(0.35, 0.8, 1.6), max_expansions=6000),
     HybridAStarConfig(weight=1.0, analytic_every=2, fine_clearance=0.0, min_length=math.inf,
                       lengths=(0.35, 0.8, 1.6), max_expansions=4000),
+)
+
+#: Searches tried in turn when no search of the portfolio found a path but time remains (every
+#: one emptied its open list or reached its budget): ever finer lattices (position and heading
+#: cells), shorter primitives with more steering levels, and smaller heuristic weights, with
+#: truncation ("drive until nearly touching") on.  In a winding passage about 0.7 m wider than
+#: the car, the coarse cells merge states that differ by the few centimetres and degrees that
+#: decide whether the car fits, and the search gives up; the finer ones keep them apart.
+RETRIES: tuple[HybridAStarConfig, ...] = (
+    HybridAStarConfig(xy_resolution=0.1, yaw_bins=360, lengths=(0.2, 0.4, 0.8), n_steer=9,
+                      weight=1.3, fine_clearance=0.0, min_length=0.05, analytic_every=10,
+                      max_expansions=20000, batch=8),
+    HybridAStarConfig(xy_resolution=0.05, yaw_bins=720, lengths=(0.1, 0.2, 0.4), n_steer=11,
+                      weight=1.15, fine_clearance=0.0, min_length=0.02, analytic_every=10,
+                      max_expansions=80000, batch=8),
 )

@@ -85,9 +85,15 @@ from nhplan.collision.margin import motion_margin
 from nhplan.errors import InputError
 from nhplan.metrics import SteeringPath
 from nhplan.planning.backend import CheckerSource, Outcome
-from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, TIGHT, HybridAStarConfig
+from nhplan.planning.hybrid.config import (
+    DEFAULT_PORTFOLIO,
+    RETRIES,
+    TIGHT,
+    HybridAStarConfig,
+)
 from nhplan.planning.hybrid.heuristics import Heuristic, clearance_raster, distance_field
 from nhplan.planning.hybrid.path import random_shortcut, shortcut
+from nhplan.planning.hybrid.polish import graph_shortcut, perturb_shortcut
 from nhplan.planning.hybrid.search import OUTPUT_STEP, Motions, Search, search_path
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
@@ -114,12 +120,19 @@ def _steps(config: PlannerConfig) -> tuple[float, float]:
     return coarse, fine
 
 
-def _portfolio(config: PlannerConfig) -> tuple[HybridAStarConfig, ...]:
-    searches = config.planner_options.get("portfolio", DEFAULT_PORTFOLIO)
-    if not (isinstance(searches, (tuple, list)) and searches
+def _portfolio(
+    config: PlannerConfig,
+    key: str = "portfolio",
+    default: tuple[HybridAStarConfig, ...] = DEFAULT_PORTFOLIO,
+) -> tuple[HybridAStarConfig, ...]:
+    """The searches under ``planner_options[key]`` (``retries`` may be empty), with the
+    per-search options applied."""
+    searches = config.planner_options.get(key, default)
+    if not (isinstance(searches, (tuple, list)) and (searches or key == "retries")
             and all(isinstance(c, HybridAStarConfig) for c in searches)):
-        raise InputError("must be a non-empty sequence of HybridAStarConfig",
-                         field="planner_options.portfolio")
+        what = "a" if key == "retries" else "a non-empty"
+        raise InputError(f"must be {what} sequence of HybridAStarConfig",
+                         field=f"planner_options.{key}")
     changes = {k: config.planner_options[k] for k in _SEARCH_OPTIONS
                if k in config.planner_options}
     if not changes:
@@ -197,9 +210,16 @@ class HybridAStar:
         opts = config.planner_options
         check_step, fine_check_step = _steps(config)
         portfolio = _portfolio(config)
+        retries = _portfolio(config, "retries", RETRIES)
         improve = config.simplify is not False
         polish_tries = int(opts.get("polish_tries", 300))
         final_polish_tries = int(opts.get("final_polish_tries", 1500))
+        perturb_tries = int(opts.get("perturb_tries", 200))
+        final_perturb_tries = int(opts.get("final_perturb_tries", 1500))
+        graph_checks = int(opts.get("graph_checks", 150))
+        final_graph_checks = int(opts.get("final_graph_checks", 400))
+        graph_spacing = float(opts.get("graph_spacing", 0.3))
+        cusp_cost = float(opts.get("cusp_cost", 0.0))
         r_min = float(veh.min_turning_radius)
         rect = veh.bodies[0].rectangle
         local = problem.world
@@ -246,8 +266,15 @@ class HybridAStar:
         stats["field_resolution"] = res0
         raster = checkers.memo(("hybrid-clearance", res0),
                                lambda: clearance_raster(local, res0))
-        field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0,
-                               raster)
+        txy = (float(target[0]), float(target[1]))
+        field = distance_field(local, txy, rect.inradius(), res0, raster)
+        stats["field_clearance"] = rect.inradius()
+        if not np.isfinite(field.lookup(source[None, :2])[0]):
+            # Growing the obstacles by the footprint's in-radius cut the source off the target
+            # (a passage at the limit of the cell size): the footprint-free 2D distance, which
+            # closes nothing a point can pass, is still a lower bound.
+            field = distance_field(local, txy, 0.0, res0, raster)
+            stats["field_clearance"] = 0.0
         heur = Heuristic(field, target, r_min, reeds_shepp_distance)
         motions = Motions(
             local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, fine
@@ -275,27 +302,46 @@ class HybridAStar:
         setup_time = time.perf_counter() - t0
         search_time = 0.0
 
-        def refine(path: Trajectory, n: int) -> None:
-            """Greedy RS shortcuts (until no gain, at most 3 passes), then the seeded polish."""
+        def rs_dist(a: FloatArray, b: FloatArray) -> FloatArray:
+            return np.asarray(reeds_shepp_distance(a, b, r_min), dtype=float)
+
+        def graph(path: Trajectory, checks: int) -> Trajectory:
+            out, used = graph_shortcut(path, steer, rs_dist, motions.valid_curve, OUTPUT_STEP,
+                                       spacing=graph_spacing, cusp_cost=cusp_cost,
+                                       max_checks=checks, deadline=over)
+            stats["graph_checks"] = stats.get("graph_checks", 0) + used
+            return out
+
+        def refine(path: Trajectory, n: int | str) -> None:
+            """Greedy RS shortcuts (until no gain, at most 3 passes), the lazy any-pair
+            shortcut graph, then the seeded polish."""
             for _ in range(3):
                 shorter = shortcut(path, steer, motions.valid_curve, OUTPUT_STEP, deadline=over)
                 if shorter.length >= path.length - 1e-6:
                     break
                 path = shorter
                 offer(path, f"shortcut{n}")
+            if graph_checks > 0:
+                path = graph(path, graph_checks)
+                offer(path, f"graph{n}")
             if polish_tries > 0:
                 polished = random_shortcut(
                     path, steer, motions.valid_curve, OUTPUT_STEP, tries=polish_tries, rng=rng,
                     deadline=over,
                 )
                 offer(polished, f"polish{n}")
+                path = polished
+            if perturb_tries > 0:
+                offer(perturb(path, perturb_tries), f"perturb{n}")
+
+        def perturb(path: Trajectory, tries: int) -> Trajectory:
+            return perturb_shortcut(path, steer, motions.valid_curve, OUTPUT_STEP, tries=tries,
+                                    rng=rng, deadline=over)
 
         endings: list[str] = []
-        for n, cfg in enumerate(portfolio):
-            if best is not None and (not improve or over()):
-                break
-            if best is not None and cfg is TIGHT:
-                continue  # the tight-space search is for finding a first path only
+
+        def run_search(n: int | str, cfg: HybridAStarConfig) -> str:
+            nonlocal search_time, first_time
             ts = time.perf_counter()
             search = Search(motions, cfg, source, target, heur, 1 if from_goal else -1,
                             clearance)
@@ -315,14 +361,32 @@ class HybridAStar:
                 offer(path, f"search{n}")
                 if improve:
                     refine(path, n)
-            if search.ended in ("time", "unreachable"):
+            return search.ended
+
+        for n, cfg in enumerate(portfolio):
+            if best is not None and (not improve or over()):
+                break
+            if best is not None and cfg is TIGHT:
+                continue  # the tight-space search is for finding a first path only
+            if run_search(n, cfg) in ("time", "unreachable"):
                 break  # no other search can do better
+        # No path yet, time left, and every search gave up on its lattice (open list empty or
+        # budget reached): finer lattices, shorter moves, smaller weights, in turn.
+        if best is None and not over() and not {"time", "unreachable"} & set(endings):
+            for n, cfg in enumerate(retries):
+                stats["retries"] = n + 1
+                if run_search(f"retry{n}", cfg) == "time" or best is not None:
+                    break
+        if improve and best is not None and final_graph_checks > 0 and not over():
+            offer(graph(best, final_graph_checks), "graph")
         if improve and best is not None and final_polish_tries > 0 and not over():
             polished = random_shortcut(
                 best, steer, motions.valid_curve, OUTPUT_STEP, tries=final_polish_tries,
                 rng=rng, deadline=over,
             )
             offer(polished, "polish")
+        if improve and best is not None and final_perturb_tries > 0 and not over():
+            offer(perturb(best, final_perturb_tries), "perturb")
         t_end = time.perf_counter()
         complete = t_end <= deadline and "time" not in endings
         stats["complete"] = complete
