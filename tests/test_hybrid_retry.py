@@ -1,0 +1,164 @@
+"""Hybrid A* that does not give up: finer-lattice retries, the footprint-free field fallback,
+the generated winding-corridor cases, and the polish stages; every path verified."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+import nhplan
+from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, RETRIES
+from nhplan.planning.hybrid.path import arc_piece
+from nhplan.planning.hybrid.polish import graph_shortcut, perturb_shortcut
+from nhplan.trajectory import Trajectory
+from nhplan.verify import verify
+from nhplan.world.corridor import winding_corridor_case
+from nhplan.world.io.tpcap import read_tpcap
+from nhplan.world.loader import load_world
+
+REPO = Path(__file__).resolve().parents[1]
+CORRIDORS = REPO / "data" / "scenarios" / "corridors"
+
+
+def _verified(r: nhplan.Result) -> bool:
+    v = verify(r.states, r.directions, r.world, r.vehicle, r.start, r.goal, check_step=0.01)
+    return bool(v.feasible and v.violations["collision"] == 0
+                and v.violations["out_of_bounds"] == 0)
+
+
+def _straight_corridor(width: float) -> nhplan.World:
+    """A 5 m corridor ``width`` wide between two small rooms."""
+    lo, hi = 4.0 - width / 2.0, 4.0 + width / 2.0
+    return nhplan.World(nhplan.Bounds(0, 0, 16, 8),
+                        (shapely.box(5.0, 0, 10.0, lo), shapely.box(5.0, hi, 10.0, 8)))
+
+
+def test_a_retry_on_a_finer_lattice_finds_what_the_coarse_search_gave_up_on() -> None:
+    world = _straight_corridor(2.2)  # the tpcap car is 1.942 m wide
+    ends = {"start": (1.2, 4.0, 0.15), "goal": (11.3, 4.1, -0.1)}
+    common = {"planner": "hybrid-astar", "seed": 1, "time_limit": 120.0, "simplify": False}
+    alone = nhplan.plan(world, "tpcap", **ends, **common,
+                        planner_options={"portfolio": DEFAULT_PORTFOLIO[:1], "retries": ()})
+    assert alone.status.value == "no_solution"
+    assert [s["ended"] for s in alone.stats["searches"]] == ["exhausted"]
+    r = nhplan.plan(world, "tpcap", **ends, **common,
+                    planner_options={"portfolio": DEFAULT_PORTFOLIO[:1],
+                                     "retries": RETRIES[:1]})
+    assert r.status.value == "exact", r.stats["searches"]
+    assert r.stats["retries"] == 1
+    assert [s["ended"] for s in r.stats["searches"]] == ["exhausted", "found"]
+    assert _verified(r)
+
+
+def test_a_gap_narrower_than_the_grown_obstacles_falls_back_to_the_plain_2d_distance() -> None:
+    # A wall with a 1.0 m gap: growing by the in-radius (0.93 m) closes it, so the grown
+    # field cannot reach the start; the plain field does, and the search then looks for a
+    # way (here until its budget) instead of ending "unreachable" at once.
+    world = nhplan.World(nhplan.Bounds(0, 0, 24, 10),
+                         (shapely.box(11, 0, 12, 4.5), shapely.box(11, 5.5, 12, 10)))
+    r = nhplan.plan(world, "tpcap", start=(3, 5, 0), goal=(18, 5, 0), planner="hybrid-astar",
+                    time_limit=30.0, simplify=False,
+                    planner_options={"portfolio": DEFAULT_PORTFOLIO[:1], "retries": (),
+                                     "max_expansions": 100})
+    assert r.stats["field_clearance"] == 0.0
+    assert r.status.value == "no_solution"
+    assert r.stats["searches"][0]["ended"] == "budget"  # not "unreachable"
+    open_world = nhplan.World(nhplan.Bounds(0, 0, 24, 10))
+    r2 = nhplan.plan(open_world, "tpcap", start=(3, 5, 0), goal=(18, 5, 0),
+                     planner="hybrid-astar", time_limit=30.0, simplify=False)
+    assert r2.stats["field_clearance"] == pytest.approx(0.929)
+
+
+def test_retries_option_is_checked() -> None:
+    world = _straight_corridor(3.0)
+    with pytest.raises(nhplan.InputError, match="planner_options.retries"):
+        nhplan.plan(world, "tpcap", start=(1.2, 4, 0), goal=(11.3, 4, 0), planner="hybrid-astar",
+                    planner_options={"retries": ("fine",)})
+
+
+def test_the_corridor_generator_is_deterministic_and_writes_valid_tpcap(tmp_path: Path) -> None:
+    a, b = winding_corridor_case(5), winding_corridor_case(5)
+    assert a.tpcap_row() == b.tpcap_row()
+    assert a.tpcap_row() != winding_corridor_case(6).tpcap_row()
+    path = tmp_path / "Case0.csv"
+    path.write_text(a.tpcap_row())
+    world = read_tpcap(path)
+    assert len(world.obstacles) == len(a.obstacles)
+    assert all(p.is_valid and not p.interiors for p in world.obstacles)
+    # Free space: one connected region (corridor and nooks), holding both footprints.
+    b_ = world.bounds
+    free = shapely.box(b_.xmin, b_.ymin, b_.xmax, b_.ymax).difference(
+        shapely.union_all(world.obstacles))
+    assert free.geom_type == "Polygon"
+    checker = nhplan.CollisionChecker(world, world.vehicle)
+    ends = np.array([world.start.as_array(), world.goal.as_array()])
+    assert checker.is_valid(ends).all()
+    with pytest.raises(ValueError, match="not wider than the car"):
+        winding_corridor_case(0, width=1.9)
+
+
+def test_the_shipped_corridor_cases_are_what_the_generator_makes() -> None:
+    with (REPO / "data" / "MANIFEST.csv").open(newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["path"].startswith("scenarios/corridors/")]
+    assert len(rows) == 2
+    for row in rows:
+        assert row["license"].startswith("generated by nhplan, seed ")
+        seed = int(row["license"].split("seed ")[1].split(";")[0])
+        case = winding_corridor_case(seed, bends=(3.0, 4.0), bend_clearance=0.08)
+        shipped = load_world(REPO / "data" / row["path"])
+        assert np.allclose(shipped.start.as_array(), case.start, atol=1e-6)
+        assert np.allclose(shipped.goal.as_array(), case.goal, atol=1e-6)
+        diff = shapely.union_all(shipped.obstacles).symmetric_difference(
+            shapely.union_all(case.obstacles))
+        assert diff.area < 1e-3
+
+
+def _zigzag() -> Trajectory:
+    return Trajectory.join([arc_piece(np.zeros(3), 0.0, 3.0, 0.05),
+                            arc_piece(np.array([3.0, 0, 0]), 0.0, -1.0, 0.05),
+                            arc_piece(np.array([2.0, 0, 0]), 0.0, 1.0, 0.05)])
+
+
+def test_graph_shortcut_keeps_only_checked_curves_and_respects_its_budget() -> None:
+    path = _zigzag()
+    steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)  # noqa: E731
+    dist = lambda a, b: nhplan.metrics.reeds_shepp_distance(a, b, 4.0)  # noqa: E731
+    seen: list[float] = []
+
+    def valid(curve: nhplan.metrics.SteeringPath) -> bool:
+        seen.append(curve.length)
+        return curve.length > 2.5  # refuses short curves: only long jumps are free
+
+    out, checks = graph_shortcut(path, steer, dist, valid, 0.05)
+    assert checks == len(seen) and checks > 0
+    assert out.length <= path.length
+    assert out.states[0].tolist() == [0.0, 0.0, 0.0] and out.states[-1].tolist() == [3, 0, 0]
+    none, used = graph_shortcut(path, steer, dist, valid, 0.05, max_checks=0)
+    assert used == 0 and none.length == path.length
+
+
+def test_perturb_shortcut_is_seeded_and_never_longer() -> None:
+    path = _zigzag()
+    steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)  # noqa: E731
+    runs = [perturb_shortcut(path, steer, lambda c: True, 0.05, tries=30,
+                             rng=np.random.default_rng(7)) for _ in range(2)]
+    assert np.array_equal(runs[0].states, runs[1].states)
+    assert runs[0].length <= path.length
+    same = perturb_shortcut(path, steer, lambda c: False, 0.05, tries=30,
+                            rng=np.random.default_rng(7))
+    assert same.length == path.length
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["WindingCorridor0", "WindingCorridor3"])
+def test_the_default_planner_solves_the_winding_corridor_cases(name: str) -> None:
+    # Before the retries the default portfolio ended "timeout" here (its tight-space search
+    # ran out of time in the corridor); on 2 loaded cores a solve takes 50-120 s.
+    world = load_world(CORRIDORS / f"{name}.csv")
+    r = nhplan.plan(world, time_limit=300.0, seed=1)
+    assert r.status.value == "exact", r.stats.get("searches")
+    assert _verified(r)
