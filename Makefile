@@ -25,7 +25,7 @@ warm: $(STAMP)
 
 demo: warm
 	mkdir -p demo
-	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 10 \
+	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 \
 		--out demo/parking.json --image demo/parking.png
 	# exit status 1 when a body touches an obstacle during the drive: reported, not fatal here
 	-$(BIN)/nhplan track demo/parking.json --controller lqr --delay 0.05 \

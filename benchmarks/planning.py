@@ -9,7 +9,12 @@ shows what batching the poses of a motion into one checker call buys.
 Usage::
 
     python benchmarks/planning.py [--time 10] [--seeds 3] [--planners rrtconnect,aorrtc,...]
-        [--workers 2]
+        [--workers 2] [--budget-long 10] [--corridor-time 300] [--only-extras]
+
+``default_budget``: every shipped map planned as a user would (no time limit given: the
+default budget, polishing on) and with ``--budget-long`` seconds, same seeds: the lengths, the
+worst ratio and the wall time of the default call.  ``corridors`` (with ``--corridor-time``):
+the shipped winding-corridor cases with the default planner.
 
 ``auto`` (the portfolio, ``--workers`` processes, first-solution mode) is compared side by side
 with Hybrid A* alone (one process): share of runs solved and median first-path length, and
@@ -32,6 +37,7 @@ import nhplan
 
 REPO = Path(__file__).resolve().parents[1]
 TPCAP = REPO / "data" / "scenarios" / "tpcap"
+CORRIDORS = REPO / "data" / "scenarios" / "corridors"
 
 
 def run_one(world: nhplan.World, vehicle: nhplan.Car, planner: str, seed: int,
@@ -116,6 +122,70 @@ def summarize(runs: list[dict[str, Any]], cases: list[str]) -> dict[str, Any]:
     }
 
 
+def default_budget(shipped: dict[str, tuple[nhplan.World, nhplan.Car]], seeds: list[int],
+                   long_time: float) -> dict[str, Any]:
+    """Per shipped map: the default call (no time limit given, simplify on) against
+    ``long_time`` s, same seeds; lengths, their ratio and the wall time of the default call."""
+    from nhplan.planning.problem import PlannerConfig
+
+    out: dict[str, Any] = {"default_time_limit": PlannerConfig().time_limit,
+                           "long_time_limit": long_time, "maps": {}}
+    for case, (w, v) in shipped.items():
+        recs = []
+        for seed in seeds:
+            t0 = time.perf_counter()
+            a = nhplan.plan(w, v, seed=seed)
+            wall = time.perf_counter() - t0
+            b = nhplan.plan(w, v, seed=seed, time_limit=long_time)
+            rec = {"seed": seed, "status": a.status.value, "length": a.length if a.solved
+                   else None, "wall_time": wall, "planning_time": a.planning_time,
+                   "long_status": b.status.value,
+                   "long_length": b.length if b.solved else None,
+                   "feasible": a.feasible}
+            if a.solved and b.solved:
+                rec["ratio"] = a.length / b.length
+            recs.append(rec)
+            print(f"default budget {case:18s} seed {seed}: {rec['status']} "
+                  f"{rec['length'] and round(rec['length'], 3)} m in {wall:.2f} s wall; "
+                  f"{long_time:g} s: {rec['long_length'] and round(rec['long_length'], 3)} m",
+                  flush=True)
+        ratios = [r["ratio"] for r in recs if "ratio" in r]
+        out["maps"][case] = {
+            "solved": sum(r["status"] == "exact" for r in recs), "runs": len(recs),
+            "max_ratio": max(ratios) if ratios else None,
+            "max_wall_time": max(r["wall_time"] for r in recs),
+            "lengths": [r["length"] for r in recs],
+            "long_lengths": [r["long_length"] for r in recs],
+            "per_seed": recs,
+        }
+    maps = out["maps"].values()
+    ratios = [m["max_ratio"] for m in maps if m["max_ratio"] is not None]
+    out["max_ratio"] = max(ratios) if ratios else None
+    out["max_wall_time"] = max((m["max_wall_time"] for m in maps), default=None)
+    out["all_solved"] = all(m["solved"] == m["runs"] for m in maps)
+    return out
+
+
+def corridors(time_limit: float, seeds: list[int]) -> dict[str, Any]:
+    """The shipped winding-corridor cases with the default planner (``time_limit`` each)."""
+    out: dict[str, Any] = {"time_limit": time_limit, "cases": {}}
+    for p in sorted(CORRIDORS.glob("*.csv")):
+        w = nhplan.load_world(p)
+        recs = []
+        for seed in seeds:
+            r = nhplan.plan(w, seed=seed, time_limit=time_limit)
+            recs.append({"seed": seed, "status": r.status.value,
+                         "first_solution_time": r.stats.get("first_solution_time"),
+                         "length": r.length if r.solved else None, "feasible": r.feasible,
+                         "searches": r.stats.get("searches"),
+                         "retries": r.stats.get("retries")})
+            print(f"corridor {p.stem}: seed {seed} {r.status.value} first "
+                  f"{recs[-1]['first_solution_time']} len {recs[-1]['length']}", flush=True)
+        out["cases"][p.stem] = recs
+    out["all_solved"] = all(r["status"] == "exact" for rs in out["cases"].values() for r in rs)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--time", type=float, default=10.0, help="time limit per run (s)")
@@ -125,8 +195,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="workers of auto")
     ap.add_argument("--cases", default="1-12", help="TPCAP case range, e.g. 1-12")
     ap.add_argument("--baseline-cases", default="1,2,4,5,6", help="cases for the baseline")
+    ap.add_argument("--budget-long", type=float, default=10.0,
+                    help="long run the default budget is compared with (s); 0 skips it")
+    ap.add_argument("--corridor-time", type=float, default=0.0,
+                    help="time limit for the winding-corridor cases (s); 0 skips them")
+    ap.add_argument("--only-extras", action="store_true",
+                    help="only the default-budget and corridor sections")
     args = ap.parse_args(argv)
-    planners = [p for p in args.planners.split(",") if p]
+    planners = [] if args.only_extras else [p for p in args.planners.split(",") if p]
     lo, hi = (int(x) for x in args.cases.split("-"))
     tpcap_vehicle = nhplan.PRESETS["tpcap"]
     worlds: dict[str, tuple[nhplan.World, nhplan.Car]] = {}
@@ -171,6 +247,13 @@ def main(argv: list[str] | None = None) -> int:
             "maps": summarize(runs_m, list(shipped)),
         }
 
+    if args.budget_long > 0:
+        report["default_budget"] = default_budget(shipped, seeds, args.budget_long)
+    if args.corridor_time > 0:
+        report["corridors"] = corridors(args.corridor_time, seeds)
+    if args.only_extras:
+        print(json.dumps(report, sort_keys=True))
+        return 0
     # Baseline in the same run: per-state (OMPL discrete validator) vs batch motion checks.
     base_cases = [f"Case{c}" for c in args.baseline_cases.split(",") if f"Case{c}" in worlds]
     baseline: dict[str, Any] = {}
