@@ -137,7 +137,8 @@ def default_budget(shipped: dict[str, tuple[nhplan.World, nhplan.Car]], seeds: l
             a = nhplan.plan(w, v, seed=seed)
             wall = time.perf_counter() - t0
             b = nhplan.plan(w, v, seed=seed, time_limit=long_time)
-            rec = {"seed": seed, "status": a.status.value, "length": a.length if a.solved
+            rec: dict[str, Any] = {
+                   "seed": seed, "status": a.status.value, "length": a.length if a.solved
                    else None, "wall_time": wall, "planning_time": a.planning_time,
                    "long_status": b.status.value,
                    "long_length": b.length if b.solved else None,
@@ -149,19 +150,19 @@ def default_budget(shipped: dict[str, tuple[nhplan.World, nhplan.Car]], seeds: l
                   f"{rec['length'] and round(rec['length'], 3)} m in {wall:.2f} s wall; "
                   f"{long_time:g} s: {rec['long_length'] and round(rec['long_length'], 3)} m",
                   flush=True)
-        ratios = [r["ratio"] for r in recs if "ratio" in r]
+        ratios = [float(r["ratio"]) for r in recs if "ratio" in r]
         out["maps"][case] = {
             "solved": sum(r["status"] == "exact" for r in recs), "runs": len(recs),
             "max_ratio": max(ratios) if ratios else None,
-            "max_wall_time": max(r["wall_time"] for r in recs),
+            "max_wall_time": max(float(r["wall_time"]) for r in recs),
             "lengths": [r["length"] for r in recs],
             "long_lengths": [r["long_length"] for r in recs],
             "per_seed": recs,
         }
-    maps = out["maps"].values()
-    ratios = [m["max_ratio"] for m in maps if m["max_ratio"] is not None]
+    maps = list(out["maps"].values())
+    ratios = [float(m["max_ratio"]) for m in maps if m["max_ratio"] is not None]
     out["max_ratio"] = max(ratios) if ratios else None
-    out["max_wall_time"] = max((m["max_wall_time"] for m in maps), default=None)
+    out["max_wall_time"] = max((float(m["max_wall_time"]) for m in maps), default=None)
     out["all_solved"] = all(m["solved"] == m["runs"] for m in maps)
     return out
 

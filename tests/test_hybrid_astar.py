@@ -31,7 +31,8 @@ def hybrid_astar_plan(
     seed: int | None = None,
     portfolio: tuple[HybridAStarConfig, ...] | None = None,
 ) -> nhplan.Result:
-    options = {} if portfolio is None else {"portfolio": portfolio}
+    # An explicit portfolio is the whole run: no finer-lattice retries after it.
+    options = {} if portfolio is None else {"portfolio": portfolio, "retries": ()}
     return nhplan.plan(world, None, start, goal, planner="hybrid-astar", time_limit=time_limit,
                        seed=seed, planner_options=options)
 

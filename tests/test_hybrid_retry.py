@@ -13,7 +13,7 @@ import shapely
 import nhplan
 from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, RETRIES
 from nhplan.planning.hybrid.path import arc_piece
-from nhplan.planning.hybrid.polish import graph_shortcut, perturb_shortcut
+from nhplan.planning.hybrid.polish import graph_shortcut, perturb_shortcut, random_pairs
 from nhplan.trajectory import Trajectory
 from nhplan.verify import verify
 from nhplan.world.corridor import winding_corridor_case
@@ -75,7 +75,7 @@ def test_a_gap_narrower_than_the_grown_obstacles_falls_back_to_the_plain_2d_dist
 
 def test_retries_option_is_checked() -> None:
     world = _straight_corridor(3.0)
-    with pytest.raises(nhplan.InputError, match="planner_options.retries"):
+    with pytest.raises(nhplan.InputError, match=r"planner_options\.retries"):
         nhplan.plan(world, "tpcap", start=(1.2, 4, 0), goal=(11.3, 4, 0), planner="hybrid-astar",
                     planner_options={"retries": ("fine",)})
 
@@ -129,9 +129,9 @@ def test_graph_shortcut_keeps_only_checked_curves_and_respects_its_budget() -> N
     dist = lambda a, b: nhplan.metrics.reeds_shepp_distance(a, b, 4.0)  # noqa: E731
     seen: list[float] = []
 
-    def valid(curve: nhplan.metrics.SteeringPath) -> bool:
-        seen.append(curve.length)
-        return curve.length > 2.5  # refuses short curves: only long jumps are free
+    def valid(curves: list[nhplan.metrics.SteeringPath]) -> np.ndarray:
+        seen.extend(c.length for c in curves)
+        return np.array([c.length > 2.5 for c in curves])  # only long jumps are free
 
     out, checks = graph_shortcut(path, steer, dist, valid, 0.05)
     assert checks == len(seen) and checks > 0
@@ -141,16 +141,20 @@ def test_graph_shortcut_keeps_only_checked_curves_and_respects_its_budget() -> N
     assert used == 0 and none.length == path.length
 
 
-def test_perturb_shortcut_is_seeded_and_never_longer() -> None:
+def test_perturb_and_random_pairs_are_seeded_and_never_longer() -> None:
     path = _zigzag()
     steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)  # noqa: E731
-    runs = [perturb_shortcut(path, steer, lambda c: True, 0.05, tries=30,
-                             rng=np.random.default_rng(7)) for _ in range(2)]
-    assert np.array_equal(runs[0].states, runs[1].states)
-    assert runs[0].length <= path.length
-    same = perturb_shortcut(path, steer, lambda c: False, 0.05, tries=30,
-                            rng=np.random.default_rng(7))
-    assert same.length == path.length
+    dist = lambda a, b: nhplan.metrics.reeds_shepp_distance(a, b, 4.0)  # noqa: E731
+    yes = lambda cs: np.ones(len(cs), dtype=bool)  # noqa: E731
+    no = lambda cs: np.zeros(len(cs), dtype=bool)  # noqa: E731
+    for stage in (perturb_shortcut, random_pairs):
+        runs = [stage(path, steer, dist, yes, 0.05, tries=30, rng=np.random.default_rng(7))
+                for _ in range(2)]
+        assert np.array_equal(runs[0].states, runs[1].states)
+        assert runs[0].length <= path.length
+        assert runs[0].states[-1].tolist() == [3.0, 0.0, 0.0]
+        same = stage(path, steer, dist, no, 0.05, tries=30, rng=np.random.default_rng(7))
+        assert same.length == path.length
 
 
 @pytest.mark.slow

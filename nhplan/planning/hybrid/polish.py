@@ -20,6 +20,8 @@ deadline is not hit.
 from __future__ import annotations
 
 from collections.abc import Callable
+from itertools import pairwise
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,7 +30,14 @@ from nhplan.metrics import SteeringPath
 from nhplan.planning.hybrid.path import steering_piece
 from nhplan.trajectory import Trajectory, motion_lengths
 
-__all__ = ["graph_shortcut", "perturb_shortcut"]
+__all__ = [
+    "CurveChecker",
+    "batch_valid",
+    "batched_shortcut",
+    "graph_shortcut",
+    "perturb_shortcut",
+    "random_pairs",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -51,7 +60,7 @@ def _gears(curve: SteeringPath) -> tuple[int, int, int]:
     signs = [1 if seg > 0 else -1 for seg in curve.segments if seg != 0]
     if not signs:
         return 1, 1, 0
-    cusps = sum(1 for a, b in zip(signs, signs[1:], strict=False) if a != b)
+    cusps = sum(1 for a, b in pairwise(signs) if a != b)
     return signs[0], signs[-1], cusps
 
 
@@ -59,7 +68,7 @@ def graph_shortcut(
     path: Trajectory,
     steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
     distance: Callable[[FloatArray, FloatArray], FloatArray],
-    valid: Callable[[SteeringPath], bool],
+    valid: Callable[[list[SteeringPath]], NDArray[np.bool_]],
     step: float,
     *,
     spacing: float = 0.3,
@@ -79,7 +88,8 @@ def graph_shortcut(
     distance
         Vectorized RS distance ``(Q0 (N, 3), Q1 (N, 3)) -> (N,)`` (which curves could gain).
     valid
-        Whether a curve is free (the caller's sound motion check).
+        Which of a list of curves are free (the caller's sound motion check, e.g.
+        :func:`batch_valid`); the curves of one chain are checked together.
     step
         Spacing of the returned states along new curves.
     spacing, cusp_cost, max_checks, rounds, deadline
@@ -103,10 +113,11 @@ def graph_shortcut(
     ...                         arc_piece(np.array([2.0, 0, 0]), 0.0, 1.0, 0.05)])
     >>> steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)
     >>> dist = lambda a, b: nhplan.metrics.reeds_shepp_distance(a, b, 4.0)
-    >>> out, checks = graph_shortcut(path, steer, dist, lambda c: True, 0.05)
+    >>> yes = lambda cs: np.ones(len(cs), bool)
+    >>> out, checks = graph_shortcut(path, steer, dist, yes, 0.05)
     >>> round(out.length, 6), out.cusps, out.states[-1].tolist(), checks > 0
     (3.0, 0, [3.0, 0.0, 0.0], True)
-    >>> same, _ = graph_shortcut(path, steer, dist, lambda c: False, 0.05)
+    >>> same, _ = graph_shortcut(path, steer, dist, lambda cs: np.zeros(len(cs), bool), 0.05)
     >>> same.length, same.cusps
     (5.0, 2)
     """
@@ -127,7 +138,7 @@ def _one_round(
     path: Trajectory,
     steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
     distance: Callable[[FloatArray, FloatArray], FloatArray],
-    valid: Callable[[SteeringPath], bool],
+    valid: Callable[[list[SteeringPath]], NDArray[np.bool_]],
     step: float,
     spacing: float,
     cusp_cost: float,
@@ -168,9 +179,10 @@ def _one_round(
         todo = [(a, b) for a, b in chain if status[a, b] == _UNKNOWN]
         if not todo:
             break
-        for a, b in todo:
-            if used >= budget or deadline():
-                return _build(path, idx, chain, curves, step, base, cusp_cost, status), used
+        if used >= budget or deadline():
+            return _build(path, idx, chain, curves, step, base, cusp_cost, status), used
+        batch: list[tuple[int, int, SteeringPath]] = []
+        for a, b in todo[: max(1, budget - used)]:
             curve = steer(q[a], q[b])
             if curve is None:
                 status[a, b] = _INVALID
@@ -178,8 +190,12 @@ def _one_round(
             f, la, c = _gears(curve)
             first[a, b], last[a, b], cusps[a, b] = f, la, c
             length[a, b] = curve.length
-            used += 1
-            if valid(curve):
+            batch.append((a, b, curve))
+        used += len(batch)
+        ok: NDArray[np.bool_] = (valid([c for _, _, c in batch]) if batch
+                                 else np.zeros(0, dtype=bool))
+        for (a, b, curve), good in zip(batch, ok, strict=True):
+            if good:
                 status[a, b] = _VALID
                 curves[(a, b)] = curve
             else:
@@ -261,27 +277,63 @@ def _build(
     return out
 
 
-def perturb_shortcut(
+def _apply(
+    path: Trajectory,
+    cands: list[tuple[int, int, list[SteeringPath]]],
+    valid_many: Callable[[list[SteeringPath]], NDArray[np.bool_]],
+    s: FloatArray,
+    step: float,
+) -> Trajectory:
+    """Check every candidate replacement (path[i..j] -> curves) in one call; apply the valid
+    ones that do not overlap, largest gain first."""
+    if not cands:
+        return path
+    flat = [c for _, _, cs in cands for c in cs]
+    ok = np.asarray(valid_many(flat), dtype=bool)
+    k = 0
+    good: list[tuple[float, int, int, list[SteeringPath]]] = []
+    for i, j, cs in cands:
+        if ok[k : k + len(cs)].all():
+            good.append(((s[j] - s[i]) - sum(c.length for c in cs), i, j, cs))
+        k += len(cs)
+    good.sort(key=lambda g: (-g[0], g[1]))
+    chosen: list[tuple[int, int, list[SteeringPath]]] = []
+    for _, i, j, cs in good:
+        if all(j <= a or i >= b for a, b, _ in chosen):
+            chosen.append((i, j, cs))
+    if not chosen:
+        return path
+    n = len(path.states)
+    pieces: list[Trajectory] = []
+    at = 0
+    for i, j, cs in sorted(chosen, key=lambda c: c[0]):
+        if i > at:
+            pieces.append(path.slice(at, i))
+        pieces += [steering_piece(c, step) for c in cs]
+        at = j
+    if at < n - 1:
+        pieces.append(path.slice(at, n - 1))
+    out = Trajectory.join(pieces)
+    out.states[0] = path.states[0]
+    out.states[-1] = path.states[-1]
+    return out
+
+
+def random_pairs(
     path: Trajectory,
     steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
-    valid: Callable[[SteeringPath], bool],
+    distance: Callable[[FloatArray, FloatArray], FloatArray],
+    valid_many: Callable[[list[SteeringPath]], NDArray[np.bool_]],
     step: float,
     *,
     tries: int,
     rng: np.random.Generator,
-    window: float = 4.0,
-    sigma: tuple[float, float] = (0.4, 0.2),
+    batch: int = 24,
     deadline: Callable[[], bool] = lambda: False,
 ) -> Trajectory:
-    """Move one state (a cusp, half the time) and rejoin through it with two exact RS curves.
-
-    Each try picks a state ``k`` (a cusp with probability 1/2 when the path has any), states
-    ``i < k < j`` at most ``window`` metres of path away, and a new state ``q'`` near ``k``
-    (normal offsets of ``sigma`` = (position m, heading rad), shrinking as tries go on); the
-    path from ``i`` to ``j`` is replaced by ``RS(i, q') + RS(q', j)`` when that is shorter and
-    both curves pass ``valid``.  Unlike shortcuts between states of the path, this moves
-    cusps and turns to where no state of the path was.  Seeded by ``rng``, bounded by
-    ``tries``.
+    """RS shortcuts between random pairs of states (``tries`` pairs from ``rng``), ``batch``
+    pairs at a time: those the vectorized ``distance`` says could gain are steered and checked
+    together, and the free ones that do not overlap are applied, largest gain first.
 
     Examples
     --------
@@ -291,39 +343,237 @@ def perturb_shortcut(
     ...                         arc_piece(np.array([3.0, 0, 0]), 0.0, -1.0, 0.05),
     ...                         arc_piece(np.array([2.0, 0, 0]), 0.0, 1.0, 0.05)])
     >>> steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)
-    >>> out = perturb_shortcut(path, steer, lambda c: True, 0.05, tries=50,
-    ...                        rng=np.random.default_rng(0))
+    >>> dist = lambda a, b: nhplan.metrics.reeds_shepp_distance(a, b, 4.0)
+    >>> out = random_pairs(path, steer, dist, lambda cs: np.ones(len(cs), bool), 0.05,
+    ...                    tries=48, rng=np.random.default_rng(0))
+    >>> out.length < 5.0, out.states[-1].tolist()
+    (True, [3.0, 0.0, 0.0])
+    """
+    done = 0
+    while done < tries and not deadline():
+        n = len(path.states)
+        if n < 3:
+            break
+        k = min(batch, tries - done)
+        done += k
+        ij = np.sort(rng.integers(0, n, size=(k, 2)), axis=1)
+        ij = ij[ij[:, 1] - ij[:, 0] >= 2]
+        if not len(ij):
+            continue
+        s = np.concatenate([[0.0], np.cumsum(motion_lengths(path.states))])
+        d = np.asarray(distance(path.states[ij[:, 0]], path.states[ij[:, 1]]), dtype=float)
+        cands: list[tuple[int, int, list[SteeringPath]]] = []
+        for (i, j), dij in zip(ij.tolist(), d.tolist(), strict=True):
+            if dij >= (s[j] - s[i]) - 1e-6:
+                continue
+            c = steer(path.states[i], path.states[j])
+            if c is not None and c.length < (s[j] - s[i]) - 1e-6:
+                cands.append((i, j, [c]))
+        path = _apply(path, cands, valid_many, s, step)
+    return path
+
+
+def perturb_shortcut(
+    path: Trajectory,
+    steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
+    distance: Callable[[FloatArray, FloatArray], FloatArray],
+    valid_many: Callable[[list[SteeringPath]], NDArray[np.bool_]],
+    step: float,
+    *,
+    tries: int,
+    rng: np.random.Generator,
+    window: float = 4.0,
+    sigma: tuple[float, float] = (0.4, 0.2),
+    batch: int = 24,
+    deadline: Callable[[], bool] = lambda: False,
+) -> Trajectory:
+    """Move one state (a cusp, half the time) and rejoin through it with two exact RS curves.
+
+    Each try picks a state ``k`` (a cusp with probability 1/2 when the path has any), states
+    ``i < k < j`` at most ``window`` metres of path away, and a new state ``q'`` near ``k``
+    (normal offsets of ``sigma`` = (position m, heading rad), shrinking as tries go on); the
+    path from ``i`` to ``j`` may be replaced by ``RS(i, q') + RS(q', j)`` when that is
+    shorter.  ``batch`` tries are drawn at a time, checked together (``valid_many``), and the
+    free ones that do not overlap are applied, largest gain first.  Unlike shortcuts between
+    states of the path, this moves cusps and turns to where no state of the path was.  Seeded
+    by ``rng``, bounded by ``tries``.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> from nhplan.planning.hybrid.path import arc_piece
+    >>> path = Trajectory.join([arc_piece(np.zeros(3), 0.0, 3.0, 0.05),  # 3 m on, 1 back, 1 on
+    ...                         arc_piece(np.array([3.0, 0, 0]), 0.0, -1.0, 0.05),
+    ...                         arc_piece(np.array([2.0, 0, 0]), 0.0, 1.0, 0.05)])
+    >>> steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)
+    >>> dist = lambda a, b: nhplan.metrics.reeds_shepp_distance(a, b, 4.0)
+    >>> out = perturb_shortcut(path, steer, dist, lambda cs: np.ones(len(cs), bool), 0.05,
+    ...                        tries=48, rng=np.random.default_rng(0))
     >>> out.length < path.length, out.states[-1].tolist()
     (True, [3.0, 0.0, 0.0])
     """
-    for t in range(tries):
+    done = 0
+    while done < tries and not deadline():
         n = len(path.states)
-        if n < 3 or deadline():
+        if n < 3:
             break
+        k_n = min(batch, tries - done)
         s = np.concatenate([[0.0], np.cumsum(motion_lengths(path.states))])
         g = path.gears.astype(int)
         cusp_idx = np.flatnonzero(np.diff(g) != 0) + 1
-        if len(cusp_idx) and rng.random() < 0.5:
-            k = int(cusp_idx[rng.integers(len(cusp_idx))])
-        else:
-            k = int(rng.integers(1, n - 1))
-        lo = int(np.searchsorted(s, s[k] - rng.uniform(0.2, window)))
-        hi = int(np.searchsorted(s, s[k] + rng.uniform(0.2, window)))
-        i, j = max(0, min(lo, k - 1)), min(n - 1, max(hi, k + 1))
-        shrink = 1.0 - 0.8 * t / max(1, tries)
-        q = path.states[k] + rng.normal(0.0, 1.0, 3) * shrink * np.array(
-            [sigma[0], sigma[0], sigma[1]])
-        a = steer(path.states[i], q)
-        if a is None:
-            continue
-        b = steer(q, path.states[j])
-        if b is None or a.length + b.length >= (s[j] - s[i]) - 1e-6:
-            continue
-        if not (valid(a) and valid(b)):
-            continue
-        out = Trajectory.join([path.slice(0, i), steering_piece(a, step),
-                               steering_piece(b, step), path.slice(j, n - 1)])
-        out.states[0] = path.states[0]
-        out.states[-1] = path.states[-1]
-        path = out
+        draws: list[tuple[int, int, FloatArray]] = []
+        for _ in range(k_n):
+            if len(cusp_idx) and rng.random() < 0.5:
+                k = int(cusp_idx[rng.integers(len(cusp_idx))])
+            else:
+                k = int(rng.integers(1, n - 1))
+            lo = int(np.searchsorted(s, s[k] - rng.uniform(0.2, window)))
+            hi = int(np.searchsorted(s, s[k] + rng.uniform(0.2, window)))
+            i, j = max(0, min(lo, k - 1)), min(n - 1, max(hi, k + 1))
+            shrink = 1.0 - 0.8 * (done + len(draws)) / max(1, tries)
+            q = path.states[k] + rng.normal(0.0, 1.0, 3) * shrink * np.array(
+                [sigma[0], sigma[0], sigma[1]])
+            draws.append((i, j, q))
+        done += k_n
+        qi = np.array([path.states[i] for i, _, _ in draws])
+        qj = np.array([path.states[j] for _, j, _ in draws])
+        qm = np.array([q for _, _, q in draws])
+        d = (np.asarray(distance(qi, qm), dtype=float)
+             + np.asarray(distance(qm, qj), dtype=float))
+        cands: list[tuple[int, int, list[SteeringPath]]] = []
+        for (i, j, q), dij in zip(draws, d.tolist(), strict=True):
+            if dij >= (s[j] - s[i]) - 1e-6:
+                continue
+            a = steer(path.states[i], q)
+            b = steer(q, path.states[j]) if a is not None else None
+            if a is not None and b is not None and a.length + b.length < (s[j] - s[i]) - 1e-6:
+                cands.append((i, j, [a, b]))
+        path = _apply(path, cands, valid_many, s, step)
     return path
+
+
+class CurveChecker(Protocol):
+    """What :func:`batch_valid` needs: :class:`~nhplan.planning.hybrid.search.Motions`."""
+
+    ds: float
+    ds_fine: float
+
+    def count(self, key: str, n: int = 1) -> None: ...
+
+    def valid_groups(
+        self,
+        coarse: FloatArray,
+        groups: NDArray[np.intp],
+        n: int,
+        fine: Callable[[NDArray[np.bool_]], tuple[FloatArray, NDArray[np.intp]]],
+        *,
+        prefixes: bool | NDArray[np.bool_] = False,
+    ) -> tuple[NDArray[np.bool_], NDArray[np.intp], NDArray[np.bool_]]: ...
+
+
+def batch_valid(m: CurveChecker, curves: list[SteeringPath]) -> NDArray[np.bool_]:
+    """Which of ``curves`` are free, all checked in one checker call per check level.
+
+    Each curve's samples include both its end poses, so every interval is covered (the same
+    soundness as ``Motions.valid_curve``, which checks one curve per call).
+
+    Examples
+    --------
+    >>> import numpy as np, shapely, nhplan
+    >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+    >>> from nhplan.collision import motion_margin
+    >>> from nhplan.planning.hybrid.heuristics import distance_field
+    >>> from nhplan.planning.hybrid.search import Motions
+    >>> world, car = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)), vehicle("car")
+    >>> r = car.min_turning_radius
+    >>> cc = CollisionChecker(world, car, margin=motion_margin(car, 0.5))  # one check level
+    >>> m = Motions(world, cc, cc, 0.5, 0.5, r, distance_field(world, (15.0, 7.0), 0.9, 0.25),
+    ...             lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), r))
+    >>> free = m.steer(np.array([2.0, 7.0, 0.0]), np.array([15.0, 7.0, 0.0]))
+    >>> hit = m.steer(np.array([2.0, 2.0, 0.0]), np.array([15.0, 2.0, 0.0]))
+    >>> batch_valid(m, [free, hit, free]).tolist()
+    [True, False, True]
+    """
+    n = len(curves)
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    parts = [np.asarray(c.sample(m.ds)[0], dtype=float) for c in curves]
+    groups = np.repeat(np.arange(n), [len(p) for p in parts])
+
+    def fine(mask: NDArray[np.bool_]) -> tuple[FloatArray, NDArray[np.intp]]:
+        sel = np.flatnonzero(mask)
+        fp = [np.asarray(curves[i].sample(m.ds_fine)[0], dtype=float) for i in sel]
+        return np.concatenate(fp), np.repeat(sel, [len(p) for p in fp])
+
+    m.count("curves_checked", n)
+    return m.valid_groups(np.concatenate(parts), groups, n, fine)[0]
+
+
+def batched_shortcut(
+    path: Trajectory,
+    steer: Callable[[FloatArray, FloatArray], SteeringPath | None],
+    distance: Callable[[FloatArray, FloatArray], FloatArray],
+    valid_many: Callable[[list[SteeringPath]], NDArray[np.bool_]],
+    step: float,
+    *,
+    spacing: float = 0.5,
+    deadline: Callable[[], bool] = lambda: False,
+) -> Trajectory:
+    """Greedy shortcuts to the farthest waypoint reachable on a free, shorter RS curve.
+
+    The same jumps as :func:`nhplan.planning.hybrid.path.shortcut`, but the curves that could
+    gain are found with the vectorized RS ``distance`` and checked together
+    (``valid_many``, one checker call per waypoint), which is what a Python planner pays most
+    for.  Deterministic.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> from nhplan.planning.hybrid.path import arc_piece
+    >>> path = Trajectory.join([arc_piece(np.zeros(3), 0.0, 3.0, 0.05),  # 3 m on, 1 back, 1 on
+    ...                         arc_piece(np.array([3.0, 0, 0]), 0.0, -1.0, 0.05),
+    ...                         arc_piece(np.array([2.0, 0, 0]), 0.0, 1.0, 0.05)])
+    >>> steer = lambda a, b: nhplan.reeds_shepp_path(tuple(a), tuple(b), 4.0)
+    >>> dist = lambda a, b: nhplan.metrics.reeds_shepp_distance(a, b, 4.0)
+    >>> out = batched_shortcut(path, steer, dist, lambda cs: np.ones(len(cs), bool), 0.05)
+    >>> round(out.length, 6), out.cusps
+    (3.0, 0)
+    """
+    idx, s = _nodes(path, spacing)
+    n = len(idx)
+    if n < 3:
+        return path
+    q = path.states[idx]
+    pieces: list[Trajectory] = []
+    a = 0
+    while a < n - 1:
+        jumped = False
+        if not deadline() and a + 2 < n:
+            far = np.arange(a + 2, n)
+            d = np.asarray(distance(np.repeat(q[a : a + 1], len(far), axis=0), q[far]),
+                           dtype=float)
+            gain = far[d < (s[idx[far]] - s[idx[a]]) - 1e-6][::-1]  # farthest first
+            curves: list[SteeringPath] = []
+            ends: list[int] = []
+            for b in gain.tolist():
+                c = steer(q[a], q[b])
+                if c is not None and c.length < (s[idx[b]] - s[idx[a]]) - 1e-6:
+                    curves.append(c)
+                    ends.append(b)
+            if curves:
+                ok = valid_many(curves)
+                hit = np.flatnonzero(ok)
+                if len(hit):
+                    k = int(hit[0])
+                    pieces.append(steering_piece(curves[k], step))
+                    a = ends[k]
+                    jumped = True
+        if not jumped:
+            pieces.append(path.slice(int(idx[a]), int(idx[a + 1])))
+            a += 1
+    out = Trajectory.join(pieces)
+    if out.length >= path.length - 1e-9:
+        return path
+    out.states[0] = path.states[0]
+    out.states[-1] = path.states[-1]
+    return out

@@ -92,8 +92,13 @@ from nhplan.planning.hybrid.config import (
     HybridAStarConfig,
 )
 from nhplan.planning.hybrid.heuristics import Heuristic, clearance_raster, distance_field
-from nhplan.planning.hybrid.path import random_shortcut, shortcut
-from nhplan.planning.hybrid.polish import graph_shortcut, perturb_shortcut
+from nhplan.planning.hybrid.polish import (
+    batch_valid,
+    batched_shortcut,
+    graph_shortcut,
+    perturb_shortcut,
+    random_pairs,
+)
 from nhplan.planning.hybrid.search import OUTPUT_STEP, Motions, Search, search_path
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
@@ -305,18 +310,30 @@ class HybridAStar:
         def rs_dist(a: FloatArray, b: FloatArray) -> FloatArray:
             return np.asarray(reeds_shepp_distance(a, b, r_min), dtype=float)
 
+        def valid_many(curves: list[SteeringPath]) -> NDArray[np.bool_]:
+            return batch_valid(motions, curves)
+
         def graph(path: Trajectory, checks: int) -> Trajectory:
-            out, used = graph_shortcut(path, steer, rs_dist, motions.valid_curve, OUTPUT_STEP,
+            out, used = graph_shortcut(path, steer, rs_dist, valid_many, OUTPUT_STEP,
                                        spacing=graph_spacing, cusp_cost=cusp_cost,
                                        max_checks=checks, deadline=over)
             stats["graph_checks"] = stats.get("graph_checks", 0) + used
             return out
 
+        def perturb(path: Trajectory, tries: int) -> Trajectory:
+            return perturb_shortcut(path, steer, rs_dist, valid_many, OUTPUT_STEP, tries=tries,
+                                    rng=rng, deadline=over)
+
+        def pairs(path: Trajectory, tries: int) -> Trajectory:
+            return random_pairs(path, steer, rs_dist, valid_many, OUTPUT_STEP, tries=tries,
+                                rng=rng, deadline=over)
+
         def refine(path: Trajectory, n: int | str) -> None:
             """Greedy RS shortcuts (until no gain, at most 3 passes), the lazy any-pair
-            shortcut graph, then the seeded polish."""
+            shortcut graph, random pairs, then moved states (the seeded stages)."""
             for _ in range(3):
-                shorter = shortcut(path, steer, motions.valid_curve, OUTPUT_STEP, deadline=over)
+                shorter = batched_shortcut(path, steer, rs_dist, valid_many, OUTPUT_STEP,
+                                           deadline=over)
                 if shorter.length >= path.length - 1e-6:
                     break
                 path = shorter
@@ -325,18 +342,10 @@ class HybridAStar:
                 path = graph(path, graph_checks)
                 offer(path, f"graph{n}")
             if polish_tries > 0:
-                polished = random_shortcut(
-                    path, steer, motions.valid_curve, OUTPUT_STEP, tries=polish_tries, rng=rng,
-                    deadline=over,
-                )
-                offer(polished, f"polish{n}")
-                path = polished
+                path = pairs(path, polish_tries)
+                offer(path, f"polish{n}")
             if perturb_tries > 0:
                 offer(perturb(path, perturb_tries), f"perturb{n}")
-
-        def perturb(path: Trajectory, tries: int) -> Trajectory:
-            return perturb_shortcut(path, steer, motions.valid_curve, OUTPUT_STEP, tries=tries,
-                                    rng=rng, deadline=over)
 
         endings: list[str] = []
 
@@ -380,11 +389,7 @@ class HybridAStar:
         if improve and best is not None and final_graph_checks > 0 and not over():
             offer(graph(best, final_graph_checks), "graph")
         if improve and best is not None and final_polish_tries > 0 and not over():
-            polished = random_shortcut(
-                best, steer, motions.valid_curve, OUTPUT_STEP, tries=final_polish_tries,
-                rng=rng, deadline=over,
-            )
-            offer(polished, "polish")
+            offer(pairs(best, final_polish_tries), "polish")
         if improve and best is not None and final_perturb_tries > 0 and not over():
             offer(perturb(best, final_perturb_tries), "perturb")
         t_end = time.perf_counter()
