@@ -31,22 +31,36 @@ How it works
   0.5 m longer than the car, TPCAP Case 7), :data:`TIGHT` searches again with every move cut
   back to its longest valid start ("drive until nearly touching"), 2 cm / 1 degree cells where
   the rear axle is near obstacles, and cheap cusps: the many-move wiggle out of the slot.
-* **Improvement** (while time remains): RS shortcuts between states of the path (checked the
-  same way), kept only when shorter, then further searches with other settings; the shortest
-  path found is returned, and each search's path is polished by RS shortcuts between random
-  pairs of its states (seeded).  Every phase is bounded by work, not time, so a run that
-  finishes inside its time limit is deterministic for a given seed (``stopped_by`` is
-  ``"budget"``; ``"time"`` when the limit cut a phase short).
+* **Retries.**  When every search of the portfolio emptied its open list or reached its
+  budget and time remains, :data:`~nhplan.planning.hybrid.config.RETRIES` search again on
+  finer lattices (0.1 m / 1 degree, 0.05 m / 0.5 degree) with shorter, truncatable moves,
+  more steering levels and smaller weights, until one finds a path (``stats["retries"]``):
+  a winding passage a little wider than the car needs cells that keep states a few
+  centimetres and degrees apart.  Where growing the obstacles by the in-radius cuts the
+  source off the target in the 2D field, the field is the plain 2D distance instead
+  (``stats["field_clearance"]``).
+* **Improvement** (while time remains; :mod:`nhplan.planning.hybrid.polish`): each search's
+  path is shortened by greedy RS shortcuts to the farthest reachable waypoint, the lazy
+  cheapest chain of RS curves between any two of its states (gear-aware), RS shortcuts
+  between random pairs of states and moves of single states (cusps half the time) rejoined
+  by two RS curves; then further searches with other settings, and the same stages once
+  more on the shortest path found.  Candidate curves are checked in batches (one checker
+  call each).  Every phase is bounded by work, not time, so a run that finishes inside its
+  time limit is deterministic for a given seed (``stopped_by`` is ``"budget"``; ``"time"``
+  when the limit cut a phase short).
 * **Statuses.**  ``exact``; without a path ``timeout`` when the time limit stopped a search,
   else ``no_solution``: every search emptied its open list or found the target unreachable
   (``stopped_by == "planner"``: no path exists at the lattice's resolution) or reached its
   ``max_expansions`` (``"budget"``).
 * **Settings.**  ``resolution`` is the fine check step (default 0.02 m; the coarse step is
   ``max(0.1, resolution)``), ``margin`` the clearance added to both check margins, ``simplify``
-  the improvement phases; ``planner_options`` take ``check_step``, ``fine_check_step``,
-  ``polish_tries``, ``final_polish_tries`` and the search settings ``max_expansions``,
-  ``weight``, ``xy_resolution`` and ``yaw_bins`` (applied to every search), and ``portfolio``
-  (the searches themselves, a sequence of ``HybridAStarConfig``).
+  the improvement phases; ``planner_options`` take ``check_step``, ``fine_check_step``, the
+  polish budgets ``polish_tries``, ``final_polish_tries`` (random pairs), ``perturb_tries``,
+  ``final_perturb_tries`` (moved states), ``graph_checks``, ``final_graph_checks`` (curve
+  checks of the any-pair graph), ``graph_spacing`` (m) and ``cusp_cost`` (m per cusp in the
+  graph), the search settings ``max_expansions``, ``weight``, ``xy_resolution`` and
+  ``yaw_bins`` (applied to every search), ``portfolio`` (the searches themselves, a sequence
+  of ``HybridAStarConfig``) and ``retries`` (the searches after it; may be empty).
 
 Correctness between check poses
 -------------------------------
