@@ -46,7 +46,13 @@ class CorridorCase:
     seed
         The generator's seed.
     centreline_length
-        Length (m) of the corridor's centreline between the nooks.
+        Length (m) of the car's path the corridor was made around.
+
+    Examples
+    --------
+    >>> case = winding_corridor_case(seed=1, width=2.5)
+    >>> case.width, case.seed, len(case.start), case.centreline_length > 15
+    (2.5, 1, 3, True)
     """
 
     start: tuple[float, float, float]

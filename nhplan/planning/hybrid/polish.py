@@ -21,17 +21,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from itertools import pairwise
-from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from nhplan.metrics import SteeringPath
 from nhplan.planning.hybrid.path import steering_piece
+from nhplan.planning.hybrid.search import Motions
 from nhplan.trajectory import Trajectory, motion_lengths
 
 __all__ = [
-    "CurveChecker",
     "batch_valid",
     "batched_shortcut",
     "graph_shortcut",
@@ -452,26 +451,7 @@ def perturb_shortcut(
     return path
 
 
-class CurveChecker(Protocol):
-    """What :func:`batch_valid` needs: :class:`~nhplan.planning.hybrid.search.Motions`."""
-
-    ds: float
-    ds_fine: float
-
-    def count(self, key: str, n: int = 1) -> None: ...
-
-    def valid_groups(
-        self,
-        coarse: FloatArray,
-        groups: NDArray[np.intp],
-        n: int,
-        fine: Callable[[NDArray[np.bool_]], tuple[FloatArray, NDArray[np.intp]]],
-        *,
-        prefixes: bool | NDArray[np.bool_] = False,
-    ) -> tuple[NDArray[np.bool_], NDArray[np.intp], NDArray[np.bool_]]: ...
-
-
-def batch_valid(m: CurveChecker, curves: list[SteeringPath]) -> NDArray[np.bool_]:
+def batch_valid(m: Motions, curves: list[SteeringPath]) -> NDArray[np.bool_]:
     """Which of ``curves`` are free, all checked in one checker call per check level.
 
     Each curve's samples include both its end poses, so every interval is covered (the same
