@@ -31,22 +31,36 @@ How it works
   0.5 m longer than the car, TPCAP Case 7), :data:`TIGHT` searches again with every move cut
   back to its longest valid start ("drive until nearly touching"), 2 cm / 1 degree cells where
   the rear axle is near obstacles, and cheap cusps: the many-move wiggle out of the slot.
-* **Improvement** (while time remains): RS shortcuts between states of the path (checked the
-  same way), kept only when shorter, then further searches with other settings; the shortest
-  path found is returned, and each search's path is polished by RS shortcuts between random
-  pairs of its states (seeded).  Every phase is bounded by work, not time, so a run that
-  finishes inside its time limit is deterministic for a given seed (``stopped_by`` is
-  ``"budget"``; ``"time"`` when the limit cut a phase short).
+* **Retries.**  When every search of the portfolio emptied its open list or reached its
+  budget and time remains, :data:`~nhplan.planning.hybrid.config.RETRIES` search again on
+  finer lattices (0.1 m / 1 degree, 0.05 m / 0.5 degree) with shorter, truncatable moves,
+  more steering levels and smaller weights, until one finds a path (``stats["retries"]``):
+  a winding passage a little wider than the car needs cells that keep states a few
+  centimetres and degrees apart.  Where growing the obstacles by the in-radius cuts the
+  source off the target in the 2D field, the field is the plain 2D distance instead
+  (``stats["field_clearance"]``).
+* **Improvement** (while time remains; :mod:`nhplan.planning.hybrid.polish`): each search's
+  path is shortened by greedy RS shortcuts to the farthest reachable waypoint, the lazy
+  cheapest chain of RS curves between any two of its states (gear-aware), RS shortcuts
+  between random pairs of states and moves of single states (cusps half the time) rejoined
+  by two RS curves; then further searches with other settings, and the same stages once
+  more on the shortest path found.  Candidate curves are checked in batches (one checker
+  call each).  Every phase is bounded by work, not time, so a run that finishes inside its
+  time limit is deterministic for a given seed (``stopped_by`` is ``"budget"``; ``"time"``
+  when the limit cut a phase short).
 * **Statuses.**  ``exact``; without a path ``timeout`` when the time limit stopped a search,
   else ``no_solution``: every search emptied its open list or found the target unreachable
   (``stopped_by == "planner"``: no path exists at the lattice's resolution) or reached its
   ``max_expansions`` (``"budget"``).
 * **Settings.**  ``resolution`` is the fine check step (default 0.02 m; the coarse step is
   ``max(0.1, resolution)``), ``margin`` the clearance added to both check margins, ``simplify``
-  the improvement phases; ``planner_options`` take ``check_step``, ``fine_check_step``,
-  ``polish_tries``, ``final_polish_tries`` and the search settings ``max_expansions``,
-  ``weight``, ``xy_resolution`` and ``yaw_bins`` (applied to every search), and ``portfolio``
-  (the searches themselves, a sequence of ``HybridAStarConfig``).
+  the improvement phases; ``planner_options`` take ``check_step``, ``fine_check_step``, the
+  polish budgets ``polish_tries``, ``final_polish_tries`` (random pairs), ``perturb_tries``,
+  ``final_perturb_tries`` (moved states), ``graph_checks``, ``final_graph_checks`` (curve
+  checks of the any-pair graph), ``graph_spacing`` (m) and ``cusp_cost`` (m per cusp in the
+  graph), the search settings ``max_expansions``, ``weight``, ``xy_resolution`` and
+  ``yaw_bins`` (applied to every search), ``portfolio`` (the searches themselves, a sequence
+  of ``HybridAStarConfig``) and ``retries`` (the searches after it; may be empty).
 
 Correctness between check poses
 -------------------------------
@@ -86,14 +100,25 @@ from nhplan.collision.regions import grid_cells
 from nhplan.errors import InputError
 from nhplan.metrics import SteeringPath
 from nhplan.planning.backend import CheckerSource, Outcome
-from nhplan.planning.hybrid.config import DEFAULT_PORTFOLIO, TIGHT, HybridAStarConfig
+from nhplan.planning.hybrid.config import (
+    DEFAULT_PORTFOLIO,
+    RETRIES,
+    TIGHT,
+    HybridAStarConfig,
+)
 from nhplan.planning.hybrid.heuristics import (
     Heuristic,
     clearance_raster,
     distance_field,
     field_window,
 )
-from nhplan.planning.hybrid.path import random_shortcut, shortcut
+from nhplan.planning.hybrid.polish import (
+    batch_valid,
+    batched_shortcut,
+    graph_shortcut,
+    perturb_shortcut,
+    random_pairs,
+)
 from nhplan.planning.hybrid.search import OUTPUT_STEP, Motions, Search, search_path
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
@@ -120,12 +145,19 @@ def _steps(config: PlannerConfig) -> tuple[float, float]:
     return coarse, fine
 
 
-def _portfolio(config: PlannerConfig) -> tuple[HybridAStarConfig, ...]:
-    searches = config.planner_options.get("portfolio", DEFAULT_PORTFOLIO)
-    if not (isinstance(searches, (tuple, list)) and searches
+def _portfolio(
+    config: PlannerConfig,
+    key: str = "portfolio",
+    default: tuple[HybridAStarConfig, ...] = DEFAULT_PORTFOLIO,
+) -> tuple[HybridAStarConfig, ...]:
+    """The searches under ``planner_options[key]`` (``retries`` may be empty), with the
+    per-search options applied."""
+    searches = config.planner_options.get(key, default)
+    if not (isinstance(searches, (tuple, list)) and (searches or key == "retries")
             and all(isinstance(c, HybridAStarConfig) for c in searches)):
-        raise InputError("must be a non-empty sequence of HybridAStarConfig",
-                         field="planner_options.portfolio")
+        what = "a" if key == "retries" else "a non-empty"
+        raise InputError(f"must be {what} sequence of HybridAStarConfig",
+                         field=f"planner_options.{key}")
     changes = {k: config.planner_options[k] for k in _SEARCH_OPTIONS
                if k in config.planner_options}
     if not changes:
@@ -208,9 +240,16 @@ class HybridAStar:
         opts = config.planner_options
         check_step, fine_check_step = _steps(config)
         portfolio = _portfolio(config)
+        retries = _portfolio(config, "retries", RETRIES)
         improve = config.simplify is not False
-        polish_tries = int(opts.get("polish_tries", 300))
-        final_polish_tries = int(opts.get("final_polish_tries", 1500))
+        polish_tries = int(opts.get("polish_tries", 200))
+        final_polish_tries = int(opts.get("final_polish_tries", 300))
+        perturb_tries = int(opts.get("perturb_tries", 96))
+        final_perturb_tries = int(opts.get("final_perturb_tries", 240))
+        graph_checks = int(opts.get("graph_checks", 60))
+        final_graph_checks = int(opts.get("final_graph_checks", 100))
+        graph_spacing = float(opts.get("graph_spacing", 0.3))
+        cusp_cost = float(opts.get("cusp_cost", 0.0))
         r_min = float(veh.min_turning_radius)
         rect = veh.bodies[0].rectangle
         local = problem.world
@@ -261,8 +300,15 @@ class HybridAStar:
         cap = 2.0 * max(c.fine_clearance for c in portfolio) + rect.inradius() + res0
         raster = checkers.memo(("hybrid-clearance", res0, *window.as_list()),
                                lambda: clearance_raster(local, res0, window, cells, cap))
-        field = distance_field(local, (float(target[0]), float(target[1])), rect.inradius(), res0,
-                               raster, window)
+        txy = (float(target[0]), float(target[1]))
+        field = distance_field(local, txy, rect.inradius(), res0, raster, window)
+        stats["field_clearance"] = rect.inradius()
+        if not np.isfinite(field.lookup(source[None, :2])[0]):
+            # Growing the obstacles by the footprint's in-radius cut the source off the target
+            # (a passage at the limit of the cell size): the footprint-free 2D distance, which
+            # closes nothing a point can pass, is still a lower bound.
+            field = distance_field(local, txy, 0.0, res0, raster, window)
+            stats["field_clearance"] = 0.0
         heur = Heuristic(field, target, r_min, reeds_shepp_distance)
         motions = Motions(
             local, coarse, fine, check_step, fine_check_step, r_min, field, steer, stats, fine
@@ -293,29 +339,55 @@ class HybridAStar:
         # no path is shorter than the obstacle-free RS curve: one that long needs no polish
         shortest = float(reeds_shepp_distance(q_start[None], q_goal[None], r_min)[0])
 
-        def refine(path: Trajectory, n: int) -> None:
-            """Greedy RS shortcuts (until no gain, at most 3 passes), then the seeded polish."""
-            if path.length <= shortest + 1e-9:
+        def polishable(path: Trajectory) -> bool:
+            return path.length > shortest + 1e-9
+
+        def rs_dist(a: FloatArray, b: FloatArray) -> FloatArray:
+            return np.asarray(reeds_shepp_distance(a, b, r_min), dtype=float)
+
+        def valid_many(curves: list[SteeringPath]) -> NDArray[np.bool_]:
+            return batch_valid(motions, curves)
+
+        def graph(path: Trajectory, checks: int) -> Trajectory:
+            out, used = graph_shortcut(path, steer, rs_dist, valid_many, OUTPUT_STEP,
+                                       spacing=graph_spacing, cusp_cost=cusp_cost,
+                                       max_checks=checks, deadline=over)
+            stats["graph_checks"] = stats.get("graph_checks", 0) + used
+            return out
+
+        def perturb(path: Trajectory, tries: int) -> Trajectory:
+            return perturb_shortcut(path, steer, rs_dist, valid_many, OUTPUT_STEP, tries=tries,
+                                    rng=rng, deadline=over)
+
+        def pairs(path: Trajectory, tries: int) -> Trajectory:
+            return random_pairs(path, steer, rs_dist, valid_many, OUTPUT_STEP, tries=tries,
+                                rng=rng, deadline=over)
+
+        def refine(path: Trajectory, n: int | str) -> None:
+            """Greedy RS shortcuts (until no gain, at most 3 passes), the lazy any-pair
+            shortcut graph, random pairs, then moved states (the seeded stages)."""
+            if not polishable(path):
                 return
             for _ in range(3):
-                shorter = shortcut(path, steer, motions.valid_curve, OUTPUT_STEP, deadline=over)
+                shorter = batched_shortcut(path, steer, rs_dist, valid_many, OUTPUT_STEP,
+                                           deadline=over)
                 if shorter.length >= path.length - 1e-6:
                     break
                 path = shorter
                 offer(path, f"shortcut{n}")
+            if graph_checks > 0:
+                path = graph(path, graph_checks)
+                offer(path, f"graph{n}")
             if polish_tries > 0:
-                polished = random_shortcut(
-                    path, steer, motions.valid_curve, OUTPUT_STEP, tries=polish_tries, rng=rng,
-                    deadline=over,
-                )
-                offer(polished, f"polish{n}")
+                path = pairs(path, polish_tries)
+                offer(path, f"polish{n}")
+            if perturb_tries > 0:
+                offer(perturb(path, perturb_tries), f"perturb{n}")
 
         endings: list[str] = []
-        for n, cfg in enumerate(portfolio):
-            if best is not None and (not improve or over()):
-                break
-            if best is not None and cfg is TIGHT:
-                continue  # the tight-space search is for finding a first path only
+
+        def run_search(n: int | str, cfg: HybridAStarConfig) -> str:
+            nonlocal search_time, first_time
             ts = time.perf_counter()
             search = Search(motions, cfg, source, target, heur, 1 if from_goal else -1,
                             clearance)
@@ -335,15 +407,29 @@ class HybridAStar:
                 offer(path, f"search{n}")
                 if improve:
                     refine(path, n)
-            if search.ended in ("time", "unreachable"):
+            return search.ended
+
+        for n, cfg in enumerate(portfolio):
+            if best is not None and (not improve or over()):
+                break
+            if best is not None and cfg is TIGHT:
+                continue  # the tight-space search is for finding a first path only
+            if run_search(n, cfg) in ("time", "unreachable"):
                 break  # no other search can do better
-        if (improve and best is not None and final_polish_tries > 0 and not over()
-                and best.length > shortest + 1e-9):
-            polished = random_shortcut(
-                best, steer, motions.valid_curve, OUTPUT_STEP, tries=final_polish_tries,
-                rng=rng, deadline=over,
-            )
-            offer(polished, "polish")
+        # No path yet, time left, and every search gave up on its lattice (open list empty or
+        # budget reached): finer lattices, shorter moves, smaller weights, in turn.
+        if best is None and not over() and not {"time", "unreachable"} & set(endings):
+            for n, cfg in enumerate(retries):
+                stats["retries"] = n + 1
+                if run_search(f"retry{n}", cfg) == "time" or best is not None:
+                    break
+        if improve and best is not None and polishable(best):
+            if final_graph_checks > 0 and not over():
+                offer(graph(best, final_graph_checks), "graph")
+            if final_polish_tries > 0 and not over():
+                offer(pairs(best, final_polish_tries), "polish")
+            if final_perturb_tries > 0 and not over():
+                offer(perturb(best, final_perturb_tries), "perturb")
         t_end = time.perf_counter()
         complete = t_end <= deadline and "time" not in endings
         stats["complete"] = complete
