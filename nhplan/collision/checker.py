@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from nhplan.collision.cover import BodyShape, body_shape
 from nhplan.collision.distance_field import ClearanceField, build_clearance_field
 from nhplan.collision.prefilter import Prefilter
+from nhplan.collision.screen import RasterScreen
 from nhplan.collision.stats import CheckerStats
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
@@ -205,6 +206,26 @@ class CollisionChecker:
         True
         """
         return None if self.prefilter is None else self.prefilter.field
+
+    def raster_screen(self) -> RasterScreen | None:
+        """The bounds, inflated bodies and clearance field this checker decides most states
+        with, for compiled fast paths (``None`` with ``prefilter=False``).
+
+        A read-only view; see :mod:`nhplan.collision.screen` for the rules a user of it keeps
+        so that its answers stay this checker's.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import World, Bounds, vehicle
+        >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
+        >>> CollisionChecker(world, vehicle("car")).raster_screen().field.cell > 0
+        True
+        """
+        if self.prefilter is None:
+            return None
+        return RasterScreen(self.prefilter.field, self._bodies, self._ref, self._lbounds,
+                            self.vehicle, self.model, self.stats)
 
     # --- construction helpers ------------------------------------------------------------
     def _choose_cell(self, cell_size: float | None) -> float:

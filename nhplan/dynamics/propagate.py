@@ -56,6 +56,8 @@ FloatArray = NDArray[np.float64]
 #: Aim for about this many states per checker call (measured on the maze: calls cost ~0.2 ms
 #: fixed, and larger chunks waste more states past collisions).
 _BATCH_STATES = 2048
+#: The same with the compiled screen, whose cost per call is smaller and per state is tiny.
+_SCREEN_BATCH_STATES = 8192
 
 
 @runtime_checkable
@@ -173,6 +175,7 @@ def propagate_while_valid(
     record: bool = False,
     chunk: int | None = None,
     compiled: bool = True,
+    screened: bool = True,
 ) -> Propagation:
     """Integrate ``N`` constant controls and stop each at its first invalid step.
 
@@ -208,7 +211,14 @@ def propagate_while_valid(
         Use the compiled (numba) chunk integrators for :class:`~nhplan.dynamics.KinematicCar`
         (``euler``, ``rk4``) and :class:`~nhplan.dynamics.SecondOrderCar` (all but ``exact``);
         they agree with the numpy integrators to rounding and are ~30x faster per chunk.
-        ``False`` always steps with the numpy integrators.
+        ``False`` always steps with the numpy integrators (and asks the checker directly).
+    screened
+        With ``compiled``, and a checker that offers ``raster_screen()``
+        (:class:`nhplan.CollisionChecker`), decide the states by the checker's own bounds and
+        prefilter proofs in compiled code, row by row up to each control's first invalid
+        state, and send only the undecided ones to its ``is_valid`` (see
+        :mod:`nhplan.dynamics.screen`).  Same answers, several times faster; ``False`` asks
+        ``is_valid`` about every state.
 
     Returns
     -------
@@ -255,6 +265,12 @@ def propagate_while_valid(
     cur = wrap_yaw(model, np.array(x, dtype=float))
 
     kernel = None
+    screen = None
+    if compiled and screened:
+        from nhplan.dynamics.screen import screened as _screened  # numba on first use only
+
+        screen = _screened(checker, nc)
+    batch = _BATCH_STATES if screen is None else _SCREEN_BATCH_STATES
     if compiled and step_fn is not exact_step:
         from nhplan.dynamics._kernels import chunk_kernel  # loads numba on first use only
 
@@ -268,7 +284,7 @@ def propagate_while_valid(
     k = 0  # steps done by every active row
     while active.size:
         remaining = int(steps[active].max()) - k
-        c = chunk if chunk is not None else max(1, -(-_BATCH_STATES // active.size))
+        c = chunk if chunk is not None else max(1, -(-batch // active.size))
         c = min(max(1, int(c)), remaining)
         xa, ua, sa, da = cur[active], u[active], steps[active], d[active]
         if step_fn is exact_step:  # closed form: the whole chunk in one call, no stepping
@@ -288,8 +304,19 @@ def propagate_while_valid(
         xa = block[-1]
         live = (np.arange(1, c + 1)[:, None] + k) <= sa[None, :]  # steps the rows have
         ok = np.ones((c, active.size), dtype=bool)
-        query = block[live][:, :nc]
-        if k == 0:  # the start states go into the first call too (one call fewer)
+        if screen is not None:  # compiled bounds + prefilter, FCL for the undecided only
+            n_live = np.clip(sa - k, 0, c)
+            if k == 0:  # the start states are step -1 of the first block
+                both = screen.rows(np.concatenate([cur[None], block]), n_live + 1)
+                start_ok, ok = both[0], both[1:]
+                last_valid[~start_ok] = -1
+                if rec is not None:
+                    rec[0, start_ok] = cur[start_ok]
+            else:
+                start_ok = np.ones(active.size, dtype=bool)
+                ok = screen.rows(block, n_live)
+        elif k == 0:  # the start states go into the first call too (one call fewer)
+            query = block[live][:, :nc]
             both = _ask(checker, np.concatenate([cur[:, :nc], query]))
             start_ok, ok[live] = both[:n], both[n:]
             last_valid[~start_ok] = -1
@@ -297,7 +324,7 @@ def propagate_while_valid(
                 rec[0, start_ok] = cur[start_ok]
         else:
             start_ok = np.ones(active.size, dtype=bool)
-            ok[live] = _ask(checker, query)
+            ok[live] = _ask(checker, block[live][:, :nc])
         bad = ~ok & live
         first_bad = np.where(bad.any(axis=0), bad.argmax(axis=0), c)  # first invalid j
         good_end = np.where(start_ok, np.minimum(first_bad, sa - k), 0)  # valid, live steps

@@ -279,7 +279,12 @@ def build_setup(problem: Problem, checkers: CheckerSource, config: PlannerConfig
         raise InputError("'exact' integrates the kinematic car only", field="integrator")
     get_integrator(method)
     dt, length = _step_and_length(model, config)
-    checker = checkers.checker(kinodynamic_margins(problem.vehicle, config)[0])
+    checker: ValidityChecker = checkers.checker(kinodynamic_margins(problem.vehicle, config)[0])
+    from nhplan.dynamics.screen import screened  # numba: loaded by planning, not by import
+
+    fast = screened(checker, len(problem.vehicle.state_names))
+    if fast is not None:  # the checker's own answers, most of them from compiled code
+        checker = fast
     start = np.zeros(len(model.state_names))
     start[:3] = problem.start.as_array()
     g = problem.goal

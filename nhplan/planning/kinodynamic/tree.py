@@ -85,7 +85,9 @@ class Tree:
     # --- distances ----------------------------------------------------------------------------
     def _se2(self, a: FloatArray, b: FloatArray) -> FloatArray:
         d = np.square(a[..., 0] - b[..., 0]) + np.square(a[..., 1] - b[..., 1])
-        d = d + np.square(self.radius * wrap_angle(a[..., 2] - b[..., 2]))
+        turn = np.abs(a[..., 2] - b[..., 2])  # yaws in [-pi, pi]: the wrapped gap, cheaply
+        turn = np.minimum(turn, 2.0 * math.pi - turn)
+        d = d + np.square(self.radius * turn)
         if a.shape[-1] > 3:
             d = d + np.sum(np.square(a[..., 3:] - b[..., 3:]), axis=-1)
         return np.asarray(np.sqrt(d), dtype=float)

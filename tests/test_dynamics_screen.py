@@ -1,0 +1,145 @@
+"""The compiled screen of propagate_while_valid gives the checker's own answers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import nhplan
+from nhplan import Car, CollisionChecker, World
+from nhplan.collision import motion_margin
+from nhplan.dynamics import KinematicCar, SecondOrderCar, propagate_while_valid
+from nhplan.dynamics.screen import (
+    DOUBT,
+    FREE,
+    INVALID,
+    OUTSIDE,
+    SKIPPED,
+    ScreenedChecker,
+    _screen_rows,
+    screened,
+)
+from nhplan.geometry import Rectangle
+from nhplan.vehicles import Body, RigidVehicle
+
+
+def _world(maps_dir: Path, name: str) -> tuple[World, Car]:
+    world = nhplan.load_world(maps_dir / f"{name}.yaml")
+    assert isinstance(world.vehicle, Car)
+    return world, world.vehicle
+
+
+def _starts(world: World, checker: CollisionChecker, n: int, seed: int) -> np.ndarray:
+    """Free start states, half of them near obstacles (where the prefilter is undecided)."""
+    rng = np.random.default_rng(seed)
+    b = world.bounds
+    got: list[np.ndarray] = []
+    while sum(len(g) for g in got) < n:
+        s = np.column_stack([rng.uniform(b.xmin, b.xmax, 4 * n), rng.uniform(b.ymin, b.ymax, 4 * n),
+                             rng.uniform(-np.pi, np.pi, 4 * n)])
+        got.append(s[checker.is_valid(s)])
+    return np.concatenate(got)[:n]
+
+
+@pytest.mark.parametrize("name", ["maze", "parallel_parking", "narrow_corridor"])
+def test_screened_states_agree_with_the_checker(maps_dir: Path, name: str) -> None:
+    """Random states over the bounds and beyond: every decided verdict is the checker's."""
+    world, car = _world(maps_dir, name)
+    checker = CollisionChecker(world, car, margin=motion_margin(car, 0.05))
+    fast = ScreenedChecker(checker)
+    rng = np.random.default_rng(11)
+    b = world.bounds
+    n = 20_000
+    states = np.column_stack([rng.uniform(b.xmin - 2, b.xmax + 2, n),
+                              rng.uniform(b.ymin - 2, b.ymax + 2, n),
+                              rng.uniform(-np.pi, np.pi, n)])
+    truth = checker.is_valid(states)
+    out = np.empty((1, n), dtype=np.int8)  # one row per state, so no row stops early
+    mask = np.zeros((1, n), dtype=np.int64)
+    _screen_rows(np.ascontiguousarray(states.reshape(1, n, 1, 3)), np.ones(n, np.int64),
+                 fast._geo, fast._bodies, fast._body_cov, fast._cov_disc, fast._cov_sc,
+                 fast._disc, fast._table, out, mask)
+    v = out[0]
+    assert not np.any(v == SKIPPED)
+    assert np.count_nonzero(~truth[v == FREE]) == 0
+    assert np.count_nonzero(truth[(v == INVALID) | (v == OUTSIDE)]) == 0
+    assert np.all(mask[0][v == DOUBT] == 1) and np.all(mask[0][v != DOUBT] == 0)
+    assert np.count_nonzero(v == DOUBT) < 0.1 * n  # most decided without FCL
+    for code in (FREE, INVALID, OUTSIDE):
+        assert np.count_nonzero(v == code) > 0
+    np.testing.assert_array_equal(fast.is_valid(states), truth)  # with FCL for the rest
+
+
+@pytest.mark.parametrize("name", ["maze", "parallel_parking"])
+@pytest.mark.parametrize("dynamics", ["kinematic", "second_order"])
+def test_screened_propagation_equals_the_plain_one(maps_dir: Path, name: str,
+                                                   dynamics: str) -> None:
+    world, car = _world(maps_dir, name)
+    checker = CollisionChecker(world, car, margin=motion_margin(car, 0.3))
+    rng = np.random.default_rng(5)
+    n = 600
+    x0 = _starts(world, checker, n, 3)
+    if dynamics == "kinematic":
+        model: KinematicCar | SecondOrderCar = KinematicCar.for_car(car, v_max=3.0, reverse=True)
+        method = "rk4"
+    else:
+        model = SecondOrderCar.for_car(car, max_accel=2.0, max_steer_rate=0.6, v_max=3.0,
+                                       reverse=True)
+        x0 = np.column_stack([x0, rng.uniform(-3, 3, n), rng.uniform(-0.3, 0.3, n)])
+        method = "verlet"
+    u = rng.uniform(model.low, model.high, (n, 2))
+    d = rng.uniform(0.3, 6.0, n)
+    fast = propagate_while_valid(model, x0, u, d, 0.1, method, checker, max_step=0.3)
+    plain = propagate_while_valid(model, x0, u, d, 0.1, method, checker, max_step=0.3,
+                                  screened=False)
+    assert np.count_nonzero(fast.last_valid != plain.last_valid) == 0
+    np.testing.assert_array_equal(fast.completed, plain.completed)
+    np.testing.assert_allclose(fast.final_states, plain.final_states, rtol=0, atol=1e-12)
+    assert 0 < fast.completed.sum() < n  # both outcomes occur
+
+
+def test_invalid_starts_and_records_match(maps_dir: Path) -> None:
+    world, car = _world(maps_dir, "maze")
+    checker = CollisionChecker(world, car)
+    model = KinematicCar.for_car(car)
+    x0 = np.array([[4.0, 8.0, 0.0], [*world.start.as_array()], [-5.0, 0.0, 0.0]])
+    u = [[1.0, 0.0], [1.0, 0.2], [1.0, 0.0]]
+    fast = propagate_while_valid(model, x0, u, 3.0, 0.1, "exact", checker, record=True)
+    plain = propagate_while_valid(model, x0, u, 3.0, 0.1, "exact", checker, record=True,
+                                  screened=False)
+    assert fast.last_valid.tolist() == plain.last_valid.tolist()
+    assert fast.last_valid[0] == -1 and fast.last_valid[2] == -1
+    assert fast.states is not None and plain.states is not None
+    np.testing.assert_array_equal(np.isnan(fast.states), np.isnan(plain.states))
+
+
+def test_several_bodies(maps_dir: Path) -> None:
+    """A car with a bull bar: every body is screened (and a bar touching a wall is caught)."""
+    world, car = _world(maps_dir, "maze")
+    bar = Body("bull_bar", Rectangle(car.footprint.xmax, -0.6, car.footprint.xmax + 0.5, 0.6))
+    vehicle = RigidVehicle(car, (bar,))
+    checker = CollisionChecker(world, vehicle, margin=0.05)
+    plain_car = CollisionChecker(world, car, margin=0.05)
+    model = KinematicCar.for_car(car, v_max=3.0, reverse=True)
+    rng = np.random.default_rng(8)
+    n = 400
+    x0 = _starts(world, checker, n, 4)
+    u = rng.uniform(model.low, model.high, (n, 2))
+    fast = propagate_while_valid(model, x0, u, 5.0, 0.1, "rk4", checker)
+    plain = propagate_while_valid(model, x0, u, 5.0, 0.1, "rk4", checker, screened=False)
+    np.testing.assert_array_equal(fast.last_valid, plain.last_valid)
+    car_only = propagate_while_valid(model, x0, u, 5.0, 0.1, "rk4", plain_car)
+    assert np.all(fast.last_valid <= car_only.last_valid)
+    assert np.any(fast.last_valid < car_only.last_valid)  # the bar hits first somewhere
+
+
+def test_checker_without_prefilter_is_asked_directly(maps_dir: Path) -> None:
+    world, car = _world(maps_dir, "maze")
+    checker = CollisionChecker(world, car, prefilter=False)
+    assert screened(checker) is None
+    model = KinematicCar.for_car(car)
+    out = propagate_while_valid(model, world.start.as_array(), [[1.0, 0.0]], 1.0, 0.1, "rk4",
+                                checker)
+    assert out.completed[0]
