@@ -6,9 +6,10 @@ propagated states in one compiled call per chunk, with the checker's own proofs:
 test of every body rectangle, then the disc covers of each body from coarse to fine against the
 clearance field (the last cover with the tight four-cell bound).  Each row (one control) is
 screened step by step and stops at its first *surely invalid* state; the states left undecided
-before it go to the checker's own FCL model, body by body (only the bodies left undecided).  So every answer the
-propagation uses is one the checker would give, and the Python cost per chunk is two calls
-instead of a dozen numpy passes per cover.
+before it go to the checker's own FCL model, body by body (only the bodies left undecided),
+in step order, and a row stops at its first colliding state.  So every answer the propagation
+uses is one the checker would give, and the Python cost per chunk is two calls instead of a
+dozen numpy passes per cover.
 
 Why it is exact: a state is declared free here only when every body's discs are proven farther
 than their radius from every obstacle (cell-centre distance bounds minus the cell
@@ -105,6 +106,10 @@ class ScreenSource(Protocol):
 
     def is_valid(self, states: FloatArray) -> NDArray[np.bool_]:
         """The checker's own answer for configurations ``(K, n_config)``."""
+        ...
+
+    def clearance(self, states: ArrayLike) -> FloatArray:
+        """The checker's distance (m) from each state's footprint to the obstacles."""
         ...
 
 
@@ -208,7 +213,7 @@ def _screen_rows(P: FloatArray, live: NDArray[np.int64], geo: FloatArray, bodies
             v = _state_verdict(P, j, i, geo, bodies, body_cov, cov_disc, cov_sc, disc, table,
                                mask)
             out[j, i] = v
-            if v == INVALID or v == OUTSIDE:
+            if v < 0:  # INVALID or OUTSIDE
                 stop = True
     return out
 
@@ -373,6 +378,18 @@ class ScreenedChecker:
         if arr.ndim != 2 or arr.shape[1] != self.n_config or not np.all(np.isfinite(arr)):
             return np.asarray(self.checker.is_valid(arr), dtype=bool)  # its own error
         return self.rows(arr[None, :, :], np.ones(len(arr), dtype=np.int64))[0]
+
+    def clearance(self, states: ArrayLike) -> FloatArray:
+        """The wrapped checker's clearance (m) of each state (no screening: distances).
+
+        Examples
+        --------
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> cc = CollisionChecker(World(Bounds(0, 0, 9, 9), ()), vehicle("car"))
+        >>> ScreenedChecker(cc).clearance([[4.0, 4.0, 0.0]]).round(2).tolist()
+        [1.35]
+        """
+        return np.asarray(self.checker.clearance(states), dtype=float)
 
     def is_state_valid(self, state: ArrayLike) -> bool:
         """One state, through the wrapped checker's scalar path when it has one.

@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from nhplan.dynamics import propagate_while_valid
 from nhplan.errors import InputError
 from nhplan.planning.backend import CheckerSource, Outcome
+from nhplan.planning.kinodynamic.polish import polish
 from nhplan.planning.kinodynamic.setup import (
     DEFAULT_RESOLUTION,
     Edge,
@@ -57,7 +58,16 @@ __all__ = ["BACKEND", "DEFAULT_RESOLUTION", "OPTIONS", "SEEDED_IMPROVE_ITERATION
 SEEDED_IMPROVE_ITERATIONS = 400
 #: ``planner_options`` of control-sst (with the model options of the setup).
 OPTIONS = frozenset({"delta_bn", "delta_s", "goal_bias", "batch", "max_iterations",
-                     "improve_iterations", "shoot_radius", "steer_fraction", "steer_reach"})
+                     "improve_iterations", "shoot_radius", "steer_fraction", "steer_reach",
+                     "polish_links"})
+#: Link checks of the final polish (see :mod:`~nhplan.planning.kinodynamic.polish`).
+POLISH_LINKS = 2000
+#: Polish passes at most (each reaches ``window`` metres farther back along the path).
+POLISH_PASSES = 4
+#: Share of the time limit (at most :data:`POLISH_RESERVE_MAX` s) kept for the polish once a
+#: solution exists.
+POLISH_RESERVE = 0.1
+POLISH_RESERVE_MAX = 3.0
 
 FloatArray = NDArray[np.float64]
 
@@ -142,6 +152,9 @@ class SST:
         shoot_radius = _num(opts, "shoot_radius", (2.5 if second else 8.0) * r_min)
         steer_fraction = _num(opts, "steer_fraction", 0.5 if second else 0.0)
         steer_reach = _num(opts, "steer_reach", 2.0 * r_min)
+        polish_links = _num(opts, "polish_links", POLISH_LINKS, integer=True)
+        reserve = min(POLISH_RESERVE_MAX, POLISH_RESERVE * max(0.0, deadline - t_begin)) \
+            if polish_links else 0.0
         rng = np.random.default_rng(config.seed)
         tree = Tree(ks, r_min)
         tree.add_witness(ks.start)
@@ -159,7 +172,7 @@ class SST:
         prop_time = 0.0
         while True:
             now = time.perf_counter()
-            if now >= deadline:
+            if now >= (deadline if best_edges is None else deadline - reserve):
                 stopped = "time"
                 break
             if max_iter is not None and it >= max_iter:
@@ -224,6 +237,18 @@ class SST:
                 if first_time is None:
                     first_time, first_cost, first_iter = costs[-1][0], best_cost, it
         t_searched = time.perf_counter()
+        unpolished = best_cost if best_edges is not None else None
+        for _ in range(POLISH_PASSES if polish_links else 0):
+            if best_edges is None:
+                break
+            left = polish_links - stats.get("polish_links", 0)
+            got = polish(ks, best_edges, r_min, max_links=left, deadline=deadline, stats=stats)
+            if got is None or got[0] >= best_cost:
+                break
+            gain = best_cost - got[0]
+            best_cost, best_edges = got
+            if gain < 0.005 * best_cost:  # another pass reaches a little farther back only
+                break
         traj = Trajectory.empty()
         full = None
         info: dict[str, Any] = {}
@@ -240,6 +265,7 @@ class SST:
             "first_solution_time": first_time,
             "polish_time": t_end - t_searched,
             "first_solution_length": first_cost,
+            "unpolished_length": unpolished,
             "stopped_by": stopped,
             "iterations": it,
             "tree_vertices": tree.size,

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nhplan.dynamics import propagate_while_valid
-from nhplan.geometry import wrap_angle
+from nhplan.planning.kinodynamic.curves import curve_plan
 from nhplan.planning.kinodynamic.setup import Edge, KinoSetup
 
 __all__ = ["Tree", "shoot_to_goal"]
@@ -344,139 +344,15 @@ class Tree:
         return np.stack([self.X[p, :2], self.X[i, :2]], axis=1)
 
 
-def _curve_edges(path: Any, v_max: float, max_steer: float) -> list[Edge]:
-    """A Dubins/Reeds-Shepp path as constant controls at full speed and full lock."""
-    out = []
-    for kind, seg in zip(path.kinds, path.segments, strict=True):
-        if abs(seg) < 1e-12:
-            continue
-        steer = {"L": max_steer, "R": -max_steer, "S": 0.0}[kind]
-        v = v_max if seg > 0 else -v_max
-        out.append(Edge(np.array([v, steer]), abs(seg) / v_max))
-    return out
-
-
-def _along(q: FloatArray, s: float, curvature: float) -> FloatArray:
-    """The pose ``s`` metres (signed) along the arc of ``curvature`` from ``q``."""
-    x, y, yaw = float(q[0]), float(q[1]), float(q[2])
-    if abs(curvature) < 1e-12:
-        return np.array([x + s * math.cos(yaw), y + s * math.sin(yaw), yaw])
-    yaw1 = yaw + curvature * s
-    return np.array([x + (math.sin(yaw1) - math.sin(yaw)) / curvature,
-                     y - (math.cos(yaw1) - math.cos(yaw)) / curvature,
-                     float(wrap_angle(yaw1))])
-
-
-_Plan = tuple[list[Edge], list[FloatArray], float, Any]
-
-
-def _segments(path: Any, reach: float) -> list[tuple[str, float]]:
-    """The path's non-empty ``(kind, signed length)`` segments, cut after ``reach`` metres."""
-    out, left = [], reach
-    for kind, seg in zip(path.kinds, path.segments, strict=True):
-        if abs(seg) < 1e-9 or left <= 1e-9:
-            continue
-        cut = math.copysign(min(abs(seg), left), seg)
-        out.append((kind, cut))
-        left -= abs(cut)
-    return out
-
-
-def _kinematic_plan(tree: Tree, i: int, curve: Any, target: FloatArray | None = None,
-                    reach: float = math.inf) -> _Plan | None:
-    """Controls, their analytic start states and the length of the curve from node ``i`` to
-    ``target`` (the goal pose by default), cut after ``reach`` metres."""
-    model: Any = tree.ks.model
-    goal = tree.ks.goal_pose if target is None else target
-    path = curve(tuple(tree.X[i]), tuple(goal[:3]), tree.radius)
-    if path is None or path.length <= 0:
-        return None
-    segs = _segments(path, reach)
-    edges = [Edge(np.array([math.copysign(model.v_max, seg),
-                            {"L": model.max_steer, "R": -model.max_steer, "S": 0.0}[kind]]),
-                  abs(seg) / model.v_max) for kind, seg in segs]
-    if not edges:
-        return None
-    starts = [tree.X[i].copy()]
-    for e in edges[:-1]:
-        v, steer = e.control
-        k = math.tan(steer) / model.wheelbase
-        starts.append(_along(starts[-1], v * e.duration, k))
-    return edges, starts, float(sum(abs(seg) for _, seg in segs)), path
-
-
-def _second_order_plan(tree: Tree, i: int, curve: Any, target: FloatArray | None = None,
-                       reach: float = math.inf) -> _Plan | None:
-    """Brake, then drive the curve from the stopping pose to the goal, stopping at every
-    segment end: wheels are turned while standing still (``v = 0``: the car does not move),
-    then each segment is driven with constant steer under a trapezoidal speed profile (full
-    acceleration, cruise at most at ``v_max``, full braking).  Constant steer keeps the car on
-    the segment's arc whatever its speed, so the path is the curve itself and ends stopped."""
-    model: Any = tree.ks.model
-    a, rate, L = model.max_accel, model.max_steer_rate, model.wheelbase
-    x = tree.X[i].copy()
-    edges: list[Edge] = []
-    starts: list[FloatArray] = []
-    v, steer = float(x[3]), float(x[4])
-    length = 0.0
-    dt = tree.ks.dt
-    if abs(v) > 1e-12:  # brake on the current arc, in whole steps (no sliver of a last step)
-        n = math.ceil(abs(v) / (a * dt) - 1e-9)
-        t = n * dt
-        edges.append(Edge(np.array([min(a, max(-a, -v / t)), 0.0]), t))
-        starts.append(x.copy())
-        s = 0.5 * v * t
-        length += abs(s)
-        x = np.concatenate([_along(x, s, math.tan(steer) / L), [0.0, steer]])
-    goal = tree.ks.goal_pose if target is None else target
-    path = curve(tuple(x[:3]), tuple(goal[:3]), tree.radius)
-    if path is None:
-        return None
-    segs = _segments(path, reach)
-    length += float(sum(abs(seg) for _, seg in segs))
-    for kind, seg in segs:
-        want = {"L": model.max_steer, "R": -model.max_steer, "S": 0.0}[kind]
-        if abs(want - x[4]) > 1e-12:  # turn the wheels standing still
-            edges.append(Edge(np.array([0.0, math.copysign(rate, want - x[4])]),
-                              abs(want - x[4]) / rate))
-            starts.append(x.copy())
-            x = x.copy()
-            x[4] = want
-        d, sign = abs(seg), math.copysign(1.0, seg)
-        vp = min(model.v_max if sign > 0 else -model.v_min, math.sqrt(a * d))
-        # whole steps of full acceleration: slivers of steps would leave chords too short for
-        # the verifier to measure the turning they carry
-        n_acc = math.floor(vp / (a * dt) + 1e-9)
-        if n_acc < 1:
-            return None
-        t_acc = n_acc * dt
-        vp = a * t_acc
-        cruise = d - vp * vp / a
-        k = math.tan(want) / L
-        phases = [(sign * a, t_acc, vp * vp / (2 * a))]
-        if cruise > 1e-9:
-            phases.append((0.0, cruise / vp, cruise))
-        phases.append((-sign * a, t_acc, vp * vp / (2 * a)))
-        for acc, t, dist in phases:
-            edges.append(Edge(np.array([acc, 0.0]), t))
-            starts.append(x.copy())
-            v_end = x[3] + acc * t
-            x = np.concatenate([_along(x, sign * dist, k), [v_end, want]])
-        x[3] = 0.0
-    if not edges:
-        return None
-    return edges, starts, length, path
-
-
 def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
                   stats: dict[str, Any], tries: int = 4) -> tuple[float, list[Edge]] | None:
     """Try the exact curve from the new nodes near the goal to the goal pose.
 
     Kinematic car: the curve's segments are the controls (full speed, full lock or straight).
     Second-order car: brake, then drive the curve stopping at every segment end (see
-    :func:`_second_order_plan`); the path ends stopped at the goal.  Every control is
-    integrated from its analytic start state and checked, all in one batched call; the
-    cheapest free ``(cost, edges)`` is returned, or None.
+    :func:`~nhplan.planning.kinodynamic.curves.curve_plan`); the path ends stopped at the
+    goal.  Every control is integrated from its analytic start state and checked, all in one
+    batched call; the cheapest free ``(cost, edges)`` is returned, or None.
 
     Examples
     --------
@@ -509,11 +385,10 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
     X = tree.X[cand]
     d = np.asarray(dist(X[:, :3], g, tree.radius), dtype=float).reshape(-1)
     order = np.argsort(tree.cost[cand] + d)[:tries]
-    plan = _second_order_plan if len(ks.start) > 3 else _kinematic_plan
     best: tuple[float, list[Edge]] | None = None
     for o in order:
         i = cand[int(o)]
-        got = plan(tree, i, curve)
+        got = curve_plan(ks, tree.X[i], tree.radius, curve)
         if got is None:
             continue
         edges, starts, length, path = got
@@ -539,7 +414,7 @@ def steer_toward(tree: Tree, nodes: NDArray[np.int64], targets: FloatArray, reac
                  delta_s: float, stats: dict[str, Any]) -> list[int]:
     """Extend ``nodes`` along the exact curve towards ``targets`` for at most ``reach`` metres.
 
-    The curve's controls (see :func:`_kinematic_plan` and :func:`_second_order_plan`) of all
+    The curve's controls (see :func:`~nhplan.planning.kinodynamic.curves.curve_plan`) of all
     the extensions are integrated and checked in one batched call; each extension keeps its
     leading phases that are free, every phase end a node (subject to the witness test).
     Returns the nodes added.
@@ -549,10 +424,9 @@ def steer_toward(tree: Tree, nodes: NDArray[np.int64], targets: FloatArray, reac
     ks = tree.ks
     model: Any = ks.model
     curve = metrics.reeds_shepp_path if model.v_min < 0 else metrics.dubins_path
-    plan = _second_order_plan if len(ks.start) > 3 else _kinematic_plan
     plans = []
     for i, t in zip(nodes, targets, strict=True):
-        got = plan(tree, int(i), curve, t, reach)
+        got = curve_plan(ks, tree.X[int(i)], tree.radius, curve, t, reach)
         if got is not None:
             plans.append((int(i), got[0], got[1]))
     if not plans:
