@@ -191,4 +191,10 @@ def polish(ks: KinoSetup, edges: list[Edge], radius: float, *, spacing: float = 
         out.extend(got[0])
         if second:
             x = np.concatenate([poses[j], [0.0, float(got[1][-1][4])]])
-    return float(best[-1]), out
+    merged: list[Edge] = []  # consecutive links along one straight or arc become one edge
+    for e in out:
+        if merged and np.array_equal(merged[-1].control, e.control):
+            merged[-1] = Edge(merged[-1].control, merged[-1].duration + e.duration)
+        else:
+            merged.append(e)
+    return float(best[-1]), merged
