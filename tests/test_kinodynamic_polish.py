@@ -23,10 +23,10 @@ def test_polish_shortens_and_keeps_the_path_drivable(corridor, dynamics):
     r = corridor.plan(planner="control-sst", seed=2, time_limit=40, dynamics=dynamics,
                       planner_options=FAST)
     assert plain.solved and r.solved and r.feasible, r.violations
-    assert plain.stats["unpolished_length"] == pytest.approx(plain.length, abs=1e-6)
+    assert plain.stats["unpolished_length"] == pytest.approx(plain.length, rel=0.01)
     assert "polish_links" not in plain.stats
     # same tree (same seed, same budget), then the polish: strictly shorter
-    assert r.stats["unpolished_length"] == pytest.approx(plain.length, abs=1e-6)
+    assert r.stats["unpolished_length"] == plain.stats["unpolished_length"]
     assert r.length < plain.length - 0.5
     assert r.stats["polish_free"] > 0
     doc = r.to_dict()

@@ -77,8 +77,10 @@ def test_exact_integrator_reintegrates(parking):
 @pytest.mark.slow
 def test_cost_falls_with_time():
     world = nhplan.load_world("maps/open_field.yaml")
+    # the tree's own costs (SST's near-optimality): no guide, no final polish
     r = nhplan.plan(world, planner="control-sst", seed=1, time_limit=60,
-                    planner_options={"improve_iterations": 600})
+                    planner_options={"improve_iterations": 600, "guide_bias": 0,
+                                     "polish_links": 0})
     assert r.solved and r.feasible
     history = r.stats["cost_history"]
     costs = [c for _, c in history]

@@ -255,7 +255,8 @@ SPECS.update({
             settings=_KINO_SETTINGS,
             options=_MODEL_OPTIONS | {"delta_bn", "delta_s", "goal_bias", "batch",
                                       "max_iterations", "improve_iterations", "shoot_radius",
-                                      "steer_fraction", "steer_reach", "polish_links"},
+                                      "steer_fraction", "steer_reach", "polish_links",
+                                      "guide_bias"},
             backend="nhplan.planning.kinodynamic.sst:BACKEND", isolated=False,
         ),
         _curve_rrt("dubins-rrt", "dubins", "RRT extending along exact Dubins curves for a "

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from nhplan.collision.margin import motion_margin
 from nhplan.dynamics import KinematicCar, SecondOrderCar, get_integrator
 from nhplan.dynamics.base import DynamicsModel
-from nhplan.dynamics.integrators import wrap_yaw
+from nhplan.dynamics.integrators import exact_step, wrap_yaw
 from nhplan.errors import InputError
 from nhplan.geometry import wrap_angle
 from nhplan.planning.backend import CheckerSource, ValidityChecker
@@ -370,7 +370,8 @@ def trajectory_of(setup: KinoSetup, edges: list[Edge]) -> tuple[Trajectory, Floa
     Each edge is cut into steps of at most ``dt`` (and at most :data:`OUTPUT_SPACING` metres);
     the last step of an edge is shortened so it ends at the edge's duration.  Every output
     motion is one step of the integrator with one control, so the result's ``controls`` and
-    ``times`` reproduce its states.
+    ``times`` reproduce its states (the steps run in the compiled chunk kernels of
+    :mod:`nhplan.dynamics` where the model has one: the numpy step's formulas, equal to ~1e-12).
 
     Returns
     -------
@@ -396,30 +397,43 @@ def trajectory_of(setup: KinoSetup, edges: list[Edge]) -> tuple[Trajectory, Floa
     """
     model = setup.model
     step = get_integrator(setup.method)
+    kernel = None
+    if step is not exact_step:
+        from nhplan.dynamics._kernels import chunk_kernel  # numba, loaded by planning
+
+        kernel = chunk_kernel(model, step)
     sub = max(1, math.ceil(setup.step_length / OUTPUT_SPACING - 1e-9))
     h = setup.dt / sub
     x = setup.start.copy()
-    states = [x.copy()]
-    times = [0.0]
+    states = [x[None, :].copy()]
+    times = [np.zeros(1)]
     controls = []
     t = 0.0
     for e in edges:
         n = max(1, math.ceil(e.duration / h - 1e-9))
-        for k in range(n):
-            hk = min(h, e.duration - k * h)
-            x = wrap_yaw(model, model.saturate(step(model, x[None, :], e.control[None, :], hk)))[0]
-            t += hk
-            states.append(x.copy())
-            times.append(t)
-            controls.append(e.control)
-    full = np.array(states)
+        hk = np.minimum(h, e.duration - np.arange(n) * h)
+        if kernel is not None:  # the numpy step's formulas, compiled (equal to ~1e-12)
+            block = wrap_yaw(model, kernel(x[None, :], e.control[None, :],
+                                           np.array([e.duration]), h, n)[:, 0, :])
+        else:
+            block = np.empty((n, len(x)))
+            for k in range(n):
+                x = wrap_yaw(model, model.saturate(
+                    step(model, x[None, :], e.control[None, :], float(hk[k]))))[0]
+                block[k] = x
+        x = block[-1].copy()
+        states.append(block)
+        times.append(t + np.cumsum(hk))
+        t = float(times[-1][-1])
+        controls.append(np.broadcast_to(e.control, (n, len(e.control))))
+    full = np.concatenate(states)
     cfg = full[:, :3].copy()
     m = len(model.control_names)
     traj = Trajectory(
         cfg,
         motion_gears(cfg) if len(cfg) > 1 else np.zeros(0, np.int8),
         float(np.sum(motion_lengths(cfg))) if len(cfg) > 1 else 0.0,
-        np.array(times),
-        np.array(controls).reshape(-1, m),
+        np.concatenate(times),
+        np.concatenate(controls).reshape(-1, m) if controls else np.zeros((0, m)),
     )
     return traj, full

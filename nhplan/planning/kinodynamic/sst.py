@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from nhplan.dynamics import propagate_while_valid
 from nhplan.errors import InputError
 from nhplan.planning.backend import CheckerSource, Outcome
+from nhplan.planning.kinodynamic.guide import build_guide
 from nhplan.planning.kinodynamic.polish import polish
 from nhplan.planning.kinodynamic.setup import (
     DEFAULT_RESOLUTION,
@@ -59,7 +60,10 @@ SEEDED_IMPROVE_ITERATIONS = 400
 #: ``planner_options`` of control-sst (with the model options of the setup).
 OPTIONS = frozenset({"delta_bn", "delta_s", "goal_bias", "batch", "max_iterations",
                      "improve_iterations", "shoot_radius", "steer_fraction", "steer_reach",
-                     "polish_links"})
+                     "polish_links", "guide_bias"})
+#: Share of the targets drawn along the guide (see :mod:`~nhplan.planning.kinodynamic.guide`)
+#: until the first solution.
+GUIDE_BIAS = 0.3
 #: Link checks of the final polish (see :mod:`~nhplan.planning.kinodynamic.polish`).
 POLISH_LINKS = 2000
 #: Polish passes at most (each reaches ``window`` metres farther back along the path).
@@ -153,6 +157,8 @@ class SST:
         steer_fraction = _num(opts, "steer_fraction", 0.5 if second else 0.0)
         steer_reach = _num(opts, "steer_reach", 2.0 * r_min)
         polish_links = _num(opts, "polish_links", POLISH_LINKS, integer=True)
+        guide_bias = _num(opts, "guide_bias", GUIDE_BIAS)
+        guide = build_guide(problem, checkers) if guide_bias > 0 else None
         reserve = min(POLISH_RESERVE_MAX, POLISH_RESERVE * max(0.0, deadline - t_begin)) \
             if polish_links else 0.0
         rng = np.random.default_rng(config.seed)
@@ -183,6 +189,10 @@ class SST:
                 break
             it += 1
             targets = tree.sample_targets(rng, batch, goal_bias)
+            if guide is not None and best_edges is None:  # until the first solution
+                near = rng.random(batch) < guide_bias
+                if near.any():
+                    targets[near, :3] = guide.sample(rng, int(near.sum()))
             sel = tree.best_near(targets, delta_bn)
             k = ks.samples
             parents = np.repeat(sel, k)
@@ -227,6 +237,8 @@ class SST:
                         best_edges = tree.edges_to(node)
                 prop_time += time.perf_counter() - t0
             if new_nodes:
+                if guide is not None:
+                    guide.advance(tree.X[new_nodes])
                 t0 = time.perf_counter()
                 shot = shoot_to_goal(tree, new_nodes, shoot_radius, stats)
                 prop_time += time.perf_counter() - t0
