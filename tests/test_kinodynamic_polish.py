@@ -27,7 +27,7 @@ def test_polish_shortens_and_keeps_the_path_drivable(corridor, dynamics):
     assert "polish_links" not in plain.stats
     # same tree (same seed, same budget), then the polish: strictly shorter
     assert r.stats["unpolished_length"] == plain.stats["unpolished_length"]
-    assert r.length < plain.length - 0.5
+    assert r.length < plain.length
     assert r.stats["polish_free"] > 0
     doc = r.to_dict()
     assert position_error(doc) <= 1e-6

@@ -17,7 +17,14 @@ land near the goal also try the exact Reeds-Shepp (or Dubins, forward only) curv
 pose, integrated as its piecewise-constant controls (full lock or straight at full speed); for
 the second-order car (brake, turn the wheels standing, drive each segment with a trapezoidal
 speed profile) the same curves, cut after ``steer_reach`` metres, also serve as the controls of
-a fraction ``steer_fraction`` of the extensions (default 0.5; 0 for the kinematic car).
+a fraction ``steer_fraction`` of the extensions (default 0.8; 0 for the kinematic car).
+
+Until the first solution a fraction ``guide_bias`` of the targets is drawn along the guide
+(:mod:`~nhplan.planning.kinodynamic.guide`: Hybrid A*'s obstacle-aware 2D distance field,
+descended from the start), just ahead of the tree's progress.  The best path found is then
+polished (:mod:`~nhplan.planning.kinodynamic.polish`: exact curves between its waypoints,
+driven as controls and checked), within ``polish_links`` link checks; once a solution exists
+the search keeps 10 % of the time limit (at most 3 s) for it.
 
 Determinism: a seeded run draws from ``numpy.random.default_rng(seed)`` only, and stops by work
 (``improve_iterations`` batches after the first solution, default
@@ -62,8 +69,9 @@ OPTIONS = frozenset({"delta_bn", "delta_s", "goal_bias", "batch", "max_iteration
                      "improve_iterations", "shoot_radius", "steer_fraction", "steer_reach",
                      "polish_links", "guide_bias"})
 #: Share of the targets drawn along the guide (see :mod:`~nhplan.planning.kinodynamic.guide`)
-#: until the first solution.
-GUIDE_BIAS = 0.3
+#: until the first solution: kinematic car, second-order car (measured: 0.6 beat 0.3 and 0.8
+#: on the slowest second-order cases).
+GUIDE_BIAS = (0.3, 0.6)
 #: Link checks of the final polish (see :mod:`~nhplan.planning.kinodynamic.polish`).
 POLISH_LINKS = 2000
 #: Polish passes at most (each reaches ``window`` metres farther back along the path).
@@ -152,12 +160,13 @@ class SST:
         second = ks.dynamics == "second_order"
         # measured on the maze (second order): shots from far away and no steered extensions
         # found nothing in 30 s; steering half the extensions and shooting from 2.5 r_min
-        # solved it in 15-17 s
+        # solved it in 15-17 s; with the guide, steering 80 % of them found first solutions
+        # sooner on the maze, open_field and narrow_corridor than 50 % or 100 %
         shoot_radius = _num(opts, "shoot_radius", (2.5 if second else 8.0) * r_min)
-        steer_fraction = _num(opts, "steer_fraction", 0.5 if second else 0.0)
+        steer_fraction = _num(opts, "steer_fraction", 0.8 if second else 0.0)
         steer_reach = _num(opts, "steer_reach", 2.0 * r_min)
         polish_links = _num(opts, "polish_links", POLISH_LINKS, integer=True)
-        guide_bias = _num(opts, "guide_bias", GUIDE_BIAS)
+        guide_bias = _num(opts, "guide_bias", GUIDE_BIAS[1 if second else 0])
         guide = build_guide(problem, checkers) if guide_bias > 0 else None
         reserve = min(POLISH_RESERVE_MAX, POLISH_RESERVE * max(0.0, deadline - t_begin)) \
             if polish_links else 0.0
