@@ -8,10 +8,16 @@ Problem
     ``rectangle_motion_margin`` for steps of ``v_max * dt`` so the checks prove the motion
     between steps (both methods use the same inflation).
 nhplan
-    One ``propagate_while_valid`` call: RK4 through the compiled chunk kernel (the headline,
-    like for like with the baseline's RK4), RK4 with numpy stepping (``compiled=False``), and
+    One ``propagate_while_valid`` call: RK4 through the compiled chunk kernel with the compiled
+    screen (the headline, like for like with the baseline's RK4: the checker's own bounds and
+    prefilter proofs in compiled code, FCL for the undecided bodies only, see
+    ``nhplan.dynamics.screen``; the screened checker is built once, as a planner keeps it),
+    the same without the screen (``screened=False``: every state
+    through ``CollisionChecker.is_valid``), RK4 with numpy stepping (``compiled=False``), and
     the exact arc (closed form, no stepping).  Also the second-order car with velocity Verlet
-    (its own controls and starts; no baseline).
+    (its own controls and starts; no baseline).  The screened and unscreened runs must agree
+    on every control's last valid step (``screen_disagreements``, 0 by construction; the test
+    ``tests/test_dynamics_screen.py`` checks it on many more motions).
 Baseline (what an OMPL-Python user writes)
     Per control, per step: a plain-Python RK4 step of the bicycle (``math``), then a shapely
     footprint polygon for that state tested against the prepared obstacle union and the
@@ -33,6 +39,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import time
 from pathlib import Path
@@ -46,6 +53,7 @@ import nhplan
 from nhplan import Car, CollisionChecker, World
 from nhplan.collision import rectangle_motion_margin
 from nhplan.dynamics import KinematicCar, SecondOrderCar, max_step_length, propagate_while_valid
+from nhplan.dynamics.screen import ScreenedChecker
 
 MAP = Path(__file__).resolve().parents[1] / "maps" / "maze.yaml"
 
@@ -135,6 +143,9 @@ def main() -> None:
     step = max_step_length(model, args.dt)
     margin = rectangle_motion_margin(car.footprint, model.min_turning_radius, step)
     checker = CollisionChecker(world, car, margin=margin)
+    # built once, like the checker (and the baseline's prepared shapely geometry): a planner
+    # keeps it for every call (kinodynamic/setup.py)
+    fast = ScreenedChecker(checker)
     rng = np.random.default_rng(7)
     n = args.batch
     starts = free_starts(world, checker, n, rng)
@@ -152,19 +163,22 @@ def main() -> None:
         m: KinematicCar | SecondOrderCar = sec if variant == "verlet" else model
         x0, u = (sec_starts, sec_controls) if variant == "verlet" else (starts, controls)
         method = "rk4" if variant.startswith("rk4") else variant
+        ck = fast if variant in ("rk4", "exact", "verlet") else checker
         t0 = time.perf_counter()
         for _ in range(args.inner):
-            out = propagate_while_valid(m, x0, u, args.duration, args.dt, method, checker,
-                                        max_step=step, compiled=variant != "rk4_numpy")
+            out = propagate_while_valid(m, x0, u, args.duration, args.dt, method, ck,
+                                        max_step=step, compiled=variant != "rk4_numpy",
+                                        screened=variant != "rk4_unscreened")
         return (time.perf_counter() - t0) / args.inner, out
 
-    variants = ("rk4", "rk4_numpy", "exact", "verlet")
+    variants = ("rk4", "rk4_unscreened", "rk4_numpy", "exact", "verlet")
     for v in variants:
         ours(v)  # warm-up (kernels from the disk cache, first FCL calls)
     rates: dict[str, list[float]] = {v: [] for v in (*variants, "baseline")}
     counted = 0
     last_naive: list[int] = []
     out_rk4: Any = None
+    out_plain: Any = None
     for _ in range(repeats):
         for v in variants:
             t, out = ours(v)
@@ -172,6 +186,8 @@ def main() -> None:
             rates[v].append(useful / t)
             if v == "rk4":
                 counted, out_rk4 = useful, out
+            if v == "rk4_unscreened":
+                out_plain = out
         t0 = time.perf_counter()
         last_naive, checked = naive.run(starts, controls, steps, args.dt)
         rates["baseline"].append(checked / (time.perf_counter() - t0))
@@ -189,6 +205,9 @@ def main() -> None:
         "completed_fraction": round(float(np.mean(out_rk4.completed)), 3),
         "states_per_s": int(best["rk4"]),
         "states_per_s_median": int(statistics.median(rates["rk4"])),
+        "rk4_unscreened_states_per_s": int(best["rk4_unscreened"]),
+        "screen_speedup": round(best["rk4"] / best["rk4_unscreened"], 2),
+        "screen_disagreements": int(np.sum(out_rk4.last_valid != out_plain.last_valid)),
         "rk4_numpy_states_per_s": int(best["rk4_numpy"]),
         "exact_states_per_s": int(best["exact"]),
         "second_order_verlet_states_per_s": int(best["verlet"]),
@@ -198,10 +217,14 @@ def main() -> None:
         "rk4_numpy_ratio_vs_baseline": round(best["rk4_numpy"] / best["baseline"], 1),
         "exact_ratio_vs_baseline": round(best["exact"] / best["baseline"], 1),
         "last_valid_agreement": f"{agree}/{n}",
+        "target_ratio": 20.0,
+        "target_met": bool(best["rk4"] / best["baseline"] >= 20.0),
+        "load_average": [round(x, 2) for x in os.getloadavg()],
         "repeats": repeats,
         "inner": args.inner,
     }
     for label, key in (("rk4 (compiled)", "states_per_s"),
+                       ("rk4 (unscreened)", "rk4_unscreened_states_per_s"),
                        ("rk4 (numpy)", "rk4_numpy_states_per_s"),
                        ("exact arc", "exact_states_per_s"),
                        ("2nd-order verlet", "second_order_verlet_states_per_s"),

@@ -117,9 +117,17 @@ class ScreenSource(Protocol):
 def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: FloatArray,
                    body_cov: NDArray[np.int64], cov_disc: NDArray[np.int64],
                    cov_sc: FloatArray, disc: FloatArray, table: NDArray[np.float32],
-                   mask: NDArray[np.int64]) -> int:
+                   mask: NDArray[np.int64], carry: FloatArray) -> int:
     """Verdict for the state at ``P[r, i]`` (``(nbp, 3)`` body poses; one pose for all
-    bodies when ``nbp == 1``); ``mask[r, i]`` gets a bit per body left undecided."""
+    bodies when ``nbp == 1``); ``mask[r, i]`` gets a bit per body left undecided.
+
+    ``carry[k]`` is ``(X, Y, yaw, m)`` of body ``k`` at the row's previous state when its
+    first cover proved it free with every disc centre more than ``radius + m`` from the
+    obstacles (``m <= 0``: nothing carried).  The distance is 1-Lipschitz and a disc centre
+    ``o`` of a body moved by ``dC`` and turned by ``dyaw`` moves at most
+    ``|dC| + |o| |dyaw|``, so a move ``delta < m`` keeps the body free, with ``m - delta``
+    carried on: no lookups for bodies far from every obstacle.
+    """
     rx, ry, bx0, by0, bx1, by1 = geo[0], geo[1], geo[2], geo[3], geo[4], geo[5]
     fox, foy, inv, cell = geo[6], geo[7], geo[8], geo[9]
     cols, sentinel = int(geo[10]), int(geo[11])
@@ -147,6 +155,15 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
         cx, cy = bodies[k, 0], bodies[k, 1]
         X = px - rx + c * cx - s * cy
         Y = py - ry + s * cx + c * cy
+        if carry[k, 3] > 0.0:
+            turn = abs(yaw - carry[k, 2])
+            turn = min(turn, 2.0 * math.pi - turn)
+            delta = math.hypot(X - carry[k, 0], Y - carry[k, 1]) + bodies[k, 4] * turn
+            if delta < carry[k, 3]:
+                carry[k, 0], carry[k, 1], carry[k, 2] = X, Y, yaw
+                carry[k, 3] -= delta
+                continue
+        carry[k, 3] = -1.0
         ci, si = c * inv, s * inv
         bj, bi = (X - fox) * inv, (Y - foy) * inv
         c0, c1 = body_cov[k], body_cov[k + 1]
@@ -155,6 +172,7 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
             free_above, radius = cov_sc[lv, 0], cov_sc[lv, 1]
             tight = lv == c1 - 1
             all_free = True
+            room = math.inf
             for d in range(cov_disc[lv], cov_disc[lv + 1]):
                 ox, oy, hit_at, inner = disc[d, 0], disc[d, 1], disc[d, 2], disc[d, 3]
                 jf = bj + ci * ox - si * oy
@@ -166,6 +184,7 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
                         return INVALID
                     if not table[idx, 0] > free_above:
                         all_free = False
+                    room = min(room, table[idx, 0] - free_above)
                     continue
                 jf -= 0.5
                 if_ -= 0.5
@@ -188,6 +207,8 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
                     all_free = False
             if all_free:
                 body_free = True
+                if lv == c0 and not tight:  # first cover: carry its room to the next state
+                    carry[k, 0], carry[k, 1], carry[k, 2], carry[k, 3] = X, Y, yaw, room
                 break
         if not body_free:
             verdict = DOUBT
@@ -204,14 +225,16 @@ def _screen_rows(P: FloatArray, live: NDArray[np.int64], geo: FloatArray, bodies
     """``out[j, i]``: verdict of step ``j`` of row ``i`` for ``j < live[i]``; a row stops at its
     first proven invalid step (later steps ``SKIPPED``); ``mask`` as in ``_state_verdict``."""
     c, n = P.shape[0], P.shape[1]
+    carry = np.zeros((bodies.shape[0], 4))
     for i in range(n):
         stop = False
+        carry[:, 3] = -1.0  # nothing carried from another row
         for j in range(c):
             if stop or j >= live[i]:
                 out[j, i] = SKIPPED
                 continue
             v = _state_verdict(P, j, i, geo, bodies, body_cov, cov_disc, cov_sc, disc, table,
-                               mask)
+                               mask, carry)
             out[j, i] = v
             if v < 0:  # INVALID or OUTSIDE
                 stop = True
@@ -260,7 +283,10 @@ class ScreenedChecker:
         self._geo = np.array([*screen.ref, *screen.bounds, f.origin[0], f.origin[1],
                               1.0 / f.cell, f.cell, float(f.cols), float(f.sentinel)])
         self._table = f.table
-        self._bodies = np.array([[b.cx, b.cy, b.hx, b.hy] for b in screen.bodies], dtype=float)
+        # centre, half sizes and the farthest first-cover disc centre from the body centre
+        self._bodies = np.array([[b.cx, b.cy, b.hx, b.hy,
+                                  float(np.max(np.hypot(b.covers[0].ox, b.covers[0].oy)))]
+                                 for b in screen.bodies], dtype=float)
         covers = [cov for b in screen.bodies for cov in b.covers]
         self._body_cov = np.cumsum([0] + [len(b.covers) for b in screen.bodies]).astype(np.int64)
         self._cov_disc = np.cumsum([0] + [cov.ox.size for cov in covers]).astype(np.int64)
