@@ -15,13 +15,18 @@ nhplan
     at 30 s), the goal region 0.5 m / 0.2 rad (and stopped, second order); ``control-sst`` for
     30 s with the kinematic car against Hybrid A*'s length (seed 1); the tree metric
     comparison (``se2``/``dubins``/``reeds_shepp``) for ``control-rrt`` (OMPL's spaces as the
-    SE(2) part, 15 s) and for ``control-sst`` (first solution); and Hybrid A* for the reference
-    lengths.
+    SE(2) part, 15 s) and for ``control-sst`` (first solution); Hybrid A* for the reference
+    lengths; OMPL's control EST and KPIECE (kinematic) and control RRT (second order) on two
+    worlds, 15 s, for the record.  ``control-sst``'s lengths are after its final polish
+    (``unpolished_length`` in its stats is the tree's).
 Figures
     Success, median time to first solution, path length against Hybrid A*'s, and propagation
     steps per second (each step integrated and its state checked), for nhplan over the time
     spent in ``propagate_while_valid`` and over the whole search, for the baseline over its
     whole ``solve`` (propagation and checking are all it does).
+
+Every target of the kinodynamic issue is in the JSON's ``targets`` (true when met), with the
+load average at the end of the run.
 
 Run: ``.venv/bin/python benchmarks/kinodynamic.py [--quick]``; the last stdout line is JSON.
 """
@@ -31,6 +36,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import subprocess
 import sys
@@ -266,6 +272,39 @@ def main() -> None:
                 "per_world": {r["world"]: [r["solved"], r["time"], r["tree"]] for r in rows},
             }
     report["tree_metric"] = metrics
+
+    # OMPL's other control planners (and control-rrt with the second-order car), measured:
+    ompl_rows = []
+    for planner_name, dyn in (("control-est", "kinematic"), ("control-kpiece", "kinematic"),
+                              ("control-rrt", "second_order")):
+        for w in ("open_field", "parallel_parking"):
+            row = plan_row(planners[w], planner=planner_name, seed=1, time_limit=limit / 2,
+                           dynamics=dyn)
+            row.update(world=w, planner=planner_name, dynamics=dyn)
+            ompl_rows.append(row)
+            print(f"ompl {planner_name} {dyn} {w}: {row}", file=sys.stderr, flush=True)
+    report["ompl_control"] = [
+        {k: r[k] for k in ("planner", "dynamics", "world", "solved", "time", "tree")}
+        for r in ompl_rows]
+
+    targets: dict[str, Any] = {}
+    for dyn, d in sst.items():
+        targets[f"{dyn}: every car world solved, {len(seeds)} seeds"] = d["solved"] == d["runs"]
+        targets[f"{dyn}: median first solution <= 2 s"] = (
+            d["median_first_solution_s"] is not None and d["median_first_solution_s"] <= 2.0)
+        targets[f"{dyn}: no first solution over 30 s"] = (
+            d["max_first_solution_s"] is not None and d["max_first_solution_s"] <= 30.0
+            and d["solved"] == d["runs"])
+        targets[f"{dyn}: length <= 1.5x Hybrid A*"] = (
+            d["max_length_vs_hybrid"] is not None and d["max_length_vs_hybrid"] <= 1.5)
+    after = [a["vs_hybrid"] for a in anytime.values()]
+    targets["control-sst after the time limit <= 1.3x Hybrid A* (kinematic)"] = (
+        all(a is not None and a <= 1.3 for a in after))
+    if "speedup_steps_per_s" in report:
+        targets["propagation + checking >= 20x the baseline (in the search)"] = (
+            report["speedup_steps_per_s"]["propagation"] >= 20.0)
+    report["targets"] = targets
+    report["load_average"] = [round(x, 2) for x in os.getloadavg()]
     for dyn in sst.values():
         dyn.pop("rows")
     print(json.dumps(report, default=float))

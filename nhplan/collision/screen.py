@@ -21,10 +21,11 @@ add to :attr:`RasterScreen.stats`, the checker's counters).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from nhplan.collision.cover import BodyShape
+from nhplan.collision.cover import BodyShape, DiscCover, lattice
 from nhplan.collision.distance_field import ClearanceField
 from nhplan.collision.stats import CheckerStats
 from nhplan.vehicles import VehicleModel
@@ -75,3 +76,23 @@ class RasterScreen:
     vehicle: VehicleModel
     model: FclObstacleModel
     stats: CheckerStats
+
+    def fine_cover(self, body: int, cells: float) -> DiscCover:
+        """A lattice cover of body ``body``'s inflated rectangle with sub-rectangles about
+        ``cells`` raster cells across: finer than the checker's covers, for a fast path that
+        tries it (with the tight bound) before FCL.
+
+        Examples
+        --------
+        >>> import shapely
+        >>> from nhplan import Bounds, CollisionChecker, World, vehicle
+        >>> cc = CollisionChecker(World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),)),
+        ...                       vehicle("car"))
+        >>> screen = cc.raster_screen()
+        >>> screen.fine_cover(0, 4.0).size > screen.bodies[0].covers[-1].size
+        True
+        """
+        b = self.bodies[body]
+        side = float(cells) * self.field.cell
+        return lattice(b.hx, b.hy, max(1, math.ceil(2.0 * b.hx / side)),
+                       max(1, math.ceil(2.0 * b.hy / side)), self.field.half_diagonal)

@@ -4,12 +4,14 @@ A checker that offers ``raster_screen()`` (:class:`nhplan.CollisionChecker` does
 :mod:`nhplan.collision.screen`) lets :func:`~nhplan.dynamics.propagate_while_valid` decide most
 propagated states in one compiled call per chunk, with the checker's own proofs: the bounds
 test of every body rectangle, then the disc covers of each body from coarse to fine against the
-clearance field (the last cover with the tight four-cell bound).  Each row (one control) is
-screened step by step and stops at its first *surely invalid* state; the states left undecided
-before it go to the checker's own FCL model, body by body (only the bodies left undecided),
-in step order, and a row stops at its first colliding state.  So every answer the propagation
-uses is one the checker would give, and the Python cost per chunk is two calls instead of a
-dozen numpy passes per cover.
+clearance field (the last cover with the tight four-cell bound), then one finer cover with the
+tight bound (discs about :data:`FINE_CELLS` cells across, from
+:meth:`~nhplan.collision.screen.RasterScreen.fine_cover`) for the band the checker leaves to
+FCL.  Each row (one control) is screened step by step and stops at its first *surely invalid*
+state; the states left undecided before it go to the checker's own FCL model, body by body
+(only the bodies left undecided), in step order, and a row stops at its first colliding state.
+So every answer the propagation uses is one the checker would give, and the Python cost per
+chunk is two calls instead of a dozen numpy passes per cover.
 
 Why it is exact: a state is declared free here only when every body's discs are proven farther
 than their radius from every obstacle (cell-centre distance bounds minus the cell
@@ -36,6 +38,9 @@ __all__ = ["ScreenSource", "ScreenedChecker", "screened"]
 
 FloatArray = NDArray[np.float64]
 
+#: Disc size (raster cells) of the extra finest cover the screen tries before FCL (measured on
+#: the propagation benchmark: FCL states per call 52 without it, 35 with 4 cells, 21 with 3).
+FINE_CELLS = 3.0
 #: Verdicts: proven free, left to FCL, proven colliding, a body outside the bounds, not asked.
 FREE, DOUBT, INVALID, OUTSIDE, SKIPPED = 1, 0, -1, -3, -2
 
@@ -95,6 +100,8 @@ class _Screen(Protocol):
     vehicle: _Vehicle
     model: _Model
     stats: _Stats
+
+    def fine_cover(self, body: int, cells: float) -> _Cover: ...
 
 
 class ScreenSource(Protocol):
@@ -170,7 +177,7 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
         body_free = False
         for lv in range(c0, c1):
             free_above, radius = cov_sc[lv, 0], cov_sc[lv, 1]
-            tight = lv == c1 - 1
+            tight = cov_sc[lv, 2] > 0.0
             all_free = True
             room = math.inf
             for d in range(cov_disc[lv], cov_disc[lv + 1]):
@@ -287,10 +294,19 @@ class ScreenedChecker:
         self._bodies = np.array([[b.cx, b.cy, b.hx, b.hy,
                                   float(np.max(np.hypot(b.covers[0].ox, b.covers[0].oy)))]
                                  for b in screen.bodies], dtype=float)
-        covers = [cov for b in screen.bodies for cov in b.covers]
-        self._body_cov = np.cumsum([0] + [len(b.covers) for b in screen.bodies]).astype(np.int64)
+        # the checker's covers (its last one with the tight bound), then one finer tight cover
+        # of discs about FINE_CELLS cells across, for the band the checker leaves to FCL
+        per_body = []
+        for k, b in enumerate(screen.bodies):
+            fine = screen.fine_cover(k, FINE_CELLS)
+            extra = [fine] if fine.size > b.covers[-1].size else []
+            per_body.append([(cov, i == len(b.covers) - 1) for i, cov in enumerate(b.covers)]
+                            + [(cov, True) for cov in extra])
+        covers = [cov for levels in per_body for cov, _ in levels]
+        self._body_cov = np.cumsum([0] + [len(levels) for levels in per_body]).astype(np.int64)
         self._cov_disc = np.cumsum([0] + [cov.ox.size for cov in covers]).astype(np.int64)
-        self._cov_sc = np.array([[cov.free_above, cov.radius] for cov in covers], dtype=float)
+        self._cov_sc = np.array([[cov.free_above, cov.radius, float(tight)]
+                                 for levels in per_body for cov, tight in levels], dtype=float)
         self._disc = np.concatenate([
             np.column_stack([cov.ox, cov.oy, cov.hit_at_most, cov.inner]) for cov in covers
         ]).astype(float)
