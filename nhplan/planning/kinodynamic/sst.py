@@ -17,7 +17,14 @@ land near the goal also try the exact Reeds-Shepp (or Dubins, forward only) curv
 pose, integrated as its piecewise-constant controls (full lock or straight at full speed); for
 the second-order car (brake, turn the wheels standing, drive each segment with a trapezoidal
 speed profile) the same curves, cut after ``steer_reach`` metres, also serve as the controls of
-a fraction ``steer_fraction`` of the extensions (default 0.5; 0 for the kinematic car).
+a fraction ``steer_fraction`` of the extensions (default 0.8; 0 for the kinematic car).
+
+Until the first solution a fraction ``guide_bias`` of the targets is drawn along the guide
+(:mod:`~nhplan.planning.kinodynamic.guide`: Hybrid A*'s obstacle-aware 2D distance field,
+descended from the start), just ahead of the tree's progress.  The best path found is then
+polished (:mod:`~nhplan.planning.kinodynamic.polish`: exact curves between its waypoints,
+driven as controls and checked), within ``polish_links`` link checks; once a solution exists
+the search keeps 10 % of the time limit (at most 3 s) for it.
 
 Determinism: a seeded run draws from ``numpy.random.default_rng(seed)`` only, and stops by work
 (``improve_iterations`` batches after the first solution, default
@@ -37,6 +44,8 @@ from numpy.typing import NDArray
 from nhplan.dynamics import propagate_while_valid
 from nhplan.errors import InputError
 from nhplan.planning.backend import CheckerSource, Outcome
+from nhplan.planning.kinodynamic.guide import build_guide
+from nhplan.planning.kinodynamic.polish import polish
 from nhplan.planning.kinodynamic.setup import (
     DEFAULT_RESOLUTION,
     Edge,
@@ -57,7 +66,20 @@ __all__ = ["BACKEND", "DEFAULT_RESOLUTION", "OPTIONS", "SEEDED_IMPROVE_ITERATION
 SEEDED_IMPROVE_ITERATIONS = 400
 #: ``planner_options`` of control-sst (with the model options of the setup).
 OPTIONS = frozenset({"delta_bn", "delta_s", "goal_bias", "batch", "max_iterations",
-                     "improve_iterations", "shoot_radius", "steer_fraction", "steer_reach"})
+                     "improve_iterations", "shoot_radius", "steer_fraction", "steer_reach",
+                     "polish_links", "guide_bias"})
+#: Share of the targets drawn along the guide (see :mod:`~nhplan.planning.kinodynamic.guide`)
+#: until the first solution: kinematic car, second-order car (measured: 0.6 beat 0.3 and 0.8
+#: on the slowest second-order cases).
+GUIDE_BIAS = (0.3, 0.6)
+#: Link checks of the final polish (see :mod:`~nhplan.planning.kinodynamic.polish`).
+POLISH_LINKS = 2000
+#: Polish passes at most (each reaches ``window`` metres farther back along the path).
+POLISH_PASSES = 4
+#: Share of the time limit (at most :data:`POLISH_RESERVE_MAX` s) kept for the polish once a
+#: solution exists.
+POLISH_RESERVE = 0.1
+POLISH_RESERVE_MAX = 3.0
 
 FloatArray = NDArray[np.float64]
 
@@ -138,10 +160,16 @@ class SST:
         second = ks.dynamics == "second_order"
         # measured on the maze (second order): shots from far away and no steered extensions
         # found nothing in 30 s; steering half the extensions and shooting from 2.5 r_min
-        # solved it in 15-17 s
+        # solved it in 15-17 s; with the guide, steering 80 % of them found first solutions
+        # sooner on the maze, open_field and narrow_corridor than 50 % or 100 %
         shoot_radius = _num(opts, "shoot_radius", (2.5 if second else 8.0) * r_min)
-        steer_fraction = _num(opts, "steer_fraction", 0.5 if second else 0.0)
+        steer_fraction = _num(opts, "steer_fraction", 0.8 if second else 0.0)
         steer_reach = _num(opts, "steer_reach", 2.0 * r_min)
+        polish_links = _num(opts, "polish_links", POLISH_LINKS, integer=True)
+        guide_bias = _num(opts, "guide_bias", GUIDE_BIAS[1 if second else 0])
+        guide = build_guide(problem, checkers) if guide_bias > 0 else None
+        reserve = min(POLISH_RESERVE_MAX, POLISH_RESERVE * max(0.0, deadline - t_begin)) \
+            if polish_links else 0.0
         rng = np.random.default_rng(config.seed)
         tree = Tree(ks, r_min)
         tree.add_witness(ks.start)
@@ -159,7 +187,7 @@ class SST:
         prop_time = 0.0
         while True:
             now = time.perf_counter()
-            if now >= deadline:
+            if now >= (deadline if best_edges is None else deadline - reserve):
                 stopped = "time"
                 break
             if max_iter is not None and it >= max_iter:
@@ -170,6 +198,10 @@ class SST:
                 break
             it += 1
             targets = tree.sample_targets(rng, batch, goal_bias)
+            if guide is not None and best_edges is None:  # until the first solution
+                near = rng.random(batch) < guide_bias
+                if near.any():
+                    targets[near, :3] = guide.sample(rng, int(near.sum()))
             sel = tree.best_near(targets, delta_bn)
             k = ks.samples
             parents = np.repeat(sel, k)
@@ -214,6 +246,8 @@ class SST:
                         best_edges = tree.edges_to(node)
                 prop_time += time.perf_counter() - t0
             if new_nodes:
+                if guide is not None:
+                    guide.advance(tree.X[new_nodes])
                 t0 = time.perf_counter()
                 shot = shoot_to_goal(tree, new_nodes, shoot_radius, stats)
                 prop_time += time.perf_counter() - t0
@@ -224,6 +258,18 @@ class SST:
                 if first_time is None:
                     first_time, first_cost, first_iter = costs[-1][0], best_cost, it
         t_searched = time.perf_counter()
+        unpolished = best_cost if best_edges is not None else None
+        for _ in range(POLISH_PASSES if polish_links else 0):
+            if best_edges is None:
+                break
+            left = polish_links - stats.get("polish_links", 0)
+            got = polish(ks, best_edges, r_min, max_links=left, deadline=deadline, stats=stats)
+            if got is None or got[0] >= best_cost:
+                break
+            gain = best_cost - got[0]
+            best_cost, best_edges = got
+            if gain < 0.005 * best_cost:  # another pass reaches a little farther back only
+                break
         traj = Trajectory.empty()
         full = None
         info: dict[str, Any] = {}
@@ -240,6 +286,7 @@ class SST:
             "first_solution_time": first_time,
             "polish_time": t_end - t_searched,
             "first_solution_length": first_cost,
+            "unpolished_length": unpolished,
             "stopped_by": stopped,
             "iterations": it,
             "tree_vertices": tree.size,
