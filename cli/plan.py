@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from typing import Any
@@ -33,6 +34,7 @@ from nhplan_cli.report import (
 
 from nhplan.errors import InputError
 from nhplan.geometry import Pose
+from nhplan.planning.problem import MAX_STEER_RESERVE, TRACKING_MARGIN, TRACKING_STEER_RESERVE
 from nhplan.world import World
 
 __all__ = ["add_parsers", "run_plan", "run_planners"]
@@ -67,6 +69,19 @@ def _seed(text: str) -> int:
     return v
 
 
+def _fraction(maximum: float) -> Any:
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not (math.isfinite(v) and 0 <= v <= maximum):
+            raise argparse.ArgumentTypeError(f"must be in [0, {maximum:g}], got {text!r}")
+        return v
+
+    return parse
+
+
 def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("plan", help="plan a path over a map", description=PLAN_DESCRIPTION,
                        epilog=PLAN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -86,6 +101,16 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
     p.add_argument("--seed", type=_seed, default=None, metavar="N",
                    help="random seed, 0 or more: repeatable runs (default: none, not repeatable)")
     p.add_argument("--cell-size", type=positive_float, metavar="M", help=CELL_SIZE_HELP)
+    p.add_argument("--margin", type=_fraction(math.inf), default=None, metavar="M",
+                   help="clearance (m) the path keeps from every obstacle (default 0)")
+    p.add_argument("--steer-reserve", type=_fraction(MAX_STEER_RESERVE), default=None,
+                   metavar="F", help="plan with max_steer * (1 - F), F in [0, "
+                   f"{MAX_STEER_RESERVE:g}], so a tracking controller keeps steering to "
+                   "correct errors; the path is verified against the real car (default 0)")
+    p.add_argument("--for-tracking", action="store_true",
+                   help="a path meant to be driven (`nhplan track`): --margin "
+                   f"{TRACKING_MARGIN:g} --steer-reserve {TRACKING_STEER_RESERVE:g} unless "
+                   "given")
     p.add_argument("--out", metavar="PATH.json|csv|geojson",
                    help="write the result: .json (everything, docs/result.schema.json), .csv "
                         "(x, y, yaw, gear, s, curvature per state) or .geojson")
@@ -156,6 +181,8 @@ _OPTIONS = {
     "metric": "--metric",
     "time_limit": "--time",
     "seed": "--seed",
+    "margin": "--margin",
+    "steer_reserve": "--steer-reserve",
     "simplify": "--no-simplify",
     "record_tree": "--tree",
     "dynamics": "--dynamics",
@@ -215,6 +242,11 @@ def run_plan(args: argparse.Namespace) -> int:
             metric=args.metric,
             time_limit=args.time,
             seed=args.seed,
+            margin=(args.margin if args.margin is not None or not args.for_tracking
+                    else TRACKING_MARGIN),
+            steer_reserve=(args.steer_reserve
+                           if args.steer_reserve is not None or not args.for_tracking
+                           else TRACKING_STEER_RESERVE),
             simplify=False if args.no_simplify else None,
             record_tree=args.tree,
             verbose=args.verbose,

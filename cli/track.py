@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from collections.abc import Callable
 
 from nhplan_cli.common import (
@@ -20,11 +21,12 @@ from nhplan.errors import InputError
 __all__ = ["add_parser", "run_track"]
 
 DESCRIPTION = """\
-Time-parameterize the path in PATH.json (written by `nhplan plan --out`), drive it with a
-controller in closed-loop simulation and print the errors. --out writes the drive as JSON,
---image draws reference and driven paths over the map and the errors over time. Exit status:
-0 the drive completed without contact, 1 it touched an obstacle or did not complete, 2 bad
-input."""
+Time-parameterize the path in PATH.json (written by `nhplan plan --out`; plan paths meant to
+be driven with `nhplan plan --for-tracking`, which keeps clearance and a steering reserve),
+drive it with a controller in closed-loop simulation and print the errors. --out writes the
+drive as JSON, --image draws reference and driven paths over the map and the errors over time.
+Exit status: 0 the drive completed without contact, 1 it touched an obstacle or did not
+complete, 2 bad input."""
 
 
 def _number(minimum: float, strict: bool) -> Callable[[str], float]:
@@ -121,13 +123,26 @@ def run_track(args: argparse.Namespace) -> int:
                                  source=args.path, field="map") from None
             raise
     vehicle = given.vehicle
-    from nhplan.tracking import simulate
+    import numpy as np
+
+    from nhplan.tracking import motion_curvatures, simulate
+
+    kappa = motion_curvatures(given.path.states)
+    use = float(np.max(np.abs(kappa))) * vehicle.min_turning_radius if len(kappa) else 0.0
+    if use > 0.95:
+        print(f"nhplan: note: the path turns at {100 * use:.0f}% of the car's full lock, "
+              "leaving the controller no steering to correct errors; plan paths to drive "
+              "with `nhplan plan --for-tracking`", file=sys.stderr)
 
     result = simulate(given.path, vehicle, controller, config, world=world)
     m = result.metrics
     contact = "no map" if m["contact"] is None else ("CONTACT" if m["contact"] else "no contact")
     print(
-        f"{result.controller}: RMS cross-track {m['rms_cross_track']:.3f} m, "
+        f"{result.controller}: RMS cross-track {m['rms_cross_track']:.3f} m"
+        + ("" if m["rms_cross_track_settled"] is None else
+           f" ({m['rms_cross_track_settled']:.3f} m once within 2 cm, after "
+           f"{m['settle_distance']:.1f} m)")
+        + ", "
         f"max {m['max_cross_track']:.3f} m, max heading {math.degrees(m['max_heading_error']):.1f}"
         f" deg, final {m['final_position_error']:.3f} m / "
         f"{math.degrees(m['final_heading_error']):.2f} deg, {m['time']:.1f} s "

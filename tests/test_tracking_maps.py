@@ -1,18 +1,23 @@
-"""Every controller on the planned path of every shipped map, in closed loop.
+"""The acceptance matrix: every controller on the planned path of every shipped map.
 
-Setting (the issue's): the path of ``nhplan.plan(world, seed=1)``, cusps included; the car
-starts 0.3 m to the left of the path's first pose and 5 degrees off its heading; the
-kinematic car with the vehicle's steering limit, a 1 rad/s steering-rate limit and a 50 ms
-actuation delay.  Checked: no body touches an obstacle (CollisionChecker, margin 0, every
-integration step), the drive completes, and the final pose is within 0.15 m and 3 degrees of
-the path's last pose.
+Setting (the issue's): the path of ``nhplan.plan(world, seed=1)`` planned *for tracking*
+(``margin`` :data:`~nhplan.planning.problem.TRACKING_MARGIN`, ``steer_reserve``
+:data:`~nhplan.planning.problem.TRACKING_STEER_RESERVE`: the planner plans with 85 % of the
+steering, the verifier judges the path against the real car), cusps included; the car starts
+0.3 m to the left of the path's first pose and 5 degrees off its heading; the kinematic car
+with the vehicle's real steering limit, a 1 rad/s steering-rate limit and a 50 ms actuation
+delay (with its predictor).  Checked per map and controller: no body touches an obstacle
+(CollisionChecker, margin 0, every integration step), the drive completes, the final pose is
+within 0.15 m and 3 degrees of the path's last pose.  Per map, the best of LQR and MPC tracks
+within 0.05 m RMS once the start offset is corrected (from the first time the car is within
+2 cm of the path on) and when it starts on the path; the RMS over the whole drive, the 0.3 m
+transient included, is what ``benchmarks/tracking.py`` prints (it is above 0.05 m on the short
+maps: see that benchmark and DEVELOPERS.md).
 
-Known failures are marked ``xfail`` (not strict) with the reason: the planned paths keep only
-1.6 to 4.5 cm from obstacles (the planner's motion margin) and drive long stretches at full
-lock, where a rate-limited steering with no reserve beyond the planner's own limit cannot
-correct an error on the outside of a turn.  A tracker that gets within the criteria there
-shows as XPASS.  The full matrix is ``slow`` (planning every map under load takes minutes); the
-default suite drives every controller over the parallel-parking plan.
+Worlds whose vehicle is articulated (trailers) are left out: the trackers drive cars.  The
+whole matrix is ``slow`` (planning every map for tracking takes minutes under load, as the
+plans run to their work budget, not the clock, so they repeat); the default suite drives
+every controller over the parallel-parking plan (four cusps, the quickest map to plan).
 """
 
 from __future__ import annotations
@@ -20,67 +25,106 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 import nhplan
-from nhplan.tracking import SimulationConfig, make_controller, simulate
+from nhplan.planning.planner import vehicle_kind
+from nhplan.planning.problem import TRACKING_MARGIN, TRACKING_STEER_RESERVE
+from nhplan.tracking import SimulationConfig, make_controller, motion_curvatures, simulate
 
 MAPS = Path(__file__).resolve().parents[1] / "maps"
 
 CONTROLLERS = ["pid", "pure-pursuit", "stanley", "lqr", "mpc"]
-MAP_NAMES = sorted(p.stem for p in MAPS.glob("*.yaml"))
-
-#: Cells that met every criterion when this was written (trailer_yard-lqr and
-#: bay_parking-stanley are borderline: they pass or touch by a few millimetres depending on
-#: the plan, so they stay xfail).
-PASSING = {("maze", "pid"), ("maze", "stanley"), ("maze", "lqr"), ("trailer_yard", "pid")}
+OFFSET = (0.0, 0.3, math.radians(5.0))
+#: The acceptance criteria.
+FINAL_POSITION, FINAL_HEADING_DEG, BEST_RMS = 0.15, 3.0, 0.05
 
 
-@functools.cache
-def _planned(name: str) -> tuple[nhplan.World, nhplan.Trajectory]:
-    world = nhplan.load_world(MAPS / f"{name}.yaml")
-    result = nhplan.plan(world, seed=1, time_limit=60.0)  # seeded: same path, any load
-    assert result.solved, result
-    return world, result.trajectory
-
-
-def _drive(name: str, controller: str) -> dict[str, object]:
-    world, path = _planned(name)
-    cfg = SimulationConfig(offset=(0.0, 0.3, math.radians(5.0)), delay=0.05, seed=1)
-    return simulate(path, world.vehicle, make_controller(controller), cfg, world=world).metrics
-
-
-def _check(metrics: dict[str, object]) -> None:
-    assert metrics["completed"], metrics
-    assert metrics["contact"] is False, metrics
-    assert float(metrics["final_position_error"]) <= 0.15, metrics  # type: ignore[arg-type]
-    assert math.degrees(float(metrics["final_heading_error"])) <= 3.0, metrics  # type: ignore[arg-type]
-
-
-def _cases(cells: list[tuple[str, str]]) -> list[object]:
+def _car_maps() -> list[str]:
     out = []
-    for m, c in cells:
-        marks = [] if (m, c) in PASSING else [pytest.mark.xfail(
-            reason="planned path: 2-4 cm clearance at full lock, no steering reserve",
-            strict=False)]
-        out.append(pytest.param(m, c, marks=marks, id=f"{m}-{c}"))
+    for p in sorted(MAPS.glob("*.yaml")):
+        world = nhplan.load_world(p)
+        if world.vehicle is not None and vehicle_kind(world.vehicle) != "articulated":
+            out.append(p.stem)
     return out
 
 
+MAP_NAMES = _car_maps()
+
+
+@functools.cache
+def _planned(name: str) -> tuple[nhplan.World, nhplan.Result]:
+    world = nhplan.load_world(MAPS / f"{name}.yaml")
+    # a generous clock: the seeded plan stops on its work budget, so it is the same under load
+    result = nhplan.plan(world, seed=1, time_limit=900.0, margin=TRACKING_MARGIN,
+                         steer_reserve=TRACKING_STEER_RESERVE)
+    assert result.solved and result.feasible, result
+    assert result.stats["stopped_by"] != "time", result.stats
+    return world, result
+
+
+@functools.cache
+def _drive(name: str, controller: str, offset: tuple[float, float, float] = OFFSET
+           ) -> dict[str, Any]:
+    world, result = _planned(name)
+    cfg = SimulationConfig(offset=offset, delay=0.05, seed=1)
+    return simulate(result.trajectory, world.vehicle, make_controller(controller), cfg,
+                    world=world).metrics
+
+
+def _check(metrics: dict[str, Any]) -> None:
+    assert metrics["completed"], metrics
+    assert metrics["contact"] is False, metrics
+    assert metrics["final_position_error"] <= FINAL_POSITION, metrics
+    assert math.degrees(metrics["final_heading_error"]) <= FINAL_HEADING_DEG, metrics
+
+
+def _check_best(name: str) -> None:
+    """The best of LQR and MPC: within 0.05 m RMS once settled and from the planned start."""
+    settled = min(_drive(name, c)["rms_cross_track_settled"] for c in ("lqr", "mpc"))
+    on_path = min(_drive(name, c, (0.0, 0.0, 0.0))["rms_cross_track"] for c in ("lqr", "mpc"))
+    assert settled <= BEST_RMS, (name, settled)
+    assert on_path <= BEST_RMS, (name, on_path)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize(("map_name", "controller"),
-                         _cases([(m, c) for m in MAP_NAMES for c in CONTROLLERS]))
+@pytest.mark.parametrize("controller", CONTROLLERS)
+@pytest.mark.parametrize("map_name", MAP_NAMES)
 def test_tracking_matrix(map_name: str, controller: str) -> None:
     _check(_drive(map_name, controller))
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("map_name", MAP_NAMES)
+def test_best_controller_rms(map_name: str) -> None:
+    _check_best(map_name)
+
+
 @pytest.mark.parametrize("controller", CONTROLLERS)
-def test_every_controller_completes_the_parking_manoeuvre(controller: str) -> None:
-    """The fast subset (default suite): the parallel-parking plan (two cusps, reverse in
-    between, the quickest map to plan), every controller drives every gear segment and stops
-    within 0.15 m of the end.  Contact and the 3-degree heading criterion are the known
-    failures on this map (final heading errors 3.1 to 5.8 degrees: the last segment is 1 m)."""
-    metrics = _drive("parallel_parking", controller)
-    assert metrics["completed"]
-    assert float(metrics["final_position_error"]) <= 0.15  # type: ignore[arg-type]
+def test_every_controller_drives_the_parking_manoeuvre(controller: str) -> None:
+    """The fast subset: the parallel-parking plan (cusps, reverse between them), every
+    criterion of the matrix."""
+    _check(_drive("parallel_parking", controller))
+
+
+def test_best_controller_rms_on_the_parking_manoeuvre() -> None:
+    _check_best("parallel_parking")
+
+
+def test_the_plan_keeps_the_steering_reserve() -> None:
+    """The path turns no tighter than the reduced steering allows, and the verifier judged it
+    against the real car (its curvature bound is the real one)."""
+    world, result = _planned("parallel_parking")
+    car = world.vehicle
+    assert car is not None
+    planned = math.tan(car.max_steer * (1 - TRACKING_STEER_RESERVE)) / car.wheelbase
+    kappa = np.abs(motion_curvatures(result.trajectory.states))
+    assert float(np.max(kappa)) <= planned * 1.01
+    assert float(np.max(kappa)) < 0.9 / car.min_turning_radius
+    assert result.stats["planned_max_steer"] == pytest.approx(car.max_steer * 0.85)
+    assert result.vehicle is car and result.verification is not None
+    assert result.verification.max_curvature <= planned * 1.01
+    assert result.verification.feasible

@@ -30,6 +30,7 @@ def plan(
     seed: int | None = None,
     resolution: float | None = None,
     margin: float | None = None,
+    steer_reserve: float | None = None,
     simplify: bool | None = None,
     max_checks: int | None = None,
     improve_checks: int | None = None,
@@ -76,6 +77,11 @@ def plan(
     margin
         Clearance (m) to keep from obstacles, on top of the margin that makes discrete checks
         cover the swept area; the verifier checks it.
+    steer_reserve
+        Fraction of the steering limit (0 to 0.5) kept back for a tracking controller: the
+        planner plans for the vehicle with ``max_steer * (1 - steer_reserve)``; the verifier
+        judges against the real vehicle.  Plan paths meant to be driven with it (and a
+        ``margin``): ``nhplan.tracking`` needs steering authority to correct errors.
     simplify
         Shorten an exact path (OMPL's simplifier re-checked; Hybrid A*'s RS shortcuts).
     max_checks, improve_checks
@@ -126,6 +132,7 @@ def plan(
         seed=seed,
         resolution=resolution,
         margin=margin,
+        steer_reserve=steer_reserve,
         simplify=simplify,
         max_checks=max_checks,
         improve_checks=improve_checks,

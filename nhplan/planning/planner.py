@@ -32,6 +32,7 @@ from nhplan.planning.problem import (
     Problem,
     as_vehicle,
     kinodynamic_goal,
+    reserved_vehicle,
 )
 from nhplan.planning.registry import PlannerSpec, check_config, resolve
 from nhplan.planning.result import Result, Status
@@ -213,7 +214,10 @@ class Planner:
         t_call = time.perf_counter()
         self._check_thread()
         spec, config = self.resolved(**changes)
-        problem = Problem.create(self.world, self.vehicle, start, goal,
+        # a steering reserve: the backends plan for the vehicle with less steering, the
+        # verifier (in _result) judges the path against the real one
+        planned = reserved_vehicle(self.vehicle, config.steer_reserve)
+        problem = Problem.create(self.world, planned, start, goal,
                                  goal_tolerance=goal_tolerance)
         if spec.kind == "kinodynamic":  # integrated controls reach a region, not a pose
             problem = kinodynamic_goal(problem, goal_tolerance)
@@ -234,6 +238,9 @@ class Planner:
 
             outcome = run_isolated(work, deadline) if spec.isolated else work()
         outcome.stats["ends_check_time"] = ends_time
+        if config.steer_reserve:
+            outcome.stats["steer_reserve"] = config.steer_reserve
+            outcome.stats["planned_max_steer"] = float(getattr(planned, "max_steer", 0.0))
         requested = str(changes.get("planner", self.config.planner))
         return self._result(outcome, problem, spec, config, t_call, requested)
 
@@ -258,7 +265,7 @@ class Planner:
         ends = np.array([local.start.as_array(), local.goal.pose.as_array()])
         required = config.margin or 0.0
         margins_of = getattr(backend, "margins", None)
-        if margins_of is not None and self._ends_clear(margins_of(self.vehicle, config), ends):
+        if margins_of is not None and self._ends_clear(margins_of(local.vehicle, config), ends):
             return config, None  # clear by the check margin, so clear by the required one
         ok = np.asarray(self.checker(required).is_valid(ends), dtype=bool)
         if not ok.all():
@@ -280,7 +287,7 @@ class Planner:
                                   {"error": message, "stopped_by": "planner"})
                 return config, outcome
             config = replace(config, resolution=step / 2)
-            if self._ends_clear(margins_of(self.vehicle, config), ends):
+            if self._ends_clear(margins_of(local.vehicle, config), ends):
                 return config, None
 
     def _ends_clear(self, margins: tuple[float, ...], ends: np.ndarray) -> bool:
@@ -327,7 +334,7 @@ class Planner:
         if len(traj):
             g = problem.goal
             verification = verify(
-                traj.states, traj.directions, self.world, self.vehicle, problem.start,
+                traj.states, traj.directions, self.world, self.vehicle, problem.start,  # real car
                 g.pose, goal_tolerance=(g.position_tolerance, g.heading_tolerance),
                 goal_polygon=g.polygon, goal_heading_interval=g.heading_interval,
                 margin=config.margin or 0.0,

@@ -32,6 +32,7 @@ __all__ = [
     "Problem",
     "as_vehicle",
     "kinodynamic_goal",
+    "reserved_vehicle",
 ]
 
 PoseLike = Pose | ArrayLike
@@ -289,8 +290,22 @@ class Problem:
         return Problem(moved, self.vehicle, start, goal)
 
 
-#: Settings every planner accepts (they do not change what is planned, only how it is run).
-UNIVERSAL_SETTINGS = frozenset({"planner", "time_limit", "seed", "verbose", "record_tree"})
+#: Settings every planner accepts: they change how a query is run, or (``steer_reserve``) are
+#: applied by :class:`~nhplan.Planner` to the vehicle before any backend sees it.
+UNIVERSAL_SETTINGS = frozenset({"planner", "time_limit", "seed", "verbose", "record_tree",
+                                "steer_reserve"})
+
+#: Largest :attr:`PlannerConfig.steer_reserve` (a fraction of the steering limit).
+MAX_STEER_RESERVE = 0.5
+#: A path meant to be driven (``nhplan plan --for-tracking``, :meth:`PlannerConfig.for_tracking`)
+#: keeps this clearance (m) and this fraction of the steering in reserve, so a tracking
+#: controller has room and authority to correct errors.  Measured on the shipped maps
+#: (``tests/test_tracking_maps.py``: 0.3 m / 5 degree start offset, 50 ms delay): at full
+#: lock with no reserve 4 of 30 map x controller drives passed; with 15 % reserve every
+#: controller kept off the obstacles with 0.2 m clearance, not with 0.1 or 0.15 m (the
+#: nose swings out while the car returns to the path).
+TRACKING_MARGIN = 0.2
+TRACKING_STEER_RESERVE = 0.15
 
 
 @dataclass(frozen=True)
@@ -312,6 +327,13 @@ class PlannerConfig:
     margin
         Clearance (m) the path must keep from every obstacle, on top of the planner's own
         discretisation margin (which makes checks at ``resolution`` cover the swept area).
+    steer_reserve
+        Fraction of the steering limit kept in reserve for a tracking controller, in
+        ``[0, 0.5]``: the planner plans for the vehicle with ``max_steer * (1 -
+        steer_reserve)`` (a larger turning radius, :func:`reserved_vehicle`), while the
+        verifier still judges the path against the real vehicle.  A path meant to be driven
+        needs it: at full lock a car has no steering left to correct an error on the outside
+        of a turn.  ``None`` or 0: plan at the vehicle's own limit.
     simplify
         Shorten an exact path afterwards (OMPL's simplifier, Hybrid A*'s RS shortcuts).
     max_checks, improve_checks
@@ -359,6 +381,7 @@ class PlannerConfig:
     seed: int | None = None
     resolution: float | None = None
     margin: float | None = None
+    steer_reserve: float | None = None
     simplify: bool | None = None
     max_checks: int | None = None
     improve_checks: int | None = None
@@ -400,6 +423,12 @@ class PlannerConfig:
             raise InputError(f"must be a non-negative integer, got {self.seed!r}", field="seed")
         if self.margin is not None:
             _tolerance(self.margin, "margin")
+        if self.steer_reserve is not None:
+            r = self.steer_reserve
+            if (isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r)
+                    or not 0 <= r <= MAX_STEER_RESERVE):
+                raise InputError(f"must be a fraction in [0, {MAX_STEER_RESERVE:g}], got {r!r}",
+                                 field="steer_reserve")
         for name in ("max_checks", "improve_checks"):
             budget = getattr(self, name)
             if budget is not None and (
@@ -422,6 +451,20 @@ class PlannerConfig:
                              field="planner_options")
         object.__setattr__(self, "planner_options", dict(self.planner_options))
         _check_kinodynamic(self)
+
+    @classmethod
+    def for_tracking(cls, **settings: Any) -> PlannerConfig:
+        """A configuration for a path meant to be driven: ``margin`` :data:`TRACKING_MARGIN`
+        and ``steer_reserve`` :data:`TRACKING_STEER_RESERVE` unless ``settings`` give them.
+
+        Examples
+        --------
+        >>> c = PlannerConfig.for_tracking(seed=1)
+        >>> c.margin, c.steer_reserve, c.seed
+        (0.2, 0.15, 1)
+        """
+        return cls(**{"margin": TRACKING_MARGIN, "steer_reserve": TRACKING_STEER_RESERVE,
+                      **settings})
 
     def given(self) -> dict[str, Any]:
         """The settings that differ from the defaults, by name (what a planner must honour).
@@ -454,6 +497,40 @@ class PlannerConfig:
                     f"unknown setting '{name}' (known: {', '.join(sorted(known))})", field=name
                 )
         return replace(self, **changes)
+
+
+def reserved_vehicle(vehicle: VehicleModel, steer_reserve: float | None) -> VehicleModel:
+    """The vehicle a planner plans for when ``steer_reserve`` of the steering is kept back.
+
+    The same bodies with the steering limit ``max_steer * (1 - steer_reserve)`` (so a larger
+    turning radius); the vehicle itself for ``None`` or 0.  Cars and rigid vehicles only.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> car = vehicle("car")
+    >>> planned = reserved_vehicle(car, 0.15)
+    >>> round(planned.max_steer / car.max_steer, 6), planned.footprint == car.footprint
+    (0.85, True)
+    >>> reserved_vehicle(car, None) is car
+    True
+    """
+    if not steer_reserve:
+        return vehicle
+    from nhplan.vehicles import Car, RigidVehicle
+
+    factor = 1.0 - float(steer_reserve)
+
+    def derived(car: Car) -> Car:
+        steer = car.max_steer * factor
+        return replace(car, max_steer=steer, min_turning_radius=car.wheelbase / math.tan(steer))
+
+    if isinstance(vehicle, Car):
+        return derived(vehicle)
+    if isinstance(vehicle, RigidVehicle):
+        return replace(vehicle, car=derived(vehicle.car))
+    raise InputError(f"steer_reserve needs a car or a rigid vehicle, got "
+                     f"{type(vehicle).__name__}", field="steer_reserve")
 
 
 #: Names :attr:`PlannerConfig.dynamics` accepts.

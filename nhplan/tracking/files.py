@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from nhplan._input import read_bytes
 from nhplan.errors import InputError
+from nhplan.limits import Limits
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import Car, vehicle
 
@@ -70,21 +71,57 @@ class TrackInput:
     data: dict[str, Any]
 
 
+#: Exceptions numpy and float() raise on hostile numbers: nested, ragged, huge, not numbers.
+_BAD_NUMBERS = (TypeError, ValueError, OverflowError, RecursionError)
+
+
+def _numbers(value: Any, src: str, name: str) -> FloatArray:
+    """``value`` as a float array of finite numbers within the coordinate limit."""
+    try:
+        arr = np.array(value, dtype=float)
+    except _BAD_NUMBERS:
+        raise InputError("must be lists of numbers", source=src, field=name) from None
+    if not np.all(np.isfinite(arr)):
+        raise InputError("contains NaN or infinite values", source=src, field=name)
+    big = Limits().max_coordinate
+    if arr.size and float(np.max(np.abs(arr))) > big:
+        raise InputError(f"contains a number beyond {big:g} (limit max_coordinate)",
+                         source=src, field=name)
+    return arr
+
+
 def _states(value: Any, src: str, name: str) -> FloatArray:
     if not isinstance(value, list) or len(value) < 2:
         n = len(value) if isinstance(value, list) else 0
         raise InputError(f"needs a list of at least two [x, y, yaw] states, got {n}",
                          source=src, field=name)
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("states must be lists of numbers", source=src, field=name) from None
+    if not all(isinstance(row, list) for row in value):
+        raise InputError("states must be [x, y, yaw, ...] lists", source=src, field=name)
+    arr = _numbers(value, src, name)
     if arr.ndim != 2 or arr.shape[1] < 3:
         raise InputError(f"states must be [x, y, yaw, ...] rows, got shape {arr.shape}",
                          source=src, field=name)
-    if not np.all(np.isfinite(arr)):
-        raise InputError("states contain NaN or infinite values", source=src, field=name)
     return arr[:, :3]
+
+
+def _times(value: Any, n: int, src: str, name: str) -> FloatArray:
+    """``n`` finite, non-decreasing times (s)."""
+    if not isinstance(value, list):
+        raise InputError(f"must be a list of {n} times", source=src, field=name)
+    t = _numbers(value, src, name)
+    if t.ndim != 1 or len(t) != n:
+        raise InputError(f"{n} states need {n} times, got {len(value)}", source=src,
+                         field=name)
+    if np.any(np.diff(t) < 0):
+        raise InputError("times must not decrease", source=src, field=name)
+    return t
+
+
+def _car_number(value: Any) -> float:
+    """A car parameter: a number (not a boolean, a string or a list)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise TypeError(f"expected a number, got {type(value).__name__}")
+    return float(value)
 
 
 def _vehicle(value: Any, src: str) -> Car:
@@ -95,19 +132,22 @@ def _vehicle(value: Any, src: str) -> Car:
     keys = ("wheelbase", "length", "width", "rear_overhang")
     if all(k in value for k in keys):
         try:
-            sizes = {k: float(value[k]) for k in keys}
+            sizes = {k: _car_number(value[k]) for k in keys}
             name = str(value.get("name", "custom"))
-            if "max_steer" in value:
-                return Car(**sizes, max_steer=float(value["max_steer"]), name=name)
-            return Car(**sizes, min_turning_radius=float(value.get("min_turning_radius",
-                                                                   math.nan)), name=name)
-        except (TypeError, ValueError) as err:
+            if value.get("max_steer") is not None:
+                return Car(**sizes, max_steer=_car_number(value["max_steer"]), name=name)
+            return Car(**sizes, min_turning_radius=_car_number(value.get("min_turning_radius",
+                                                                         math.nan)), name=name)
+        except (*_BAD_NUMBERS, InputError) as err:
             field = getattr(err, "field", None)
             raise InputError(f"bad car parameters: {getattr(err, 'message', err)}", source=src,
                              field=f"vehicle.{field}" if field else "vehicle") from None
     preset = value.get("name")
+    if not isinstance(preset, str):
+        raise InputError(f"no car parameters and no preset name (got {preset!r:.40})",
+                         source=src, field="vehicle")
     try:
-        return vehicle(str(preset))
+        return vehicle(preset)
     except InputError:
         raise InputError(f"no car parameters and no known preset name ({preset!r})", source=src,
                          field="vehicle") from None
@@ -138,9 +178,12 @@ def load_track_input(path: str | Path) -> TrackInput:
     raw = read_bytes(p, error=InputError)
     try:
         data = json.loads(raw.decode("utf-8-sig"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+    except RecursionError:
+        raise InputError("not a JSON file (nested too deeply)", source=src) from None
+    except ValueError as err:  # JSONDecodeError, UnicodeDecodeError, an over-long integer
         line = getattr(err, "lineno", None)
-        raise InputError(f"not a JSON file ({err})", source=src, line=line) from None
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise InputError(f"not a JSON file ({first:.120})", source=src, line=line) from None
     if not isinstance(data, dict):
         raise InputError("expected a JSON object", source=src)
     kind = "track" if data.get("kind") == "track" else "path"
@@ -150,25 +193,30 @@ def load_track_input(path: str | Path) -> TrackInput:
     prefix = "reference." if kind == "track" else ""
     states = _states(ref.get("states"), src, f"{prefix}states")
     traj = Trajectory.of(states)
+    if len(traj) < 2:
+        raise InputError("needs at least two distinct states", source=src,
+                         field=f"{prefix}states")
     times = ref.get("times")
-    if isinstance(times, list) and len(times) == len(states) and len(traj) == len(states):
-        t = np.asarray(times, dtype=float)
-        if np.all(np.isfinite(t)) and np.all(np.diff(t) >= 0):
+    if times is not None:
+        t = _times(times, len(states), src, f"{prefix}times")
+        if len(traj) == len(states):
             traj = Trajectory(traj.states, traj.gears, traj.length, t)
     driven = None
     if kind == "track":
         ds = _states(data.get("states"), src, "states")
-        dt = np.asarray(data.get("times", []), dtype=float)
-        if len(dt) != len(ds):
-            raise InputError(f"{len(ds)} states need {len(ds)} times, got {len(dt)}",
-                             source=src, field="times")
-        driven = (ds, dt)
+        driven = (ds, _times(data.get("times"), len(ds), src, "times"))
     map_path = data.get("map")
     resolved: str | None = None
     if isinstance(map_path, str) and map_path:
         cand = Path(map_path)
-        if not cand.exists() and not cand.is_absolute() and (p.parent / cand).exists():
-            cand = p.parent / cand
+        try:
+            if "\x00" in map_path:
+                raise ValueError("NUL byte")
+            if not cand.exists() and not cand.is_absolute() and (p.parent / cand).exists():
+                cand = p.parent / cand
+        except (OSError, ValueError):  # a name too long or with a NUL byte: no such map
+            raise InputError(f"not a usable file name: {map_path!r:.60}", source=src,
+                             field="map") from None
         resolved = str(cand)
     return TrackInput(src, kind, traj, _vehicle(data.get("vehicle"), src), resolved, driven,
                       data)

@@ -41,6 +41,10 @@ __all__ = ["MODELS", "SimulationConfig", "TrackingResult", "simulate"]
 
 FloatArray = NDArray[np.float64]
 
+#: Cross-track error (m) below which the initial offset counts as corrected: the metrics
+#: ``settle_distance`` and ``rms_cross_track_settled`` start there.
+SETTLED = 0.02
+
 #: The simulated car models and their default integrators.
 MODELS = {"kinematic": "exact", "second_order": "rk4"}
 
@@ -158,8 +162,11 @@ class TrackingResult:
     segment
         ``(M,)`` index of that segment.
     metrics
-        ``rms_cross_track`` (distance-weighted: each step counts by the distance driven),
-        ``max_cross_track``, ``max_heading_error``, ``final_position_error``,
+        ``rms_cross_track`` (distance-weighted: each step counts by the distance driven,
+        over the whole drive, the initial offset's transient included),
+        ``settle_distance`` (m driven until the car first comes within :data:`SETTLED` of the
+        path, ``None`` if it never does) and ``rms_cross_track_settled`` (the RMS from there
+        on), ``max_cross_track``, ``max_heading_error``, ``final_position_error``,
         ``final_heading_error`` (m, rad), ``time`` (s to complete), ``profile_time``,
         ``completed``, ``contact`` (``None`` without a world), ``contact_states``.
 
@@ -249,6 +256,11 @@ class TrackingResult:
             "heading_error": self.heading_error.tolist(),
             "segment": self.segment.tolist(),
         }
+
+
+def _rms(e: FloatArray, weights: FloatArray) -> float:
+    """Distance-weighted RMS of ``e``."""
+    return float(np.sqrt(np.sum(e * e * weights) / max(float(np.sum(weights)), 1e-12)))
 
 
 def _arc(x: float, y: float, yaw: float, v: float, steer: float, L: float,
@@ -424,10 +436,15 @@ def simulate(
     e = np.array(rec_e)
     he = np.array(rec_h)
     weights = np.abs(v) * dt
-    rms = float(np.sqrt(np.sum(e * e * weights) / max(np.sum(weights), 1e-12)))
+    rms = _rms(e, weights)
+    # the initial offset's transient: until the car first comes within SETTLED m of the path
+    near = np.nonzero(np.abs(e) <= SETTLED)[0]
+    first = int(near[0]) if len(near) else len(e)
     last = profile.trajectory.states[-1]
     metrics: dict[str, Any] = {
         "rms_cross_track": rms,
+        "rms_cross_track_settled": _rms(e[first:], weights[first:]) if len(near) else None,
+        "settle_distance": float(np.sum(weights[:first])) if len(near) else None,
         "max_cross_track": float(np.max(np.abs(e))),
         "max_heading_error": float(np.max(np.abs(he))),
         "final_position_error": float(math.hypot(states[-1, 0] - last[0],

@@ -97,7 +97,19 @@ class PurePursuit:
 
     The look-ahead grows with speed, ``min_lookahead + gain * speed``, up to
     ``max_lookahead``; beyond a segment's end the target slides along its straight extension,
-    so the car arrives aligned.
+    so the car arrives aligned.  The look-ahead also sets how steeply the car comes back to
+    the path (about ``atan(e / lookahead)``): with 0.8 m the 0.3 m start offset of the
+    acceptance matrix swung the nose of the car into a parked car on the parallel-parking
+    map, with 1.0 m it does not.
+
+    Classic pure pursuit (``feedforward=False``) cuts corners: where the path's curvature
+    steps by ``dk`` it starts turning half a look-ahead early and lags by a heading error of
+    about ``dk * lookahead / 2`` (5 degrees from full lock to straight with a 1 m look-ahead),
+    which a short last stretch before a stop cannot remove.  With ``feedforward`` (the
+    default) the car steers the path's curvature (previewed ``lead_time`` ahead, for the
+    rate-limited steering) plus the difference between its own pursuit circle and the one the
+    reference pose on the path would drive to the same target: on the path the two circles
+    agree and the car steers exactly the path; off it the pure-pursuit geometry corrects.
 
     Examples
     --------
@@ -105,14 +117,16 @@ class PurePursuit:
     >>> from nhplan.tracking import Segment
     >>> seg = Segment(np.array([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
     >>> PurePursuit().lookahead(2.0)
-    1.6
+    1.8
     >>> PurePursuit().steer(Observation.at(seg, 1.0, 0.3, 0.0)) < 0
     True
     """
 
-    min_lookahead: float = 0.8
+    min_lookahead: float = 1.0
     gain: float = 0.4
     max_lookahead: float = 6.0
+    feedforward: bool = True
+    lead_time: float = 0.25
     name: str = "pure-pursuit"
 
     def __post_init__(self) -> None:
@@ -149,10 +163,20 @@ class PurePursuit:
         0.0
         """
         ld = self.lookahead(obs.speed)
-        tx, ty, _, _ = obs.segment.sample(obs.projection.s + ld)
-        alpha = math.atan2(ty - obs.y, tx - obs.x) - obs.heading
-        dist = max(math.hypot(tx - obs.x, ty - obs.y), 1e-6)
-        return math.atan2(2.0 * obs.wheelbase * math.sin(alpha), dist)
+        s = obs.projection.s
+        tx, ty, _, _ = obs.segment.sample(s + ld)
+        kappa = _pursuit(tx - obs.x, ty - obs.y, obs.heading)
+        if self.feedforward:
+            rx, ry, rh, _ = obs.segment.sample(s)
+            ff = obs.preview(self.lead_time) if self.lead_time > 0 else obs.feedforward
+            kappa += math.tan(ff) / obs.wheelbase - _pursuit(tx - rx, ty - ry, rh)
+        return math.atan(obs.wheelbase * kappa)
+
+
+def _pursuit(dx: float, dy: float, heading: float) -> float:
+    """Curvature of the circle tangent to ``heading`` at the origin through ``(dx, dy)``."""
+    alpha = math.atan2(dy, dx) - heading
+    return 2.0 * math.sin(alpha) / max(math.hypot(dx, dy), 1e-6)
 
 
 @dataclass

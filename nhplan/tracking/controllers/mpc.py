@@ -8,7 +8,11 @@ profile, its curvature at the predicted arc length, its feed-forward steer ``ata
     psi[k+1]   = psi[k] + h v[k] / (L cos^2 ff[k]) (steer[k] - ff[k])
     steer[k+1] = steer[k] + h rate[k]
 
-The input is the steering rate.  The states are eliminated (condensed form), leaving a QP in
+The input is the steering rate.  The speeds along the horizon are the ones the simulation
+commands, the profile's at the predicted arc length, reached at 1.5 m/s^2 at most: a lagging
+model of the speed (a 0.5 s first-order lag) put the predicted curvature changes where the
+car was not, and the loop swung out before every turn of the maze (RMS 7 cm from the
+planned start, now 1 mm).  The states are eliminated (condensed form), leaving a QP in
 the ``horizon`` rates: quadratic cost on ``e``, ``psi``, ``steer - ff`` and the rates; bounds
 ``|rate| <= max_steer_rate`` and ``|steer[k]| <= max_steer``.  The constraint matrix does not
 change between calls, so one OSQP problem is set up once and only its cost and bounds are
@@ -44,8 +48,11 @@ class MPC:
     step
         Prediction step (s); by default the control period.
     q_e, q_psi, q_steer, r_rate
-        Weights on cross-track error, heading error, steering off the feed-forward and
-        steering rate; the last step's state weights are multiplied by ``terminal``.
+        Weights on cross-track error (m), heading error (rad), steering off the feed-forward
+        (rad) and steering rate (rad/s); the last step's state weights are multiplied by
+        ``terminal``.  The ratio of ``q_e`` to ``r_rate`` decides how hard the steering
+        works: with 2 : 0.05 it moved at a seventh of its rate limit into a full-lock
+        curve and lagged by 7 cm; 100 : 0.05 follows within 4 mm (the LQR's figure).
 
     Examples
     --------
@@ -60,8 +67,8 @@ class MPC:
 
     horizon: int = 20
     step: float | None = 0.1
-    q_e: float = 2.0
-    q_psi: float = 1.0
+    q_e: float = 100.0
+    q_psi: float = 10.0
     q_steer: float = 0.05
     r_rate: float = 0.05
     terminal: float = 5.0
@@ -126,17 +133,21 @@ class MPC:
         seg = obs.segment
         # speeds and curvatures along the horizon, from the profile at predicted arc lengths
         v = np.empty(N)
-        ff = np.empty(N)
+        ff = np.empty(N + 1)  # the feed-forward steer at predicted steps 0 .. N
         s = obs.projection.s
         speed = max(abs(obs.speed), 0.05)
-        for k in range(N):
-            kappa = seg.curvature_at(s)
-            ff[k] = math.atan(L * kappa)
+        for k in range(N + 1):
+            ff[k] = math.atan(L * seg.curvature_at(s))
+            if k == N:
+                break
             v[k] = speed
-            target = max(seg.speed_at(s), 0.2 * max(seg.length - s, 0.0), 0.05)
-            speed = max(speed + (target - speed) * min(1.0, h / 0.5), 0.05)
-            s += speed * h
-        gain = h * v / (L * np.cos(ff) ** 2)
+            # the speed the car is commanded along the profile (as the simulation does), up
+            # to what it can reach from its speed now at 1.5 m/s^2
+            rem = max(seg.length - s, 0.0)
+            target = max(seg.speed_at(s), min(0.4, 1.5 * rem), 0.05)
+            speed = max(min(target, speed + 1.5 * h), speed - 1.5 * h, 0.05)
+            s += 0.5 * (v[k] + speed) * h
+        gain = h * v / (L * np.cos(ff[:N]) ** 2)
         # condensed prediction: x[k+1] = Phi[k] x0 + Gam[k] U + c[k], x = (e, psi, steer)
         x = np.array([obs.cross_track, obs.heading_error, obs.steer])
         Gam = np.zeros((N, 3, N))
@@ -157,7 +168,7 @@ class MPC:
         w = np.tile([self.q_e, self.q_psi, self.q_steer], (N, 1))
         w[-1, :2] *= self.terminal
         ref = np.zeros((N, 3))
-        ref[:, 2] = ff
+        ref[:, 2] = ff[1:]  # x[k + 1] against the feed-forward where it is predicted
         # cost sum_k w (Gam U + free - ref)^2 + r U^2
         G = Gam.reshape(N * 3, N)
         W = w.reshape(-1)
