@@ -25,10 +25,12 @@ warm: $(STAMP)
 
 demo: warm
 	mkdir -p demo
-	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 10 \
+	# a path meant to be driven keeps 0.2 m clearance and 15% of the steering in reserve
+	# (--for-tracking); the seeded plan stops on its work budget, the generous clock is for load
+	$(BIN)/nhplan plan maps/parallel_parking.yaml --seed 1 --time 120 --for-tracking \
 		--out demo/parking.json --image demo/parking.png
-	# exit status 1 when a body touches an obstacle during the drive: reported, not fatal here
-	-$(BIN)/nhplan track demo/parking.json --controller lqr --delay 0.05 \
+	# drive it as the acceptance matrix does: 0.3 m / 5 deg off the start, 50 ms delay
+	$(BIN)/nhplan track demo/parking.json --controller mpc --offset 0,0.3,5deg --delay 0.05 \
 		--out demo/parking_track.json --image demo/parking_track.png
 	$(BIN)/nhplan animate demo/parking_track.json -o demo/parking.gif --max-frames 80
 

@@ -1,6 +1,18 @@
-"""Closed-loop tracking speed: simulated seconds per wall second, per controller.
+"""Closed-loop tracking: the acceptance matrix over the shipped maps, and the loop's speed.
 
-Problem
+Matrix
+    Every shipped map whose vehicle is a car (articulated vehicles left out), planned for
+    tracking (``nhplan.plan(world, seed=1, margin=TRACKING_MARGIN,
+    steer_reserve=TRACKING_STEER_RESERVE)``, run to its work budget), driven by every
+    controller from a 0.3 m / 5 degree start offset with a 50 ms actuation delay, the real
+    steering limit and 1 rad/s steering rate.  Per cell: contact, final position and heading
+    error, RMS cross-track over the whole drive (the offset's transient included: the issue's
+    figure), the distance to first come within 2 cm of the path and the RMS from there on, the
+    max cross-track error, and the RMS of the same drive started on the path (no offset).
+    For reference it prints the least RMS *any* steering could reach over each path's length
+    after the 0.3 m / 5 degree offset on a straight path (a curvature-bounded optimal control
+    of the return, solved by scipy): below 0.05 m only where the path is long enough.
+Speed problem
     A ~100 m path with two cusps, built from exact arcs and lines (no map, so the figure is
     the tracking loop alone): forward through S-bends, reverse along a curve, forward again.
     The kinematic car preset; 20 Hz control (``dt`` 0.05 s), 5 exact-arc integration steps
@@ -18,7 +30,8 @@ Figure
     Simulated seconds per wall second (best of ``--repeats``); for MPC also whether it runs at
     least 10x faster than real time at 20 Hz.
 
-Run: ``.venv/bin/python benchmarks/tracking.py [--repeats N]``; the last stdout line is JSON.
+Run: ``.venv/bin/python benchmarks/tracking.py [--repeats N] [--no-matrix]``; the last stdout
+line is JSON.
 """
 
 from __future__ import annotations
@@ -27,11 +40,20 @@ import argparse
 import json
 import math
 import time
+from pathlib import Path
+from typing import Any
 
 import numpy as np
+from scipy.optimize import minimize
 
+import nhplan
 from nhplan import Trajectory, vehicle
+from nhplan.planning.planner import vehicle_kind
+from nhplan.planning.problem import TRACKING_MARGIN, TRACKING_STEER_RESERVE
 from nhplan.tracking import CONTROLLERS, SimulationConfig, make_controller, simulate
+
+MAPS = Path(__file__).resolve().parents[1] / "maps"
+OFFSET = (0.0, 0.3, math.radians(5.0))
 
 
 def arc(start: np.ndarray, radius: float, angle: float, n: int) -> Trajectory:
@@ -103,14 +125,95 @@ def baseline(sim_time: float, dt: float, substeps: int, wheelbase: float) -> flo
     return time.perf_counter() - t0
 
 
+def return_floor(max_curvature: float, offset: float = 0.3, heading: float = 0.087,
+                 ds: float = 0.05, length: float = 8.0) -> float:
+    """Least integral of e^2 ds (m^3) any curvature-bounded steering needs to bring a car
+    ``offset`` m beside a straight path, heading ``heading`` rad away from it, back onto it
+    (exact arcs of piecewise-constant curvature, no steering-rate limit, no delay)."""
+    n = round(length / ds)
+
+    def cost(k: np.ndarray) -> float:
+        e, p, total = offset, heading, 0.0
+        for ki in k:
+            q = p + ki * ds
+            e2 = e + ((math.cos(p) - math.cos(q)) / ki if abs(ki) > 1e-9 else ds * math.sin(p))
+            total += 0.5 * (e * e + e2 * e2) * ds
+            e, p = e2, q
+        return total + 10.0 * (e * e + p * p)  # and end on the path, aligned
+
+    start = np.where(np.arange(n) * ds < 1.5, -max_curvature, 0.0)
+    out = minimize(cost, start, bounds=[(-max_curvature, max_curvature)] * n, method="L-BFGS-B")
+    return float(out.fun)
+
+
+def matrix() -> dict[str, Any]:
+    """Plan every car map for tracking and drive it with every controller."""
+    cells: dict[str, Any] = {}
+    floor_cache: dict[float, float] = {}
+    print(f"acceptance matrix: plans with margin {TRACKING_MARGIN} m, steer reserve "
+          f"{TRACKING_STEER_RESERVE:.0%}; start offset 0.3 m / 5 deg, delay 50 ms")
+    print(f"{'map':17s} {'controller':13s} {'ok':4s} {'contact':7s} {'final m':>7s} "
+          f"{'deg':>5s} {'RMS':>6s} {'settle m':>8s} {'RMS set':>7s} {'max':>6s} "
+          f"{'RMS 0':>6s}")
+    for p in sorted(MAPS.glob("*.yaml")):
+        world = nhplan.load_world(p)
+        car = world.vehicle
+        if car is None or vehicle_kind(car) == "articulated":
+            print(f"{p.stem}: skipped (articulated vehicle)")
+            continue
+        t0 = time.perf_counter()
+        result = nhplan.plan(world, seed=1, time_limit=900.0, margin=TRACKING_MARGIN,
+                             steer_reserve=TRACKING_STEER_RESERVE)
+        plan_s = time.perf_counter() - t0
+        path = result.trajectory
+        kmax = 1.0 / car.min_turning_radius
+        if kmax not in floor_cache:
+            floor_cache[kmax] = return_floor(kmax)
+        floor = math.sqrt(floor_cache[kmax] / path.length)
+        print(f"{p.stem}: {result.status.value}, {path.length:.1f} m, {path.cusps} cusps, "
+              f"planned in {plan_s:.0f} s ({result.stats.get('stopped_by')}); least RMS any "
+              f"steering reaches from the offset over this length: {floor:.3f} m")
+        row: dict[str, Any] = {"length_m": path.length, "cusps": path.cusps,
+                               "plan_s": plan_s, "rms_floor": floor, "controllers": {}}
+        for name in CONTROLLERS:
+            cfg = SimulationConfig(offset=OFFSET, delay=0.05, seed=1)
+            m = simulate(path, car, make_controller(name), cfg, world=world).metrics
+            cfg0 = SimulationConfig(delay=0.05, seed=1)
+            m0 = simulate(path, car, make_controller(name), cfg0, world=world).metrics
+            ok = bool(m["completed"] and not m["contact"] and m["final_position_error"] <= 0.15
+                      and math.degrees(m["final_heading_error"]) <= 3.0)
+            settled = m["rms_cross_track_settled"]
+            cell = {"ok": ok, "contact": bool(m["contact"]),
+                    "final_position_error": m["final_position_error"],
+                    "final_heading_error_deg": math.degrees(m["final_heading_error"]),
+                    "rms_cross_track": m["rms_cross_track"], "settle_distance":
+                    m["settle_distance"], "rms_cross_track_settled": settled,
+                    "max_cross_track": m["max_cross_track"],
+                    "rms_cross_track_no_offset": m0["rms_cross_track"],
+                    "no_offset_ok": bool(m0["completed"] and not m0["contact"])}
+            row["controllers"][name] = cell
+            print(f"{p.stem:17s} {name:13s} {'PASS' if ok else 'FAIL':4s} "
+                  f"{'yes' if m['contact'] else 'no':7s} {m['final_position_error']:7.3f} "
+                  f"{cell['final_heading_error_deg']:5.2f} {m['rms_cross_track']:6.3f} "
+                  f"{m['settle_distance'] or float('nan'):8.1f} "
+                  f"{settled if settled is not None else float('nan'):7.3f} "
+                  f"{m['max_cross_track']:6.3f} {m0['rms_cross_track']:6.3f}", flush=True)
+        best = min(("lqr", "mpc"), key=lambda c: row["controllers"][c]["rms_cross_track"])
+        row["best"] = best
+        cells[p.stem] = row
+    return cells
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--no-matrix", action="store_true", help="only the speed figures")
     args = ap.parse_args()
+    table = {} if args.no_matrix else matrix()
     path = course()
     car = vehicle("car")
-    cfg = SimulationConfig(offset=(0.0, 0.3, math.radians(5.0)), delay=0.05, seed=1)
-    print(f"path: {path.length:.1f} m, {path.cusps} cusps, {len(path)} states")
+    cfg = SimulationConfig(offset=OFFSET, delay=0.05, seed=1)
+    print(f"speed: path {path.length:.1f} m, {path.cusps} cusps, {len(path)} states")
     figures: dict[str, dict[str, float]] = {}
     sim_time = 0.0
     for name in CONTROLLERS:
@@ -132,11 +235,30 @@ def main() -> None:
                for _ in range(args.repeats))
     print(f"baseline (plain-Python model loop, no controller): {sim_time / base:,.0f}x real time")
     mpc = figures["mpc"]["sim_per_wall"]
+    summary: dict[str, Any] = {}
+    if table:
+        rms = {c: float(np.mean([r["controllers"][c]["rms_cross_track"] for r in table.values()]))
+               for c in CONTROLLERS}
+        cells = [c for r in table.values() for c in r["controllers"].values()]
+        summary = {
+            "cells": len(cells), "cells_passing": sum(c["ok"] for c in cells),
+            "mean_rms_cross_track": rms,
+            "best_rms_per_map": {m: r["controllers"][r["best"]]["rms_cross_track"]
+                                 for m, r in table.items()},
+            "best_rms_settled_per_map": {
+                m: min(r["controllers"][c]["rms_cross_track_settled"] or math.inf
+                       for c in ("lqr", "mpc")) for m, r in table.items()},
+            "best_rms_no_offset_per_map": {
+                m: min(r["controllers"][c]["rms_cross_track_no_offset"] for c in ("lqr", "mpc"))
+                for m, r in table.items()},
+        }
+        print(f"matrix: {summary['cells_passing']}/{summary['cells']} cells pass; mean RMS "
+              + ", ".join(f"{c} {v:.3f}" for c, v in rms.items()))
     print(json.dumps({
         "benchmark": "tracking", "path_length_m": path.length, "cusps": path.cusps,
         "control_hz": 1.0 / cfg.dt, "controllers": figures,
         "baseline_sim_per_wall": sim_time / base, "mpc_realtime_factor": mpc,
-        "mpc_at_least_10x": mpc >= 10.0,
+        "mpc_at_least_10x": mpc >= 10.0, "matrix": table, "matrix_summary": summary,
     }))
 
 

@@ -1,7 +1,7 @@
 """Fuzzing the path/track JSON reader of ``nhplan track`` and ``nhplan animate``
 (:func:`nhplan.tracking.load_track_input`) with mutated copies of REAL files: a path written by
 ``nhplan plan --out`` and a drive written by ``nhplan track --out`` (both made here, by the
-command line, from the shipped parallel-parking map).  Only :class:`nhplan.InputError` may come
+command line, from the shipped open-field map).  Only :class:`nhplan.InputError` may come
 out, as one line naming the file; what loads must also time-parameterize and split into gear
 segments (what both commands do next) without any other exception.
 
@@ -30,8 +30,11 @@ from nhplan_cli.main import main
 from nhplan.errors import InputError
 from nhplan.tracking import load_track_input, segments, speed_profile
 
+#: Hypothesis warns that the strategies' repr (holding the 100 kB source files) is large.
+pytestmark = pytest.mark.filterwarnings("ignore::hypothesis.errors.HypothesisWarning")
+
 ROOT = Path(__file__).resolve().parents[1]
-MAP = ROOT / "maps" / "parallel_parking.yaml"
+MAP = ROOT / "maps" / "open_field.yaml"
 
 BASE = settings(max_examples=25, derandomize=True, deadline=None, database=None,
                 print_blob=True,
@@ -108,6 +111,7 @@ def _set(value: Any, path: tuple[Any, ...], new: Any) -> Any:
 @st.composite
 def json_mutation(draw: st.DrawFn, data: bytes) -> bytes:
     doc = json.loads(data)
+    nests: list[tuple[str, int, Any]] = []  # deep nesting is written as text (json recurses)
     for _ in range(draw(st.integers(1, 3))):
         paths = list(_paths(doc))
         path = draw(st.sampled_from(paths))
@@ -122,14 +126,17 @@ def json_mutation(draw: st.DrawFn, data: bytes) -> bytes:
         elif kind == "delete" and path:
             del _get(doc, path[:-1])[path[-1]]
         elif kind == "nest":
-            new: Any = _get(doc, path)
-            for _ in range(draw(st.sampled_from([1, 2, 40, 3000]))):
-                new = [new]
-            doc = _set(doc, path, new)
-    try:
-        return json.dumps(doc).encode()
-    except (ValueError, RecursionError):
-        return repr(doc).encode()
+            marker = f"@@nest{len(nests)}@@"
+            nests.append((marker, draw(st.sampled_from([1, 2, 40, 3000])), _get(doc, path)))
+            doc = _set(doc, path, marker)
+    text = json.dumps(doc)
+    for marker, depth, value in nests:
+        try:
+            inner = json.dumps(value)
+        except ValueError:
+            inner = "null"
+        text = text.replace(json.dumps(marker), "[" * depth + inner + "]" * depth)
+    return text.encode()
 
 
 def only_input_errors(target: Path) -> None:
@@ -151,8 +158,7 @@ def real_files() -> Iterator[tuple[Path, dict[str, bytes]]]:
     with tempfile.TemporaryDirectory(prefix="nhplan-fuzz-track-") as d:
         work = Path(d)
         path, track = work / "path.json", work / "track.json"
-        assert main(["plan", str(MAP), "--seed", "1", "--time", "30", "--for-tracking",
-                     "--out", str(path)]) == 0
+        assert main(["plan", str(MAP), "--seed", "1", "--time", "60", "--out", str(path)]) == 0
         code = main(["track", str(path), "--controller", "pure-pursuit", "--out", str(track)])
         assert code in (0, 1) and track.exists()
         yield work, {"path": path.read_bytes(), "track": track.read_bytes()}
@@ -205,10 +211,17 @@ def test_fuzz_track_reader_slow(kind: str, real_files: tuple[Path, dict[str, byt
     ('{"states": [[0, 0, 0], [1, 0, 0]], "map": "a\\u0000b"}', "map"),
     ('{"states": [[0, 0, 0], [1, 0, 0]], "x": ' + "9" * 5000 + "}", None),
     ("[" * 100000, None),
+    ('{"states": [[0, 0, 0], [1, 0, 0]], "vehicle": {"wheelbase": ' + "9" * 400
+     + ', "length": 4, "width": 2, "rear_overhang": 1, "max_steer": 0.5}}', "vehicle"),
+    ('{"kind": "track", "reference": {"states": [[0, 0, 0], [1, 0, 0]]}, '
+     '"states": [[0, 0, 0], [1, 0, 0]], "times": [0, "a"]}', "times"),
 ])
 def test_hostile_values_found_by_fuzzing(tmp_path: Path, text: str, field: str | None) -> None:
-    """What the fuzzer found (it crashed with TypeError, OverflowError, RecursionError or a
-    ValueError naming no file before the reader was fixed), kept as plain cases."""
+    """Hostile values, kept as plain cases.  Before the fix the reader crashed on five of
+    them (ValueError for non-numeric times and a 5,000-digit integer, RecursionError for deep
+    nesting, OverflowError for a 400-digit wheelbase) and let four through (decreasing or
+    non-numeric times ignored, 1e300 coordinates, a path of one repeated state, a NUL byte in
+    the map name), which then failed later without naming the file."""
     p = tmp_path / "hostile.json"
     p.write_text(text)
     with pytest.raises(InputError) as info:
