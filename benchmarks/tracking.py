@@ -9,9 +9,6 @@ Matrix
     error, RMS cross-track over the whole drive (the offset's transient included: the issue's
     figure), the distance to first come within 2 cm of the path and the RMS from there on, the
     max cross-track error, and the RMS of the same drive started on the path (no offset).
-    For reference it prints the least RMS *any* steering could reach over each path's length
-    after the 0.3 m / 5 degree offset on a straight path (a curvature-bounded optimal control
-    of the return, solved by scipy): below 0.05 m only where the path is long enough.
 Speed problem
     A ~100 m path with two cusps, built from exact arcs and lines (no map, so the figure is
     the tracking loop alone): forward through S-bends, reverse along a curve, forward again.
@@ -44,7 +41,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize
 
 import nhplan
 from nhplan import Trajectory, vehicle
@@ -125,31 +121,9 @@ def baseline(sim_time: float, dt: float, substeps: int, wheelbase: float) -> flo
     return time.perf_counter() - t0
 
 
-def return_floor(max_curvature: float, offset: float = 0.3, heading: float = 0.087,
-                 ds: float = 0.05, length: float = 8.0) -> float:
-    """Least integral of e^2 ds (m^3) any curvature-bounded steering needs to bring a car
-    ``offset`` m beside a straight path, heading ``heading`` rad away from it, back onto it
-    (exact arcs of piecewise-constant curvature, no steering-rate limit, no delay)."""
-    n = round(length / ds)
-
-    def cost(k: np.ndarray) -> float:
-        e, p, total = offset, heading, 0.0
-        for ki in k:
-            q = p + ki * ds
-            e2 = e + ((math.cos(p) - math.cos(q)) / ki if abs(ki) > 1e-9 else ds * math.sin(p))
-            total += 0.5 * (e * e + e2 * e2) * ds
-            e, p = e2, q
-        return total + 10.0 * (e * e + p * p)  # and end on the path, aligned
-
-    start = np.where(np.arange(n) * ds < 1.5, -max_curvature, 0.0)
-    out = minimize(cost, start, bounds=[(-max_curvature, max_curvature)] * n, method="L-BFGS-B")
-    return float(out.fun)
-
-
 def matrix() -> dict[str, Any]:
     """Plan every car map for tracking and drive it with every controller."""
     cells: dict[str, Any] = {}
-    floor_cache: dict[float, float] = {}
     print(f"acceptance matrix: plans with margin {TRACKING_MARGIN} m, steer reserve "
           f"{TRACKING_STEER_RESERVE:.0%}; start offset 0.3 m / 5 deg, delay 50 ms")
     print(f"{'map':17s} {'controller':13s} {'ok':4s} {'contact':7s} {'final m':>7s} "
@@ -166,15 +140,10 @@ def matrix() -> dict[str, Any]:
                              steer_reserve=TRACKING_STEER_RESERVE)
         plan_s = time.perf_counter() - t0
         path = result.trajectory
-        kmax = 1.0 / car.min_turning_radius
-        if kmax not in floor_cache:
-            floor_cache[kmax] = return_floor(kmax)
-        floor = math.sqrt(floor_cache[kmax] / path.length)
         print(f"{p.stem}: {result.status.value}, {path.length:.1f} m, {path.cusps} cusps, "
-              f"planned in {plan_s:.0f} s ({result.stats.get('stopped_by')}); least RMS any "
-              f"steering reaches from the offset over this length: {floor:.3f} m")
+              f"planned in {plan_s:.0f} s ({result.stats.get('stopped_by')})")
         row: dict[str, Any] = {"length_m": path.length, "cusps": path.cusps,
-                               "plan_s": plan_s, "rms_floor": floor, "controllers": {}}
+                               "plan_s": plan_s, "controllers": {}}
         for name in CONTROLLERS:
             cfg = SimulationConfig(offset=OFFSET, delay=0.05, seed=1)
             m = simulate(path, car, make_controller(name), cfg, world=world).metrics

@@ -110,7 +110,7 @@ class MPC:
         lo = np.concatenate([np.full(N, -rate), np.full(N, -max_steer)])
         solver = osqp.OSQP()
         solver.setup(P, np.zeros(N), A, lo, -lo, verbose=False, warm_starting=True,
-                     polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=400)
+                     polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=4000)
         self._solver = solver
         self._key = (h, max_steer, rate)
 
@@ -174,6 +174,11 @@ class MPC:
         W = w.reshape(-1)
         P = G.T @ (W[:, None] * G) + self.r_rate * np.eye(N)
         q = G.T @ (W * (free - ref).reshape(-1))
+        # the same minimiser with the cost scaled to a unit diagonal: OSQP's tolerances are
+        # absolute, and with large error weights it stopped "solved inaccurate"
+        scale = 1.0 / max(float(np.max(np.diag(P))), 1e-12)
+        P *= scale
+        q *= scale
         steer_lim = obs.max_steer
         st0 = min(max(obs.steer, -steer_lim), steer_lim)
         rate = obs.max_steer_rate
