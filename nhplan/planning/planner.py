@@ -34,6 +34,7 @@ from nhplan.planning.problem import (
     as_vehicle,
     goal_state,
     kinodynamic_goal,
+    reserved_vehicle,
     start_state,
 )
 from nhplan.planning.registry import PlannerSpec, check_config, resolve
@@ -231,7 +232,10 @@ class Planner:
         t_call = time.perf_counter()
         self._check_thread()
         spec, config = self.resolved(**changes)
-        problem = Problem.create(self.world, self.vehicle, start, goal,
+        # a steering reserve: the backends plan for the vehicle with less steering, the
+        # verifier (in _result) judges the path against the real one
+        planned = reserved_vehicle(self.vehicle, config.steer_reserve)
+        problem = Problem.create(self.world, planned, start, goal,
                                  goal_tolerance=goal_tolerance)
         if spec.kind == "kinodynamic":  # integrated controls reach a region, not a pose
             problem = kinodynamic_goal(problem, goal_tolerance)
@@ -244,7 +248,8 @@ class Planner:
         t_ready = time.perf_counter()
         config, invalid = self._clear_ends(backend, local, config)
         if invalid is None and (spec.isolated or spec.family == "portfolio"):
-            self._whole_models(backend, config)  # samplers roam the map: one FCL model, shared
+            # samplers roam the map: one FCL model, shared
+            self._whole_models(backend, local, config)
         ends_time = time.perf_counter() - t_ready
         if invalid is not None:
             outcome = invalid
@@ -254,6 +259,9 @@ class Planner:
 
             outcome = run_isolated(work, deadline) if spec.isolated else work()
         outcome.stats["ends_check_time"] = ends_time
+        if config.steer_reserve:
+            outcome.stats["steer_reserve"] = config.steer_reserve
+            outcome.stats["planned_max_steer"] = float(getattr(planned, "max_steer", 0.0))
         requested = str(changes.get("planner", self.config.planner))
         return self._result(outcome, problem, spec, config, t_call, requested)
 
@@ -278,7 +286,7 @@ class Planner:
         ends = np.array([start_state(local), goal_state(local)])
         required = config.margin or 0.0
         margins_of = getattr(backend, "margins", None)
-        if margins_of is not None and self._ends_clear(margins_of(self.vehicle, config), ends):
+        if margins_of is not None and self._ends_clear(margins_of(local.vehicle, config), ends):
             return config, None  # clear by the check margin, so clear by the required one
         ok = np.asarray(self.checker(required).is_valid(ends), dtype=bool)
         if not ok.all():
@@ -300,16 +308,16 @@ class Planner:
                                   {"error": message, "stopped_by": "planner"})
                 return config, outcome
             config = replace(config, resolution=step / 2)
-            if self._ends_clear(margins_of(self.vehicle, config), ends):
+            if self._ends_clear(margins_of(local.vehicle, config), ends):
                 return config, None
 
-    def _whole_models(self, backend: Backend, config: PlannerConfig) -> None:
+    def _whole_models(self, backend: Backend, local: Problem, config: PlannerConfig) -> None:
         """Give the checkers of a forking backend one FCL model of every obstacle, built here so
         that every child inherits it (a child's own builds die with it)."""
         margins_of = getattr(backend, "margins", None)
         if margins_of is None:
             return
-        for m in margins_of(self.vehicle, config):
+        for m in margins_of(local.vehicle, config):
             model = getattr(self.checker(m), "model", None)
             use_whole = getattr(model, "use_whole", None)
             if use_whole is not None:
@@ -359,7 +367,7 @@ class Planner:
         if len(traj):
             g = problem.goal
             verification = verify(
-                traj.states, traj.directions, self.world, self.vehicle, problem.start,
+                traj.states, traj.directions, self.world, self.vehicle, problem.start,  # real car
                 g.pose, goal_tolerance=(g.position_tolerance, g.heading_tolerance),
                 goal_polygon=g.polygon, goal_heading_interval=g.heading_interval,
                 margin=config.margin or 0.0,

@@ -157,6 +157,6 @@ def curve_plan(ks: KinoSetup, x0: FloatArray, radius: float, curve: Any,
     >>> [(e.control.tolist(), e.duration) for e in edges], length, path.word
     ([([2.0, 0.0], 3.0)], 6.0, 'S+')
     """
-    if len(x0) > 3:
+    if ks.dynamics == "second_order":
         return _second_order_plan(ks, x0, radius, curve, target, reach)
     return _kinematic_plan(ks, x0, radius, curve, target, reach)

@@ -166,6 +166,10 @@ class SST:
         steer_fraction = _num(opts, "steer_fraction", 0.8 if second else 0.0)
         steer_reach = _num(opts, "steer_reach", 2.0 * r_min)
         polish_links = _num(opts, "polish_links", POLISH_LINKS, integer=True)
+        if ks.goal_trailers is not None:
+            # curve steering and the curve polish give the tractor's controls with analytic
+            # start states; a car with trailers has no analytic trailer headings there
+            steer_fraction, polish_links = 0.0, 0
         guide_bias = _num(opts, "guide_bias", GUIDE_BIAS[1 if second else 0])
         guide = build_guide(problem, checkers) if guide_bias > 0 else None
         reserve = min(POLISH_RESERVE_MAX, POLISH_RESERVE * max(0.0, deadline - t_begin)) \

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nhplan.dynamics import propagate_while_valid
+from nhplan.geometry import wrap_angle
 from nhplan.planning.kinodynamic.curves import curve_plan
 from nhplan.planning.kinodynamic.setup import Edge, KinoSetup
 
@@ -445,10 +446,10 @@ def _trailer_shot(tree: Tree, nodes: list[int], radius: float, stats: dict[str, 
     curve = metrics.reeds_shepp_path if reverse else metrics.dubins_path
     best: tuple[float, list[Edge]] | None = None
     for i in cand[:tries]:
-        path = curve(tuple(tree.X[i, :3]), tuple(g), tree.radius)
-        if path is None or path.length <= 0:
+        got = curve_plan(ks, tree.X[i, :3], tree.radius, curve)
+        if got is None:
             continue
-        edges = _curve_edges(path, model.v_max, model.max_steer)
+        edges, _, _, path = got
         stats["shots"] += 1
         x = tree.X[i : i + 1].copy()
         ok = True
