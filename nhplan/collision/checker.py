@@ -282,6 +282,9 @@ class CollisionChecker:
         """
         if self.prefilter is None:
             return None
+        # a compiled path reads the table directly: every tile must hold its values (an
+        # unfilled cell reads "touching", which a direct reader would take as a collision)
+        self.prepare()
         return RasterScreen(self.prefilter.field, self._bodies, self._ref, self._lbounds,
                             self.vehicle, self.model, self.stats)
 

@@ -2,7 +2,7 @@
 
 :meth:`~nhplan.collision.CollisionChecker.raster_screen` hands out a :class:`RasterScreen`:
 the bounds (local frame), the body rectangles and their disc covers, and the prefilter's
-clearance field.  A fast path (``nhplan.dynamics`` screens propagated states with it in
+clearance field, filled whole (:meth:`~nhplan.collision.CollisionChecker.prepare`).  A fast path (``nhplan.dynamics`` screens propagated states with it in
 compiled code) may decide a state *only* by the same proofs the checker uses:
 
 * a body rectangle (centre ``cx, cy`` in the body frame, half sizes ``hx, hy``) whose axis-
@@ -32,6 +32,7 @@ from nhplan.vehicles import VehicleModel
 
 if TYPE_CHECKING:
     from nhplan.collision.fcl_model import FclObstacleModel
+    from nhplan.collision.regions import TiledModel
 
 __all__ = ["RasterScreen"]
 
@@ -74,7 +75,7 @@ class RasterScreen:
     ref: tuple[float, float]
     bounds: tuple[float, float, float, float]
     vehicle: VehicleModel
-    model: FclObstacleModel
+    model: FclObstacleModel | TiledModel
     stats: CheckerStats
 
     def fine_cover(self, body: int, cells: float) -> DiscCover:
