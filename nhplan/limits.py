@@ -43,9 +43,9 @@ class Limits:
         documents (aliases of aliases that expand exponentially) before anything is built.
     max_xml_bytes
         Size of an XML file (CommonRoad scenario, Bench-MR SVG world): 10 MB.  commonroad-io
-        builds Python objects for every lanelet and trajectory state: 2.4 s per MB measured
-        here (a 5.9 MB file of 302 dynamic obstacles, load average 8.5 on 2 cores), so this
-        bounds a read to about 25 s.  Document type declarations
+        builds Python objects for every lanelet and trajectory state: 0.8 to 2.4 s per MB
+        measured here (a 5.9 MB file of 302 dynamic obstacles, load average 8 to 9 on 2
+        cores; ``benchmarks/readers.py``), so this bounds a read to about 8 to 25 s.  Document type declarations
         (``<!DOCTYPE``, where XML entities live) are refused outright, whatever the size:
         entity expansion ("billion laughs") and external entities are never needed.
     max_grid_cells
