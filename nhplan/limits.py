@@ -45,9 +45,10 @@ class Limits:
         Size of an XML file (CommonRoad scenario, Bench-MR SVG world): 10 MB.  commonroad-io
         builds Python objects for every lanelet and trajectory state: 0.8 to 2.4 s per MB
         measured here (a 5.9 MB file of 302 dynamic obstacles, load average 8 to 9 on 2
-        cores; ``benchmarks/readers.py``), so this bounds a read to about 8 to 25 s.  Document type declarations
-        (``<!DOCTYPE``, where XML entities live) are refused outright, whatever the size:
-        entity expansion ("billion laughs") and external entities are never needed.
+        cores; ``benchmarks/readers.py``), so this bounds a read to about 8 to 25 s.
+        Document type declarations (``<!DOCTYPE``, where XML entities live) are refused
+        outright, whatever the size: entity expansion ("billion laughs") and external
+        entities are never needed.
     max_grid_cells
         Pixels of an occupancy image, cells of a MovingAI map: 25,000,000 (5000 x 5000).
         Pillow's own decompression-bomb limit (``PIL.Image.MAX_IMAGE_PIXELS``, about 89 M
