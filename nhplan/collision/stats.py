@@ -31,7 +31,7 @@ class CheckerStats:
     >>> import shapely
     >>> from nhplan import Bounds, CollisionChecker, World, vehicle
     >>> world = World(Bounds(0, 0, 20, 10), (shapely.box(9, 0, 11, 4),))
-    >>> cc = CollisionChecker(world, vehicle("car"))
+    >>> cc = CollisionChecker(world, vehicle("car")).prepare()
     >>> _ = cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0], [-1.0, 5.0, 0.0]])
     >>> cc.stats
     CheckerStats(states_checked=3, bounds_rejected=1, prefilter_free=1, prefilter_collision=1,
