@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from nhplan.errors import InputError
 
-__all__ = ["ScreenSource", "ScreenedChecker", "screened"]
+__all__ = ["ScreenedChecker", "screened"]
 
 FloatArray = NDArray[np.float64]
 
@@ -104,7 +104,7 @@ class _Screen(Protocol):
     def fine_cover(self, body: int, cells: float) -> _Cover: ...
 
 
-class ScreenSource(Protocol):
+class _ScreenSource(Protocol):
     """A checker that can hand out its raster screen (``None`` when it has none)."""
 
     def raster_screen(self) -> _Screen | None:
@@ -277,7 +277,7 @@ class ScreenedChecker:
     ([True, False, False], [True, False, False], 0.0)
     """
 
-    def __init__(self, checker: ScreenSource, n_config: int = 3) -> None:
+    def __init__(self, checker: _ScreenSource, n_config: int = 3) -> None:
         screen = checker.raster_screen()
         if screen is None:
             raise InputError("the checker has no raster screen (prefilter off)", field="checker")
@@ -299,7 +299,7 @@ class ScreenedChecker:
         per_body = []
         for k, b in enumerate(screen.bodies):
             fine = screen.fine_cover(k, FINE_CELLS)
-            extra = [fine] if fine.size > b.covers[-1].size else []
+            extra = [fine] if fine.ox.size > b.covers[-1].ox.size else []
             per_body.append([(cov, i == len(b.covers) - 1) for i, cov in enumerate(b.covers)]
                             + [(cov, True) for cov in extra])
         covers = [cov for levels in per_body for cov, _ in levels]

@@ -61,7 +61,14 @@ class Guide:
         self.reached = 0
 
     def advance(self, states: FloatArray) -> None:
-        """Move the progress to the farthest guide point (in the window ahead) near a state."""
+        """Move the progress to the farthest guide point (in the window ahead) near a state.
+
+        Examples
+        --------
+        >>> g = Guide(np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]), near=0.3)
+        >>> g.advance(np.array([[2.1, 0.0, 0.0], [5.0, 5.0, 0.0]])), g.reached
+        (None, 2)
+        """
         if len(states) == 0:
             return
         hi = min(len(self.points), self.reached + 4 * self.ahead + 1)
@@ -73,7 +80,14 @@ class Guide:
             self.reached = max(self.reached, self.reached + int(hit[-1]))
 
     def sample(self, rng: np.random.Generator, count: int, spread: float = 0.7) -> FloatArray:
-        """``count`` poses near the guide points ahead of the progress (``(count, 3)``)."""
+        """``count`` poses near the guide points ahead of the progress (``(count, 3)``).
+
+        Examples
+        --------
+        >>> g = Guide(np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]), ahead=1)
+        >>> g.sample(np.random.default_rng(0), 4, spread=0.1).shape
+        (4, 3)
+        """
         hi = min(len(self.points), self.reached + self.ahead + 1)
         idx = rng.integers(self.reached, hi, size=count)
         out = self.points[idx].copy()

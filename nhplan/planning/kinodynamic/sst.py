@@ -24,7 +24,7 @@ Until the first solution a fraction ``guide_bias`` of the targets is drawn along
 descended from the start), just ahead of the tree's progress.  The best path found is then
 polished (:mod:`~nhplan.planning.kinodynamic.polish`: exact curves between its waypoints,
 driven as controls and checked), within ``polish_links`` link checks; once a solution exists
-the search keeps 10 % of the time limit (at most 3 s) for it.
+the search keeps 20 % of the time limit (at most 6 s) for it.
 
 Determinism: a seeded run draws from ``numpy.random.default_rng(seed)`` only, and stops by work
 (``improve_iterations`` batches after the first solution, default
@@ -77,9 +77,10 @@ POLISH_LINKS = 2000
 #: Polish passes at most (each reaches ``window`` metres farther back along the path).
 POLISH_PASSES = 4
 #: Share of the time limit (at most :data:`POLISH_RESERVE_MAX` s) kept for the polish once a
-#: solution exists.
-POLISH_RESERVE = 0.1
-POLISH_RESERVE_MAX = 3.0
+#: solution exists (measured on the maze, 30 s, a loaded machine: 3 s polished 445 links to
+#: 83 m where a full polish of 927 links reached 77 m; the tree itself had not improved).
+POLISH_RESERVE = 0.2
+POLISH_RESERVE_MAX = 6.0
 
 FloatArray = NDArray[np.float64]
 
@@ -259,11 +260,13 @@ class SST:
                     first_time, first_cost, first_iter = costs[-1][0], best_cost, it
         t_searched = time.perf_counter()
         unpolished = best_cost if best_edges is not None else None
+        # the output (integrated once more) comes after the polish: leave it a moment
+        polish_end = deadline - min(0.5, 0.02 * max(0.0, deadline - t_begin))
         for _ in range(POLISH_PASSES if polish_links else 0):
             if best_edges is None:
                 break
             left = polish_links - stats.get("polish_links", 0)
-            got = polish(ks, best_edges, r_min, max_links=left, deadline=deadline, stats=stats)
+            got = polish(ks, best_edges, r_min, max_links=left, deadline=polish_end, stats=stats)
             if got is None or got[0] >= best_cost:
                 break
             gain = best_cost - got[0]
