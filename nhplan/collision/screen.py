@@ -2,8 +2,9 @@
 
 :meth:`~nhplan.collision.CollisionChecker.raster_screen` hands out a :class:`RasterScreen`:
 the bounds (local frame), the body rectangles and their disc covers, and the prefilter's
-clearance field, filled whole (:meth:`~nhplan.collision.CollisionChecker.prepare`).  A fast path (``nhplan.dynamics`` screens propagated states with it in
-compiled code) may decide a state *only* by the same proofs the checker uses:
+clearance field, filled whole (:meth:`~nhplan.collision.CollisionChecker.prepare`).  A fast
+path (``nhplan.dynamics`` screens propagated states with it in compiled code) may decide a
+state *only* by the same proofs the checker uses:
 
 * a body rectangle (centre ``cx, cy`` in the body frame, half sizes ``hx, hy``) whose axis-
   aligned extent leaves :attr:`RasterScreen.bounds` makes the state invalid;
