@@ -70,7 +70,7 @@ def run_case(path: Path, seeds: int, time_limit: float, best: dict[str, Any],
              planner: str = PLANNER, workers: int | None = None) -> dict[str, Any]:
     world = load_world(path)
     runs = []
-    extra = {"workers": workers} if planner == "auto" else {}
+    extra = {"workers": workers} if planner == "portfolio" else {}
     for seed in range(1, seeds + 1):
         r = nhplan.plan(world, planner=planner, time_limit=time_limit, seed=seed, **extra)
         rec: dict[str, Any] = {
@@ -207,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--shift-cases", default="1,4,7")
     ap.add_argument("--planners", default="hybrid-astar,auto",
                     help="planners to compare (the first one is the headline)")
-    ap.add_argument("--workers", type=int, default=2, help="workers of auto")
+    ap.add_argument("--workers", type=int, default=2, help="workers of the portfolio")
     ap.add_argument("--find-best", action="store_true")
     ap.add_argument("--best-time", type=float, default=60.0)
     ap.add_argument("--best-ompl", default="bitstar", help="OMPL planners for --find-best")
