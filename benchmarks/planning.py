@@ -193,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=3, help="seeds per case")
     ap.add_argument("--planners",
                     default="rrtconnect,rrtstar,bitstar,aorrtc,hybrid-astar,auto")
-    ap.add_argument("--workers", type=int, default=2, help="workers of auto")
+    ap.add_argument("--workers", type=int, default=2, help="workers of the portfolio")
     ap.add_argument("--cases", default="1-12", help="TPCAP case range, e.g. 1-12")
     ap.add_argument("--baseline-cases", default="1,2,4,5,6", help="cases for the baseline")
     ap.add_argument("--budget-long", type=float, default=10.0,
@@ -232,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         for group, table, runs in (("tpcap", worlds, runs_t), ("maps", shipped, runs_m)):
             for case, (w, v) in table.items():
                 for seed in seeds:
-                    extra = {"workers": args.workers} if planner == "auto" else {}
+                    extra = {"workers": args.workers} if planner == "portfolio" else {}
                     rec = run_one(w, v, planner, seed, args.time, **extra)
                     rec["case"] = case
                     runs.append(rec)
