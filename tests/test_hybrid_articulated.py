@@ -228,3 +228,21 @@ def test_cli_takes_trailer_goal_headings_and_tolerance(tmp_path: Path) -> None:
     assert bad.returncode == 2
     assert "--goal" in bad.stderr and "YAW_1 is not a number" in bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+def test_articulated_tree_costs_an_edge_by_the_distance_driven() -> None:
+    """A car with trailers is kinematic: an edge costs |v| x duration (its fourth state is a
+    trailer heading, not a speed, so the second-order trapezoid must not apply)."""
+    from nhplan.planning.kinodynamic.setup import build_setup
+    from nhplan.planning.kinodynamic.tree import Tree
+    from nhplan.planning.problem import PlannerConfig, Problem
+
+    world = nhplan.World(nhplan.Bounds(0, 0, 40, 20))
+    p = Problem.create(world, "car-trailer", start=(8, 10, 0.0), goal=(20, 10, 0.0),
+                       goal_tolerance=(1.0, 0.3))
+    ks = build_setup(p, nhplan.Planner(world, "car-trailer"), PlannerConfig(), default_samples=4)
+    tree = Tree(ks, p.vehicle.min_turning_radius)
+    stats = {"rejected": 0, "pruned": 0}
+    node = tree.try_add(0, np.array([9.5, 10.0, 0.0, 0.3]), np.array([1.5, 0.0]), 1.0, 0.4, stats)
+    assert node is not None
+    assert float(tree.cost[node]) == pytest.approx(1.5)

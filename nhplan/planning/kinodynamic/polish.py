@@ -117,7 +117,7 @@ def polish(ks: KinoSetup, edges: list[Edge], radius: float, *, spacing: float = 
     way = _waypoints(cfg, s, traj.gears, spacing)
     poses = cfg[way]
     M = len(way)
-    second = full.shape[1] > 3
+    second = ks.dynamics == "second_order"
     reverse = model.v_min < 0
     curve = metrics.reeds_shepp_path if reverse else metrics.dubins_path
     dist = metrics.reeds_shepp_distance if reverse else metrics.dubins_distance

@@ -309,7 +309,7 @@ class Tree:
         return i
 
     def _length(self, a: FloatArray, b: FloatArray, u: FloatArray, duration: float) -> float:
-        if len(a) > 3:  # second-order car: speed changes linearly (trapezoid on |v|)
+        if self.ks.dynamics == "second_order":  # speed changes linearly (trapezoid on |v|)
             return 0.5 * (abs(a[3]) + abs(b[3])) * duration
         return abs(float(u[0])) * duration
 
