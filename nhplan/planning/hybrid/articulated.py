@@ -43,7 +43,7 @@ from nhplan.collision.margin import hitch_angle_margins
 from nhplan.geometry import wrap_angle
 from nhplan.metrics import SteeringPath
 from nhplan.planning.hybrid._articulated_kernel import arc_rows, curve_ends
-from nhplan.planning.hybrid.search import Motions
+from nhplan.planning.hybrid.search import Motions, pop_open
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import CarWithTrailers
 
@@ -384,14 +384,8 @@ class ArticulatedSearch:
         hval: list[float] = [h0]
         counter = 1
         while heap:
-            batch: list[tuple[int, int]] = []
-            while heap and len(batch) < cfg.batch:
-                _, _, nid = heapq.heappop(heap)
-                key = self._keys(states[nid][None])[0]
-                if key in closed:
-                    continue
-                closed.add(key)
-                batch.append((nid, key))
+            batch = pop_open(heap, closed, lambda nid: self._keys(states[nid][None])[0],
+                             cfg.batch)
             if not batch:
                 break
             self.expansions += len(batch)

@@ -26,7 +26,7 @@ from nhplan.planning.hybrid.primitives import make_primitives, place
 from nhplan.trajectory import Trajectory
 from nhplan.world import World
 
-__all__ = ["OUTPUT_STEP", "Motions", "Search", "search_path"]
+__all__ = ["OUTPUT_STEP", "Motions", "Search", "pop_open", "search_path"]
 
 FloatArray = NDArray[np.float64]
 
@@ -263,6 +263,29 @@ class _PrimSet:
         self.end_rows = (stops - 1).tolist()
 
 
+def pop_open(heap: list[tuple[float, int, int]], closed: set[int], key_of: Callable[[int], int],
+             size: int) -> list[tuple[int, int]]:
+    """Up to ``size`` ``(node, cell key)`` pairs off ``heap`` (``(f, tie, node)`` entries),
+    best first, skipping nodes whose lattice cell is closed and closing the cells taken.
+
+    Examples
+    --------
+    >>> heap = [(1.0, 0, 0), (2.0, 1, 1), (3.0, 2, 2)]
+    >>> closed = {10}
+    >>> pop_open(heap, closed, lambda n: 10 + n, 2), sorted(closed), heap
+    ([(1, 11), (2, 12)], [10, 11, 12], [])
+    """
+    batch: list[tuple[int, int]] = []
+    while heap and len(batch) < size:
+        _, _, nid = heapq.heappop(heap)
+        key = key_of(nid)
+        if key in closed:
+            continue
+        closed.add(key)
+        batch.append((nid, key))
+    return batch
+
+
 class Search:
     """One Hybrid A* search from ``source`` to ``target`` (local frame).
 
@@ -405,14 +428,8 @@ class Search:
         w = cfg.weight
         need_clear = len(cfg.lengths) > 1 or cfg.analytic_clearance > 0
         while heap:
-            batch: list[tuple[int, int]] = []
-            while heap and len(batch) < cfg.batch:
-                _, _, nid = heapq.heappop(heap)
-                key = self._keys(poses[nid][None])[0]
-                if key in closed:
-                    continue
-                closed.add(key)
-                batch.append((nid, key))
+            batch = pop_open(heap, closed, lambda nid: self._keys(poses[nid][None])[0],
+                             cfg.batch)
             if not batch:
                 break
             self.expansions += len(batch)
