@@ -86,3 +86,30 @@ def test_cost_falls_with_time():
     costs = [c for _, c in history]
     assert len(costs) >= 2 and costs == sorted(costs, reverse=True)
     assert costs[-1] < costs[0]
+
+
+def test_search_counts_every_propagation_once(parking, monkeypatch):
+    """steps_per_s is the search's own propagation work (extensions, curve steering and goal
+    shots) over the time spent propagating: each call's valid steps and controls are counted
+    exactly once, and the polish afterwards is not."""
+    import nhplan.planning.kinodynamic.tree as tree_mod
+
+    seen = {"steps": 0, "controls": 0, "calls": 0}
+    real = tree_mod.propagate_while_valid
+
+    def spy(*args, **kwargs):
+        out = real(*args, **kwargs)
+        seen["steps"] += int(np.maximum(out.last_valid, 0).sum())
+        seen["controls"] += len(out.steps)
+        seen["calls"] += 1
+        return out
+
+    monkeypatch.setattr(tree_mod, "propagate_while_valid", spy)
+    r = nhplan.plan(parking, planner="control-sst", seed=3, time_limit=30,
+                    dynamics="second_order", planner_options={"improve_iterations": 5})
+    s = r.stats
+    assert r.solved and s["shots"] > 0 and s["iterations"] < seen["calls"]
+    assert s["propagated_steps"] == seen["steps"]
+    assert s["propagations"] == seen["controls"]
+    assert 0 < s["propagation_time"] < s["search_time"]
+    assert s["steps_per_s"] == pytest.approx(s["propagated_steps"] / s["propagation_time"])

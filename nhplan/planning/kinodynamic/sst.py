@@ -41,7 +41,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nhplan.dynamics import propagate_while_valid
 from nhplan.errors import InputError
 from nhplan.planning.backend import CheckerSource, Outcome
 from nhplan.planning.kinodynamic.guide import build_guide
@@ -55,7 +54,7 @@ from nhplan.planning.kinodynamic.setup import (
     trajectory_of,
     within_limits,
 )
-from nhplan.planning.kinodynamic.tree import Tree, shoot_to_goal, steer_toward
+from nhplan.planning.kinodynamic.tree import Tree, propagate_counted, shoot_to_goal, steer_toward
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import VehicleModel
@@ -178,8 +177,9 @@ class SST:
         rng = np.random.default_rng(config.seed)
         tree = Tree(ks, r_min)
         tree.add_witness(ks.start)
-        stats: dict[str, Any] = {"propagations": 0, "propagated_steps": 0, "shots": 0,
-                                 "pruned": 0, "rejected": 0}
+        stats: dict[str, Any] = {"propagations": 0, "propagated_steps": 0,
+                                 "propagation_time": 0.0, "shots": 0, "pruned": 0,
+                                 "rejected": 0}
         best_cost = math.inf
         best_edges: list[Edge] | None = None
         first_time: float | None = None
@@ -189,7 +189,6 @@ class SST:
         stopped = "planner"
         it = 0
         t_search = time.perf_counter()
-        prop_time = 0.0
         while True:
             now = time.perf_counter()
             if now >= (deadline if best_edges is None else deadline - reserve):
@@ -213,14 +212,7 @@ class SST:
             u = sample_controls(ks.model, rng, len(parents))
             steps = rng.integers(ks.duration[0], ks.duration[1] + 1, size=len(parents))
             u, steps = within_limits(ks.model, tree.X[parents], u, steps, ks.dt)
-            t0 = time.perf_counter()
-            prop = propagate_while_valid(
-                ks.model, tree.X[parents], u, steps * ks.dt, ks.dt, ks.method, ks.checker,
-                max_step=ks.step_length,
-            )
-            prop_time += time.perf_counter() - t0
-            stats["propagations"] += len(parents)
-            stats["propagated_steps"] += int(np.maximum(prop.last_valid, 0).sum())
+            prop = propagate_counted(ks, tree.X[parents], u, steps * ks.dt, stats)
             ends = prop.final_states
             used = np.maximum(prop.last_valid, 0)
             gap = tree.target_distance(ends, np.repeat(targets, k, axis=0))
@@ -242,20 +234,16 @@ class SST:
                     best_edges = tree.edges_to(node)
             steer = (rng.random(batch) < steer_fraction) if steer_fraction > 0 else None
             if steer is not None and steer.any():
-                t0 = time.perf_counter()
                 for node in steer_toward(tree, sel[steer], targets[steer], steer_reach, delta_s,
                                          stats):
                     new_nodes.append(node)
                     if ks.in_goal(tree.X[node][None, :])[0] and tree.cost[node] < best_cost:
                         best_cost = float(tree.cost[node])
                         best_edges = tree.edges_to(node)
-                prop_time += time.perf_counter() - t0
             if new_nodes:
                 if guide is not None:
                     guide.advance(tree.X[new_nodes])
-                t0 = time.perf_counter()
                 shot = shoot_to_goal(tree, new_nodes, shoot_radius, stats)
-                prop_time += time.perf_counter() - t0
                 if shot is not None and shot[0] < best_cost:
                     best_cost, best_edges = shot
             if best_edges is not None and (not costs or best_cost < costs[-1][1]):
@@ -263,6 +251,8 @@ class SST:
                 if first_time is None:
                     first_time, first_cost, first_iter = costs[-1][0], best_cost, it
         t_searched = time.perf_counter()
+        prop_time = stats["propagation_time"]  # the search's; the polish is not counted
+        searched = (stats["propagations"], stats["propagated_steps"])
         unpolished = best_cost if best_edges is not None else None
         # the output (integrated once more) comes after the polish: leave it a moment
         polish_end = deadline - min(0.5, 0.02 * max(0.0, deadline - t_begin))
@@ -300,9 +290,11 @@ class SST:
             "tree_active": int(tree.active[: tree.size].sum()),
             "witnesses": tree.n_witness,
             "cost_history": costs,
+            "propagations": searched[0],
+            "propagated_steps": searched[1],
             "propagation_time": prop_time,
-            "propagations_per_s": stats["propagations"] / prop_time if prop_time else 0.0,
-            "steps_per_s": stats["propagated_steps"] / prop_time if prop_time else 0.0,
+            "propagations_per_s": searched[0] / prop_time if prop_time else 0.0,
+            "steps_per_s": searched[1] / prop_time if prop_time else 0.0,
             "margin": ks.checker.margin,
             "resolution": ks.step_length,
             "control_samples": ks.samples,

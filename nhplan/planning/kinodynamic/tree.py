@@ -8,17 +8,18 @@ sizes SST keeps (a few ten thousand nodes) costs less than a kd-tree rebuild per
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from nhplan.dynamics import propagate_while_valid
+from nhplan.dynamics import Propagation, propagate_while_valid
 from nhplan.geometry import wrap_angle
 from nhplan.planning.kinodynamic.curves import curve_plan
 from nhplan.planning.kinodynamic.setup import Edge, KinoSetup
 
-__all__ = ["Tree", "shoot_to_goal"]
+__all__ = ["Tree", "propagate_counted", "shoot_to_goal", "steer_toward"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -363,6 +364,41 @@ class Tree:
         return np.stack([self.X[p, :2], self.X[i, :2]], axis=1)
 
 
+def propagate_counted(ks: KinoSetup, x0: ArrayLike, u: ArrayLike, durations: ArrayLike,
+                      stats: dict[str, Any]) -> Propagation:
+    """:func:`~nhplan.dynamics.propagate_while_valid` with the setup's model, step, integrator
+    and checker, its work added to ``stats``.
+
+    ``stats["propagations"]`` counts the controls, ``stats["propagated_steps"]`` their valid
+    steps (each integrated and checked) and ``stats["propagation_time"]`` the seconds spent in
+    the call, so that every propagation of a search (tree extensions, curve steering, goal
+    shots) is counted once, and nothing else is timed with it.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> from nhplan.planning.kinodynamic.setup import build_setup
+    >>> from nhplan.planning.problem import PlannerConfig, Problem
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+    ...                    goal_tolerance=(0.5, 0.2))
+    >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+    >>> stats = {}
+    >>> out = propagate_counted(ks, np.array([[2.0, 5.0, 0.0]]), np.array([[1.0, 0.0]]),
+    ...                         np.array([1.0]), stats)
+    >>> bool(out.completed[0]), stats["propagations"], stats["propagated_steps"]
+    (True, 1, 40)
+    """
+    t0 = time.perf_counter()
+    prop = propagate_while_valid(ks.model, x0, u, durations, ks.dt, ks.method, ks.checker,
+                                 max_step=ks.step_length)
+    stats["propagation_time"] = stats.get("propagation_time", 0.0) + time.perf_counter() - t0
+    stats["propagations"] = stats.get("propagations", 0) + len(prop.steps)
+    stats["propagated_steps"] = (stats.get("propagated_steps", 0)
+                                 + int(np.maximum(prop.last_valid, 0).sum()))
+    return prop
+
+
 def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
                   stats: dict[str, Any], tries: int = 4) -> tuple[float, list[Edge]] | None:
     """Try the exact curve from the new nodes near the goal to the goal pose.
@@ -406,24 +442,36 @@ def shoot_to_goal(tree: Tree, nodes: list[int], radius: float,
     X = tree.X[cand]
     d = np.asarray(dist(X[:, :3], g, tree.radius), dtype=float).reshape(-1)
     order = np.argsort(tree.cost[cand] + d)[:tries]
-    best: tuple[float, list[Edge]] | None = None
+    shots = []
     for o in order:
         i = cand[int(o)]
         got = curve_plan(ks, tree.X[i], tree.radius, curve)
         if got is None:
             continue
-        edges, starts, length, path = got
         stats["shots"] += 1
-        coarse, _ = path.sample(_COARSE)  # most shots hit something: find out cheaply first
-        if not np.all(ks.checker.is_valid(np.asarray(coarse, dtype=float))):
-            continue
-        stats["full_shots"] = stats.get("full_shots", 0) + 1
-        prop = propagate_while_valid(
-            model, np.array(starts), np.array([e.control for e in edges]),
-            np.array([e.duration for e in edges]), ks.dt, ks.method, ks.checker,
-            max_step=ks.step_length,
-        )
-        if not prop.completed.all():
+        shots.append((i, *got))
+    if not shots:
+        return None
+    # most shots hit something: find out cheaply first, all the shots' points in one call
+    coarse = [np.asarray(path.sample(_COARSE)[0], dtype=float) for *_, path in shots]
+    ok = np.asarray(ks.checker.is_valid(np.concatenate(coarse)), dtype=bool)
+    ends = np.cumsum([len(c) for c in coarse])
+    shots = [sh for sh, a, b in zip(shots, ends - [len(c) for c in coarse], ends, strict=True)
+             if ok[a:b].all()]
+    if not shots:
+        return None
+    stats["full_shots"] = stats.get("full_shots", 0) + len(shots)
+    # the curves' controls, each from its analytic start state, in one batched call
+    prop = propagate_counted(
+        ks, np.array([x for sh in shots for x in sh[2]]),
+        np.array([e.control for sh in shots for e in sh[1]]),
+        np.array([e.duration for sh in shots for e in sh[1]]), stats)
+    best: tuple[float, list[Edge]] | None = None
+    k = 0
+    for i, edges, _, length, _ in shots:
+        done = bool(prop.completed[k : k + len(edges)].all())
+        k += len(edges)
+        if not done:
             continue
         cost = float(tree.cost[i] + length)
         if best is None or cost < best[0]:
@@ -454,8 +502,7 @@ def _trailer_shot(tree: Tree, nodes: list[int], radius: float, stats: dict[str, 
         x = tree.X[i : i + 1].copy()
         ok = True
         for e in edges:
-            prop = propagate_while_valid(model, x, e.control[None], np.array([e.duration]),
-                                         ks.dt, ks.method, ks.checker, max_step=ks.step_length)
+            prop = propagate_counted(ks, x, e.control[None], np.array([e.duration]), stats)
             if not prop.completed.all():
                 ok = False
                 break
@@ -492,10 +539,7 @@ def steer_toward(tree: Tree, nodes: NDArray[np.int64], targets: FloatArray, reac
     rows_u = np.array([e.control for _, edges, _ in plans for e in edges])
     rows_d = np.array([e.duration for _, edges, _ in plans for e in edges])
     rows_x = np.array([s for _, _, starts in plans for s in starts])
-    prop = propagate_while_valid(model, rows_x, rows_u, rows_d, ks.dt, ks.method, ks.checker,
-                                 max_step=ks.step_length)
-    stats["propagations"] += len(rows_u)
-    stats["propagated_steps"] += int(np.maximum(prop.last_valid, 0).sum())
+    prop = propagate_counted(ks, rows_x, rows_u, rows_d, stats)
     added = []
     k = 0
     for i, edges, _ in plans:
