@@ -128,12 +128,14 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
     """Verdict for the state at ``P[r, i]`` (``(nbp, 3)`` body poses; one pose for all
     bodies when ``nbp == 1``); ``mask[r, i]`` gets a bit per body left undecided.
 
-    ``carry[k]`` is ``(X, Y, yaw, m)`` of body ``k`` at the row's previous state when its
-    first cover proved it free with every disc centre more than ``radius + m`` from the
-    obstacles (``m <= 0``: nothing carried).  The distance is 1-Lipschitz and a disc centre
-    ``o`` of a body moved by ``dC`` and turned by ``dyaw`` moves at most
-    ``|dC| + |o| |dyaw|``, so a move ``delta < m`` keeps the body free, with ``m - delta``
-    carried on: no lookups for bodies far from every obstacle.
+    ``carry[k]`` is ``(X, Y, yaw, m, o)`` of body ``k`` at the row's previous state when one
+    of its covers proved it free with every disc centre more than ``radius + m`` from the
+    obstacles (by that cover's bound: the cell-centre bound minus the half-diagonal, or the
+    tight four-cell bound), ``o`` the farthest disc centre of that cover from the body centre
+    (``m <= 0``: nothing carried).  The distance is 1-Lipschitz and a disc centre ``o`` of a
+    body moved by ``dC`` and turned by ``dyaw`` moves at most ``|dC| + |o| |dyaw|``, so a
+    move ``delta < m`` keeps the body free, with ``m - delta`` carried on: no lookups for
+    bodies far from every obstacle, and a few steps without lookups near them.
     """
     rx, ry, bx0, by0, bx1, by1 = geo[0], geo[1], geo[2], geo[3], geo[4], geo[5]
     fox, foy, inv, cell = geo[6], geo[7], geo[8], geo[9]
@@ -165,7 +167,7 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
         if carry[k, 3] > 0.0:
             turn = abs(yaw - carry[k, 2])
             turn = min(turn, 2.0 * math.pi - turn)
-            delta = math.hypot(X - carry[k, 0], Y - carry[k, 1]) + bodies[k, 4] * turn
+            delta = math.hypot(X - carry[k, 0], Y - carry[k, 1]) + carry[k, 4] * turn
             if delta < carry[k, 3]:
                 carry[k, 0], carry[k, 1], carry[k, 2] = X, Y, yaw
                 carry[k, 3] -= delta
@@ -212,10 +214,11 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
                     return INVALID
                 if not lower > radius:
                     all_free = False
+                room = min(room, lower - radius)
             if all_free:
-                body_free = True
-                if lv == c0 and not tight:  # first cover: carry its room to the next state
-                    carry[k, 0], carry[k, 1], carry[k, 2], carry[k, 3] = X, Y, yaw, room
+                body_free = True  # carry the cover's room to the row's next state
+                carry[k, 0], carry[k, 1], carry[k, 2], carry[k, 3] = X, Y, yaw, room
+                carry[k, 4] = cov_sc[lv, 3]
                 break
         if not body_free:
             verdict = DOUBT
@@ -232,7 +235,7 @@ def _screen_rows(P: FloatArray, live: NDArray[np.int64], geo: FloatArray, bodies
     """``out[j, i]``: verdict of step ``j`` of row ``i`` for ``j < live[i]``; a row stops at its
     first proven invalid step (later steps ``SKIPPED``); ``mask`` as in ``_state_verdict``."""
     c, n = P.shape[0], P.shape[1]
-    carry = np.zeros((bodies.shape[0], 4))
+    carry = np.zeros((bodies.shape[0], 5))
     for i in range(n):
         stop = False
         carry[:, 3] = -1.0  # nothing carried from another row
@@ -290,10 +293,8 @@ class ScreenedChecker:
         self._geo = np.array([*screen.ref, *screen.bounds, f.origin[0], f.origin[1],
                               1.0 / f.cell, f.cell, float(f.cols), float(f.sentinel)])
         self._table = f.table
-        # centre, half sizes and the farthest first-cover disc centre from the body centre
-        self._bodies = np.array([[b.cx, b.cy, b.hx, b.hy,
-                                  float(np.max(np.hypot(b.covers[0].ox, b.covers[0].oy)))]
-                                 for b in screen.bodies], dtype=float)
+        # centre and half sizes of each body
+        self._bodies = np.array([[b.cx, b.cy, b.hx, b.hy] for b in screen.bodies], dtype=float)
         # the checker's covers (its last one with the tight bound), then one finer tight cover
         # of discs about FINE_CELLS cells across, for the band the checker leaves to FCL
         per_body = []
@@ -305,7 +306,9 @@ class ScreenedChecker:
         covers = [cov for levels in per_body for cov, _ in levels]
         self._body_cov = np.cumsum([0] + [len(levels) for levels in per_body]).astype(np.int64)
         self._cov_disc = np.cumsum([0] + [cov.ox.size for cov in covers]).astype(np.int64)
-        self._cov_sc = np.array([[cov.free_above, cov.radius, float(tight)]
+        # per cover: its free bound, radius, tight flag and farthest disc centre (for the carry)
+        self._cov_sc = np.array([[cov.free_above, cov.radius, float(tight),
+                                  float(np.max(np.hypot(cov.ox, cov.oy)))]
                                  for levels in per_body for cov, tight in levels], dtype=float)
         self._disc = np.concatenate([
             np.column_stack([cov.ox, cov.oy, cov.hit_at_most, cov.inner]) for cov in covers
