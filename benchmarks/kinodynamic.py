@@ -20,6 +20,7 @@ nhplan
     worlds, 15 s, for the record.  ``control-sst``'s lengths are after its final polish
     (``unpolished_length`` in its stats is the tree's).
 Figures
+    (After one untimed ``control-sst`` run per dynamics that loads the compiled kernels.)
     Success, median time to first solution, path length against Hybrid A*'s, and propagation
     steps per second (each step integrated and its state checked), for nhplan over the time
     spent in ``propagate_while_valid`` and over the whole search, for the baseline over its
@@ -195,6 +196,11 @@ def main() -> None:
         print(f"hybrid-astar {w}: {hybrid[w]}", file=sys.stderr, flush=True)
     report["hybrid_astar_length"] = hybrid
 
+    # untimed warm-up: numba loads the propagation and screen kernels from its disk cache on
+    # first use (~1-3 s), which would otherwise count as the first row's propagation time
+    for dyn in ("kinematic", "second_order"):
+        planners["narrow_corridor"].plan(planner="control-sst", seed=0, time_limit=limit,
+                                         dynamics=dyn, planner_options={"improve_iterations": 0})
     sst: dict[str, Any] = {}
     for dyn in ("kinematic", "second_order"):
         rows = []
