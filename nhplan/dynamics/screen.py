@@ -124,9 +124,13 @@ class _ScreenSource(Protocol):
 def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: FloatArray,
                    body_cov: NDArray[np.int64], cov_disc: NDArray[np.int64],
                    cov_sc: FloatArray, disc: FloatArray, table: NDArray[np.float32],
-                   mask: NDArray[np.int64], carry: FloatArray) -> int:
+                   mask: NDArray[np.int64], carry: FloatArray, placed: FloatArray) -> int:
     """Verdict for the state at ``P[r, i]`` (``(nbp, 3)`` body poses; one pose for all
     bodies when ``nbp == 1``); ``mask[r, i]`` gets a bit per body left undecided.
+
+    A cover that is not the body's last stops at its first disc it cannot prove free (after
+    that disc's hit test): the next cover decides, and the last one tests every disc.
+    ``placed`` is scratch ``(n_bodies, 4)``: each body's centre and ``cos, sin`` of its yaw.
 
     ``carry[k]`` is ``(X, Y, yaw, m, o)`` of body ``k`` at the row's previous state when one
     of its covers proved it free with every disc centre more than ``radius + m`` from the
@@ -150,6 +154,7 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
         cx, cy, hx, hy = bodies[k, 0], bodies[k, 1], bodies[k, 2], bodies[k, 3]
         X = px - rx + c * cx - s * cy
         Y = py - ry + s * cx + c * cy
+        placed[k, 0], placed[k, 1], placed[k, 2], placed[k, 3] = X, Y, c, s
         ac, as_ = abs(c), abs(s)
         ex = ac * hx + as_ * hy
         ey = as_ * hx + ac * hy
@@ -159,11 +164,8 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
     bits = 0
     for k in range(nb):
         q = 0 if nbp == 1 else k
-        px, py, yaw = P[r, i, q, 0], P[r, i, q, 1], P[r, i, q, 2]
-        c, s = math.cos(yaw), math.sin(yaw)
-        cx, cy = bodies[k, 0], bodies[k, 1]
-        X = px - rx + c * cx - s * cy
-        Y = py - ry + s * cx + c * cy
+        yaw = P[r, i, q, 2]
+        X, Y, c, s = placed[k, 0], placed[k, 1], placed[k, 2], placed[k, 3]
         if carry[k, 3] > 0.0:
             turn = abs(yaw - carry[k, 2])
             turn = min(turn, 2.0 * math.pi - turn)
@@ -180,6 +182,7 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
         for lv in range(c0, c1):
             free_above, radius = cov_sc[lv, 0], cov_sc[lv, 1]
             tight = cov_sc[lv, 2] > 0.0
+            last = lv == c1 - 1
             all_free = True
             room = math.inf
             for d in range(cov_disc[lv], cov_disc[lv + 1]):
@@ -193,6 +196,8 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
                         return INVALID
                     if not table[idx, 0] > free_above:
                         all_free = False
+                        if not last:
+                            break
                     room = min(room, table[idx, 0] - free_above)
                     continue
                 jf -= 0.5
@@ -214,6 +219,8 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
                     return INVALID
                 if not lower > radius:
                     all_free = False
+                    if not last:
+                        break
                 room = min(room, lower - radius)
             if all_free:
                 body_free = True  # carry the cover's room to the row's next state
@@ -236,6 +243,7 @@ def _screen_rows(P: FloatArray, live: NDArray[np.int64], geo: FloatArray, bodies
     first proven invalid step (later steps ``SKIPPED``); ``mask`` as in ``_state_verdict``."""
     c, n = P.shape[0], P.shape[1]
     carry = np.zeros((bodies.shape[0], 5))
+    placed = np.zeros((bodies.shape[0], 4))
     for i in range(n):
         stop = False
         carry[:, 3] = -1.0  # nothing carried from another row
@@ -244,7 +252,7 @@ def _screen_rows(P: FloatArray, live: NDArray[np.int64], geo: FloatArray, bodies
                 out[j, i] = SKIPPED
                 continue
             v = _state_verdict(P, j, i, geo, bodies, body_cov, cov_disc, cov_sc, disc, table,
-                               mask, carry)
+                               mask, carry, placed)
             out[j, i] = v
             if v < 0:  # INVALID or OUTSIDE
                 stop = True
