@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from nhplan.geometry import wrap_angle
 from nhplan.planning.kinodynamic.setup import Edge, KinoSetup
 
 __all__ = ["Plan", "curve_plan"]
@@ -24,15 +23,23 @@ __all__ = ["Plan", "curve_plan"]
 FloatArray = NDArray[np.float64]
 
 
-def _along(q: FloatArray, s: float, curvature: float) -> FloatArray:
-    """The pose ``s`` metres (signed) along the arc of ``curvature`` from ``q``."""
+def _wrap(a: float) -> float:
+    """One angle to ``[-pi, pi)``, as :func:`nhplan.geometry.wrap_angle` (float modulo as
+    ``numpy.mod``), without its array round trip: the curve plans call it per phase."""
+    w = (a + math.pi) % (2.0 * math.pi) - math.pi
+    return w - 2.0 * math.pi if w >= math.pi else w
+
+
+def _along(q: FloatArray, s: float, curvature: float, *rest: float) -> FloatArray:
+    """The pose ``s`` metres (signed) along the arc of ``curvature`` from ``q`` (followed by
+    ``rest``, the state's other columns)."""
     x, y, yaw = float(q[0]), float(q[1]), float(q[2])
     if abs(curvature) < 1e-12:
-        return np.array([x + s * math.cos(yaw), y + s * math.sin(yaw), yaw])
+        return np.array([x + s * math.cos(yaw), y + s * math.sin(yaw), yaw, *rest])
     yaw1 = yaw + curvature * s
     return np.array([x + (math.sin(yaw1) - math.sin(yaw)) / curvature,
                      y - (math.cos(yaw1) - math.cos(yaw)) / curvature,
-                     float(wrap_angle(yaw1))])
+                     _wrap(yaw1), *rest])
 
 
 #: ``(edges, the analytic start state of each, length (m), the steering path)``.
@@ -96,7 +103,7 @@ def _second_order_plan(ks: KinoSetup, x0: FloatArray, radius: float, curve: Any,
         starts.append(x.copy())
         s = 0.5 * v * t
         length += abs(s)
-        x = np.concatenate([_along(x, s, math.tan(steer) / L), [0.0, steer]])
+        x = _along(x, s, math.tan(steer) / L, 0.0, steer)
     goal = ks.goal_pose if target is None else target
     path = curve(tuple(x[:3]), tuple(goal[:3]), radius)
     if path is None:
@@ -130,7 +137,7 @@ def _second_order_plan(ks: KinoSetup, x0: FloatArray, radius: float, curve: Any,
             edges.append(Edge(np.array([acc, 0.0]), t))
             starts.append(x.copy())
             v_end = x[3] + acc * t
-            x = np.concatenate([_along(x, sign * dist, k), [v_end, want]])
+            x = _along(x, sign * dist, k, v_end, want)
         x[3] = 0.0
     if not edges:
         return None
