@@ -27,7 +27,9 @@ Figures
     whole ``solve`` (propagation and checking are all it does).
 
 Every target of the kinodynamic issue is in the JSON's ``targets`` (true when met), with the
-load average at the end of the run.
+load average at the end of the run.  The targets are on wall-clock time; beside them the
+process CPU seconds (first solutions, propagation rates of both sides, ``propagation_cpu``
+ratio), which a loaded, shared machine distorts less.
 
 Run: ``.venv/bin/python benchmarks/kinodynamic.py [--quick]``; the last stdout line is JSON.
 """
@@ -126,9 +128,9 @@ def baseline_one(world_name: str, seed: int, time_limit: float) -> dict[str, Any
     ss.setStartAndGoalStates(start, goal, 0.5)
     ss.setPlanner(oc.RRT(si))
     ss.setup()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     status = ss.solve(time_limit)
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
     exact = status == ob.PlannerStatus.EXACT_SOLUTION
     length = None
     if exact:
@@ -140,7 +142,8 @@ def baseline_one(world_name: str, seed: int, time_limit: float) -> dict[str, Any
         del path
     out = {"world": world_name, "seed": seed, "solved": bool(exact),
            "time": elapsed if exact else None, "length_chords": length,
-           "propagations": calls[0], "propagations_per_s": calls[0] / elapsed}
+           "propagations": calls[0], "propagations_per_s": calls[0] / elapsed,
+           "propagations_per_cpu_s": calls[0] / cpu if cpu > 0 else None}
     del ss, si, start, goal, space, cspace
     return out
 
@@ -164,11 +167,13 @@ def plan_row(obj: nhplan.Planner, **settings: Any) -> dict[str, Any]:
     search = s.get("search_time") or r.planning_time
     return {
         "solved": r.solved, "feasible": r.feasible, "time": s.get("first_solution_time"),
+        "cpu_time": s.get("first_solution_cpu_time"),
         "length": r.length if r.solved else None,
         "first_length": s.get("first_solution_length"),
         "planning_time": r.planning_time,
         "steps": s.get("propagated_steps"),
         "steps_per_s_propagation": s.get("steps_per_s"),
+        "steps_per_cpu_s_propagation": s.get("steps_per_cpu_s"),
         "steps_per_s_search": (s.get("propagated_steps") or 0) / search if search else None,
         "tree": s.get("tree_vertices"), "stopped_by": s.get("stopped_by"),
     }
@@ -219,10 +224,15 @@ def main() -> None:
             "solved": sum(r["solved"] and r["feasible"] for r in rows), "runs": len(rows),
             "median_first_solution_s": _median(times),
             "max_first_solution_s": max(times) if times else None,
+            "median_first_solution_cpu_s": _median(
+                [r["cpu_time"] for r in rows if r["solved"] and r["cpu_time"] is not None]),
             "median_length_vs_hybrid": _median(ratios),
             "max_length_vs_hybrid": max(ratios) if ratios else None,
             "median_steps_per_s_propagation": _median(
                 [r["steps_per_s_propagation"] for r in rows if r["steps_per_s_propagation"]]),
+            "median_steps_per_cpu_s_propagation": _median(
+                [r["steps_per_cpu_s_propagation"] for r in rows
+                 if r["steps_per_cpu_s_propagation"]]),
             "median_steps_per_s_search": _median(
                 [r["steps_per_s_search"] for r in rows if r["steps_per_s_search"]]),
             "rows": rows,
@@ -242,6 +252,8 @@ def main() -> None:
         "solved": sum(bool(r.get("solved")) for r in base_rows), "runs": len(base_rows),
         "median_first_solution_s": _median([r["time"] for r in base_rows if r.get("solved")]),
         "median_propagations_per_s": _median(rates), "rows": base_rows,
+        "median_propagations_per_cpu_s": _median(
+            [r["propagations_per_cpu_s"] for r in base_rows if r.get("propagations_per_cpu_s")]),
     }
     if rates:
         k = sst["kinematic"]
@@ -249,6 +261,10 @@ def main() -> None:
             "propagation": (k["median_steps_per_s_propagation"] or 0) / _median(rates),
             "whole_search": (k["median_steps_per_s_search"] or 0) / _median(rates),
         }
+        cpu_rate = report["baseline"]["median_propagations_per_cpu_s"]
+        if cpu_rate:  # the same over CPU seconds: what a loaded, shared machine distorts less
+            report["speedup_steps_per_s"]["propagation_cpu"] = (
+                (k["median_steps_per_cpu_s_propagation"] or 0) / cpu_rate)
 
     anytime = {}
     for w, p in planners.items():

@@ -142,7 +142,7 @@ class SST:
         >>> out.stats["kinodynamic"]["control_names"]
         ['v', 'steer']
         """
-        t_begin = time.perf_counter()
+        t_begin, cpu_begin = time.perf_counter(), time.process_time()
         opts = dict(config.planner_options)
         ks = build_setup(problem, checkers, config, default_samples=4)
         r_min = float(ks.model.min_turning_radius)
@@ -178,11 +178,13 @@ class SST:
         tree = Tree(ks, r_min)
         tree.add_witness(ks.start)
         stats: dict[str, Any] = {"propagations": 0, "propagated_steps": 0,
-                                 "propagation_time": 0.0, "shots": 0, "pruned": 0,
+                                 "propagation_time": 0.0, "propagation_cpu_time": 0.0,
+                                 "shots": 0, "pruned": 0,
                                  "rejected": 0}
         best_cost = math.inf
         best_edges: list[Edge] | None = None
         first_time: float | None = None
+        first_cpu: float | None = None
         first_cost: float | None = None
         first_iter = 0
         costs: list[tuple[float, float]] = []
@@ -250,8 +252,10 @@ class SST:
                 costs.append((time.perf_counter() - t_begin, best_cost))
                 if first_time is None:
                     first_time, first_cost, first_iter = costs[-1][0], best_cost, it
+                    first_cpu = time.process_time() - cpu_begin
         t_searched = time.perf_counter()
         prop_time = stats["propagation_time"]  # the search's; the polish is not counted
+        prop_cpu = stats["propagation_cpu_time"]
         searched = (stats["propagations"], stats["propagated_steps"])
         unpolished = best_cost if best_edges is not None else None
         # the output (integrated once more) comes after the polish: leave it a moment
@@ -281,6 +285,7 @@ class SST:
             "setup_time": t_search - t_begin,
             "search_time": t_searched - t_search,
             "first_solution_time": first_time,
+            "first_solution_cpu_time": first_cpu,
             "polish_time": t_end - t_searched,
             "first_solution_length": first_cost,
             "unpolished_length": unpolished,
@@ -295,6 +300,8 @@ class SST:
             "propagation_time": prop_time,
             "propagations_per_s": searched[0] / prop_time if prop_time else 0.0,
             "steps_per_s": searched[1] / prop_time if prop_time else 0.0,
+            "propagation_cpu_time": prop_cpu,
+            "steps_per_cpu_s": searched[1] / prop_cpu if prop_cpu else 0.0,
             "margin": ks.checker.margin,
             "resolution": ks.step_length,
             "control_samples": ks.samples,

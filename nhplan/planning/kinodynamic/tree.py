@@ -371,8 +371,9 @@ def propagate_counted(ks: KinoSetup, x0: ArrayLike, u: ArrayLike, durations: Arr
 
     ``stats["propagations"]`` counts the controls, ``stats["propagated_steps"]`` their valid
     steps (each integrated and checked) and ``stats["propagation_time"]`` the seconds spent in
-    the call, so that every propagation of a search (tree extensions, curve steering, goal
-    shots) is counted once, and nothing else is timed with it.
+    the call (``stats["propagation_cpu_time"]`` the process's CPU seconds), so that every
+    propagation of a search (tree extensions, curve steering, goal shots) is counted once,
+    and nothing else is timed with it.
 
     Examples
     --------
@@ -389,10 +390,12 @@ def propagate_counted(ks: KinoSetup, x0: ArrayLike, u: ArrayLike, durations: Arr
     >>> bool(out.completed[0]), stats["propagations"], stats["propagated_steps"]
     (True, 1, 40)
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     prop = propagate_while_valid(ks.model, x0, u, durations, ks.dt, ks.method, ks.checker,
                                  max_step=ks.step_length)
     stats["propagation_time"] = stats.get("propagation_time", 0.0) + time.perf_counter() - t0
+    stats["propagation_cpu_time"] = (stats.get("propagation_cpu_time", 0.0)
+                                     + time.process_time() - c0)
     stats["propagations"] = stats.get("propagations", 0) + len(prop.steps)
     stats["propagated_steps"] = (stats.get("propagated_steps", 0)
                                  + int(np.maximum(prop.last_valid, 0).sum()))
