@@ -113,4 +113,4 @@ def test_search_counts_every_propagation_once(parking, monkeypatch):
     assert s["propagations"] == seen["controls"]
     assert 0 < s["propagation_time"] < s["search_time"]
     assert s["steps_per_s"] == pytest.approx(s["propagated_steps"] / s["propagation_time"])
-    assert 0 < s["propagation_cpu_time"] and 0 < s["first_solution_cpu_time"]
+    assert s["propagation_cpu_time"] > 0 and s["first_solution_cpu_time"] > 0
