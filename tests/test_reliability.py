@@ -113,10 +113,11 @@ def _descendants(pid: int) -> list[int]:
     return out
 
 
-@pytest.mark.xfail(reason="the fork server, still importing its preload under load, prints a "
-                   "KeyboardInterrupt traceback on Ctrl-C (exit code, time and orphans pass)",
-                   strict=False)
-def test_ctrl_c_during_compare_exits_130_quickly_without_orphans(tmp_path: Path) -> None:
+@pytest.mark.parametrize("phase", ["importing", "planning"])
+def test_ctrl_c_during_compare_exits_130_quickly_without_orphans(tmp_path: Path,
+                                                                 phase: str) -> None:
+    # "importing": Ctrl-C while the fork server still imports nhplan, OMPL and the kernels
+    # (it used to print a KeyboardInterrupt traceback); "planning": while two runs plan.
     proc = subprocess.Popen(
         [sys.executable, "-m", "nhplan_cli", "compare", str(MAZE), "--planners",
          "rrtstar,bitstar", "--runs", "8", "--time", "30", "--workers", "2", "--out",
@@ -124,23 +125,30 @@ def test_ctrl_c_during_compare_exits_130_quickly_without_orphans(tmp_path: Path)
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
         cwd=REPO,
     )
+    want = 1 if phase == "importing" else 4  # the fork server, its resource tracker, 2 runs
     t0 = time.perf_counter()
     kids: list[int] = []
-    while len(kids) < 2 and time.perf_counter() - t0 < 60:  # the workers are planning
-        time.sleep(0.05)
+    while len(kids) < want and time.perf_counter() - t0 < 120:
+        time.sleep(0.02)
         kids = _descendants(proc.pid)
-    assert kids, "no worker process started"
-    time.sleep(1.0)
+    assert len(kids) >= want, f"only {len(kids)} processes started"
+    time.sleep(0.1 if phase == "importing" else 1.0)
     kids = _descendants(proc.pid)
     t_int = time.perf_counter()
     os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
     _, err = proc.communicate(timeout=10)
     assert time.perf_counter() - t_int < 1.5
     assert proc.returncode == 130, err
-    assert "Traceback" not in err
-    time.sleep(0.3)
-    for kid in kids:
-        assert not os.path.exists(f"/proc/{kid}") or _zombie(kid), kid
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert err.strip() == "nhplan: interrupted", err
+    deadline = time.perf_counter() + 1.0  # an exiting child may take a moment to be reaped
+    while time.perf_counter() < deadline and not all(_gone(k) for k in kids):
+        time.sleep(0.05)
+    assert all(_gone(k) for k in kids), [k for k in kids if not _gone(k)]
+
+
+def _gone(pid: int) -> bool:
+    return not os.path.exists(f"/proc/{pid}") or _zombie(pid)
 
 
 def _zombie(pid: int) -> bool:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import os
 import signal
 import threading
 import time
@@ -48,7 +49,44 @@ def _context() -> Any:
     ctx = mp.get_context("forkserver")
     with _ctx_lock:
         ctx.set_forkserver_preload(["nhplan.compare._preload"])
+        if threading.current_thread() is threading.main_thread():
+            _start_fork_server()
     return ctx
+
+
+def _start_fork_server() -> None:
+    """Start the fork server (if it is not running) with SIGINT ignored; main thread only.
+
+    A terminal's Ctrl-C reaches the whole process group.  A fork server that inherits SIGINT
+    ignored never installs Python's KeyboardInterrupt handler (Python installs it only over
+    the default action), so Ctrl-C while it imports its preload prints nothing; once running,
+    the fork server ignores SIGINT anyway, and so does every run (:func:`_child`).  Blocking
+    the signal instead does not work: the interpreter starts with an empty signal mask.
+    """
+    from multiprocessing import forkserver
+
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def _stop_fork_server() -> None:
+    """Kill the fork server (a later run starts a new one).
+
+    It ignores SIGINT, and while it is still importing its preload it does not notice that
+    the comparison has gone: left alone it would outlive an interrupted comparison by the
+    seconds its imports take.  Runs forked from it die with it (``PR_SET_PDEATHSIG``).
+    """
+    from multiprocessing import forkserver
+
+    # ``_forkserver_pid`` is the stdlib's own record of the server it started (CPython 3.8+)
+    pid = getattr(forkserver._forkserver, "_forkserver_pid", None)
+    if pid is None:
+        return
+    with contextlib.suppress(OSError):
+        os.kill(pid, signal.SIGKILL)
 
 
 def _child(target: Target, spec: RunSpec, conn: Connection) -> None:  # pragma: no cover
@@ -98,15 +136,14 @@ def run_one(spec: RunSpec, target: Target | None = None,
     parent, child = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_child, args=(target, spec, child), name=f"nhplan-{spec.label}")
     t0 = time.perf_counter()
-    # Started with SIGINT blocked (the mask passes to the fork server it may start, and from it
-    # to the run): a terminal's Ctrl-C reaches the whole process group, and the fork server,
-    # still importing its preload, would print a KeyboardInterrupt traceback; the comparison
-    # itself handles Ctrl-C and stops every run.
-    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
-        proc.start()
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        proc.start()  # the fork server was started by the main thread (_context, run_specs)
+    except (EOFError, OSError):
+        if _STOP.is_set():  # the fork server was killed by stop_all while it started
+            child.close()
+            parent.close()
+            return None
+        raise
     child.close()
     _ACTIVE.add(proc)
     record: dict[str, Any] | None = None
@@ -174,6 +211,7 @@ def stop_all() -> None:
     for proc in list(_ACTIVE):
         with contextlib.suppress(OSError, ValueError):
             proc.kill()
+    _stop_fork_server()
 
 
 def reset() -> None:
@@ -263,6 +301,8 @@ def run_specs(
     if progress is not None and done:
         progress(done, total, failures, {})
     reset()
+    if todo and (executor == "local" or scheduler is None):
+        _context()  # from the main thread: the fork server starts with SIGINT ignored
     try:
         if executor == "local":
             _run_local(specs, todo, workers, kill_after, target, finished)
