@@ -118,14 +118,15 @@ class Planner:
         self._local = world.translated(-cx, -cy)
         self._checkers: OrderedDict[float, CollisionChecker] = OrderedDict()
         self._memo: OrderedDict[Hashable, object] = OrderedDict()
-        self._owner: int | None = None
 
     # --- CheckerSource ---------------------------------------------------------------------
     def checker(self, margin: float) -> CollisionChecker:
         """The collision checker of the local world with the footprint inflated by ``margin``.
 
         Built on first use and kept by this planner (the :data:`MAX_CHECKERS` most recently
-        used margins; they share one obstacle index and clearance field).
+        used margins; they share one obstacle index and clearance field: when a wider margin
+        needs a field that reaches farther, the narrower checkers are rebuilt on it, so the
+        planner keeps one field, not one per widening).
 
         Examples
         --------
@@ -142,6 +143,9 @@ class Planner:
             if self._checkers:  # share the obstacle model; the widest field serves all below
                 widest = self._checkers[max(self._checkers)]
                 hit = widest.with_margin(key)
+                if hit.field is not widest.field:  # a wider margin needed a new field:
+                    for k in self._checkers:  # move the narrower ones to it (one field kept)
+                        self._checkers[k] = hit.with_margin(k)
             else:
                 hit = CollisionChecker(self._local, self.vehicle, margin=key)
             self._checkers[key] = hit
@@ -267,9 +271,9 @@ class Planner:
 
     def _check_thread(self) -> None:
         me = threading.get_ident()
-        if self._owner is None:
-            self._owner = me
-        elif self._owner != me:
+        # one atomic step (dict.setdefault holds the GIL throughout): two threads calling at
+        # once cannot both see no owner and both go on
+        if self.__dict__.setdefault("_owner", me) != me:
             raise InputError(
                 "a Planner is not thread-safe: create one per thread", field="planner"
             )
