@@ -8,6 +8,7 @@ writes ``results.csv``, ``results.log``, ``results.db``, ``report.html`` and ``r
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -170,6 +171,28 @@ def build_specs(
     ]
 
 
+def _output_folder(out: str | Path) -> Path:
+    """``out`` created if need be, refused (before any run) when it cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     _output_folder(pathlib.Path(d, "a", "b")).is_dir()
+    True
+    """
+    folder = Path(out)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError(f"cannot create the output folder: {err.strerror or err}",
+                         source=str(folder), field="out") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError("cannot write: the output folder is not writable",
+                         source=str(folder), field="out")
+    return folder
+
+
 def compare(
     maps: Sequence[str | Path],
     planners: Sequence[str],
@@ -243,8 +266,7 @@ def compare(
 
     specs = build_specs(maps, planners, metrics, runs=runs, time_limit=time_limit,
                         vehicle=vehicle, scen=scen, problems=problems, cell_size=cell_size)
-    outdir = Path(out)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir = _output_folder(out)
     records = run_specs(specs, outdir, workers=workers, executor=executor, scheduler=scheduler,
                         kill_after=kill_after, progress=progress)
     text = setup or (f"planners {', '.join(planners)}; metrics "
