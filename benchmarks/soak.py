@@ -12,6 +12,20 @@ some with a start inside an obstacle and some with a walled-in goal.  It reports
   (target 99 %) and the calls beyond ``2 * time_limit + 1 s`` (target 0),
 - child processes still alive or unreaped and open file descriptors beyond the start (0).
 
+Memory, and what is retained by design.  The warm-up is a fixed number of plans (200 by
+default); RSS is sampled every 100 plans (``rss_every_100_plans_mb``) so a still-rising curve
+shows.  The soak keeps one :class:`nhplan.Planner` per (world, vehicle), 24 in all, as vehicle
+software would; each keeps up to ``MAX_CHECKERS`` collision checkers sharing one obstacle index
+and one clearance field (up to 8 MB, filled tile by tile where queries go) and up to
+``MAX_MEMO`` Hybrid A* rasters: these bounded caches fill as more of each map is queried,
+which is most of the growth after warm-up.  At the end the soak reports the RSS after a full
+collection and ``malloc_trim`` (``rss_end_trimmed_mb``: what is held, not allocator slack),
+then drops the kept planners and reports the RSS again (``rss_held_by_kept_planners_mb`` is
+the difference; what is left is the process: libraries, compiled kernels, the worlds).  The
+soak's own sampler of free poses checks with FCL only (``prefilter=False``): a clearance field
+of its own per (world, vehicle) would be the benchmark's memory, not the planners'
+(``--sampler-field`` restores it, to compare).
+
 Run: ``.venv/bin/python benchmarks/soak.py [--plans 2000] [--seed 1]`` (about 10 minutes for
 2,000 on 2 cores).  A small run is part of ``make test`` (``tests/test_reliability.py``).  The
 last line of stdout is one JSON object.
@@ -31,6 +45,7 @@ import shapely
 
 import nhplan
 from nhplan.geometry import Rectangle
+from nhplan.vehicles.car import Car
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = ["open_field", "maze", "narrow_corridor", "parallel_parking", "bay_parking"]
@@ -90,6 +105,7 @@ def _worlds() -> dict[str, nhplan.World]:
 
 def _vehicles() -> list[nhplan.VehicleModel]:
     car = nhplan.vehicle("car")
+    assert isinstance(car, Car)
     front = car.length - car.rear_overhang
     bar = nhplan.Body("bull_bar", Rectangle(front, -0.7, front + 0.3, 0.7))
     return [car, nhplan.vehicle("robot"), nhplan.RigidVehicle(car, (bar,))]
@@ -105,7 +121,20 @@ def _free_pose(world: nhplan.World, checker: nhplan.CollisionChecker,
     return None
 
 
-def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
+def _trimmed_rss_mb() -> float:
+    """Resident memory after a full collection and glibc's ``malloc_trim`` (freed memory the
+    allocator still holds is given back: what is left is retained, not fragmentation)."""
+    import contextlib
+    import ctypes
+    import gc
+
+    gc.collect()
+    with contextlib.suppress(OSError, AttributeError):  # not glibc: the plain RSS
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    return _rss_mb()
+
+
+def run(plans: int, seed: int, warmup: int, sampler_field: bool = False) -> dict[str, Any]:
     from nhplan.metrics.warmup import warm_up
 
     warm_up()  # the one-time kernel load of a process is not what the soak measures
@@ -120,6 +149,7 @@ def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
     statuses: dict[str, int] = {}
     exact = verified = within = beyond = se2_exact = 0
     rss_after_warmup = None
+    trace: list[float] = []  # RSS (MB) after every 100 plans
     worst_ratio = 0.0
     t_start = time.perf_counter()
     for i in range(plans):
@@ -130,8 +160,8 @@ def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
         veh = rng.choice(vehicles)
         planner, metric = rng.choice(PLANNERS)
         key = (wname, veh.name)
-        if key not in checkers:
-            checkers[key] = nhplan.CollisionChecker(world, veh)
+        if key not in checkers:  # the soak's own sampler: FCL only unless --sampler-field
+            checkers[key] = nhplan.CollisionChecker(world, veh, prefilter=sampler_field)
         start = _free_pose(world, checkers[key], rng)
         goal = _free_pose(world, checkers[key], rng)
         if wname == "walled":
@@ -173,10 +203,16 @@ def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
             again = nhplan.verify(r.states, r.directions, world, veh, r.start, r.goal)
             verified += bool(again.feasible and r.feasible)
         if (i + 1) % 100 == 0:
+            trace.append(round(_rss_mb(), 1))
             print(f"{i + 1} plans, {time.perf_counter() - t_start:.0f} s, rss {_rss_mb():.0f} MB,"
                   f" {len(crashes)} crashes", flush=True)
     done = sum(statuses.values())
     rss_end = _rss_mb()
+    rss_end_trimmed = _trimmed_rss_mb()
+    n_kept = len(kept)
+    kept.clear()  # what the kept planners (and the sampler) held: retained by design
+    checkers.clear()
+    rss_without_caches = _trimmed_rss_mb()
     return {
         "plans": done,
         "crashes": len(crashes),
@@ -185,6 +221,11 @@ def run(plans: int, seed: int, warmup: int) -> dict[str, Any]:
         "rss_after_warmup_mb": rss_after_warmup,
         "rss_end_mb": rss_end,
         "rss_growth_mb": None if rss_after_warmup is None else rss_end - rss_after_warmup,
+        "rss_every_100_plans_mb": trace,
+        "rss_end_trimmed_mb": rss_end_trimmed,
+        "kept_planners": n_kept,
+        "rss_without_kept_planners_mb": rss_without_caches,
+        "rss_held_by_kept_planners_mb": rss_end_trimmed - rss_without_caches,
         "exact": exact,
         "exact_verified_share": verified / exact if exact else None,
         "se2_exact_unverified": se2_exact,
@@ -203,8 +244,11 @@ def main() -> None:
     ap.add_argument("--plans", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--warmup", type=int, default=200)
+    ap.add_argument("--sampler-field", action="store_true",
+                    help="give the soak's own free-pose sampler a clearance field as well")
     args = ap.parse_args()
-    out = run(args.plans, args.seed, min(args.warmup, max(args.plans // 2, 1)))
+    out = run(args.plans, args.seed, min(args.warmup, max(args.plans // 2, 1)),
+              sampler_field=args.sampler_field)
     print(json.dumps({"benchmark": "soak", **out}))
 
 
