@@ -209,3 +209,117 @@ def test_a_writer_killed_mid_write_leaves_the_old_file_and_nothing_else(tmp_path
     proc.wait(timeout=10)
     assert out.read_text() == '{"old": true}'
     assert sorted(p.name for p in tmp_path.iterdir()) == ["path.json"]
+
+
+def test_planner_objects_from_four_threads_work_or_refuse_clearly() -> None:
+    world = nhplan.load_world(REPO / "maps" / "open_field.yaml")
+    seeds = [1, 2, 3, 4]
+    alone = {s: nhplan.Planner(world, planner="rrtconnect", time_limit=10.0).plan(seed=s)
+             for s in seeds}
+    shared = nhplan.Planner(world, planner="rrtconnect", time_limit=10.0)
+    own: dict[int, nhplan.Result] = {}
+    on_shared: dict[int, nhplan.Result] = {}
+    refused: list[nhplan.InputError] = []
+    other: list[BaseException] = []
+    gate = threading.Barrier(4)
+
+    def work(seed: int) -> None:
+        try:
+            mine = nhplan.Planner(world, planner="rrtconnect", time_limit=10.0)
+            gate.wait(timeout=60)
+            own[seed] = mine.plan(seed=seed)  # one planner per thread: all four work
+            gate.wait(timeout=120)
+            try:  # one planner shared by four threads at once: one works, three are refused
+                on_shared[seed] = shared.plan(seed=seed)
+            except nhplan.InputError as err:
+                refused.append(err)
+        except BaseException as err:
+            other.append(err)
+
+    threads = [threading.Thread(target=work, args=(s,)) for s in seeds]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=300)
+    assert not other, other
+    for s in seeds:
+        assert own[s].seed == s and own[s].solved
+        assert np.array_equal(own[s].states, alone[s].states)
+    assert len(on_shared) == 1 and len(refused) == 3
+    assert all("not thread-safe: create one per thread" in str(e) for e in refused)
+    (s, r), = on_shared.items()
+    assert r.seed == s and np.array_equal(r.states, alone[s].states)
+
+
+def _cli(*args: str | Path) -> list[str]:
+    return [sys.executable, "-m", "nhplan_cli", *map(str, args)]
+
+
+def test_an_unwritable_output_is_refused_before_any_planning(tmp_path: Path) -> None:
+    a_file = tmp_path / "a_file"
+    a_file.write_text("not a folder")
+    cases = [
+        ("plan", "--out", tmp_path / "no" / "such" / "p.json"),
+        ("plan", "--image", tmp_path / "no" / "such" / "p.png"),
+        ("plan", "--out", a_file / "p.json"),
+        ("compare", "--out", a_file / "cmp"),
+    ]
+    for command, option, target in cases:
+        extra = ["--planners", "rrtstar", "--runs", "2"] if command == "compare" else [
+            "--planner", "rrtstar"]
+        t0 = time.perf_counter()
+        proc = subprocess.run(_cli(command, MAZE, *extra, "--time", "60", option, target),
+                              capture_output=True, text=True, timeout=120, cwd=REPO)
+        # 60 s of planning were asked for: the refusal comes before any of it
+        assert time.perf_counter() - t0 < 30.0, (command, option)
+        assert proc.returncode == 2, (command, option, proc.stderr)
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
+        assert str(target.parent) in lines[0] or target.name in lines[0], lines[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_a_read_only_folder_is_refused_before_any_planning(tmp_path: Path) -> None:
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        for option, name in (("--out", "p.json"), ("--image", "p.png")):
+            t0 = time.perf_counter()
+            proc = subprocess.run(_cli("plan", MAZE, "--planner", "rrtstar", "--time", "60",
+                                       option, ro / name),
+                                  capture_output=True, text=True, timeout=120, cwd=REPO)
+            assert time.perf_counter() - t0 < 30.0
+            assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+            assert "Traceback" not in proc.stderr and str(ro) in proc.stderr
+        assert not list(ro.iterdir())
+    finally:
+        ro.chmod(0o755)
+
+
+def test_nhplan_plan_killed_while_writing_leaves_old_or_whole_files(tmp_path: Path) -> None:
+    from PIL import Image
+
+    out, image = tmp_path / "p.json", tmp_path / "p.png"
+    args = _cli("plan", REPO / "maps" / "parallel_parking.yaml", "--planner", "hybrid-astar",
+                "--out", out, "--image", image)
+    t0 = time.perf_counter()
+    subprocess.run(args, check=True, capture_output=True, timeout=300, cwd=REPO)
+    whole = time.perf_counter() - t0  # the time to the end of both writes
+    new_keys = json.loads(out.read_text()).keys()
+    # SIGKILL at points spread over the last part of a run, where the writes are
+    for frac in (0.6, 0.75, 0.85, 0.92, 0.97, 1.0):
+        out.write_text('{"old": true}')
+        image.write_bytes(b"old picture")
+        proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                cwd=REPO)
+        time.sleep(frac * whole)
+        proc.kill()
+        proc.wait(timeout=30)
+        text = out.read_text()
+        assert text == '{"old": true}' or json.loads(text).keys() == new_keys  # old, or whole
+        if image.read_bytes() != b"old picture":
+            with Image.open(image) as im:
+                im.load()  # a whole PNG (a partial one fails to decode)
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json", "p.png"], frac
