@@ -10,6 +10,7 @@ import pytest
 
 from nhplan import Trajectory, vehicle
 from nhplan.dynamics import linearize
+from nhplan.errors import InputError
 from nhplan.tracking import (
     CONTROLLERS,
     LQR,
@@ -124,3 +125,27 @@ def test_second_order_car_tracks_too() -> None:
     cfg = SimulationConfig(model="second_order", offset=(0.0, 0.2, 0.0), delay=0.05)
     r = simulate(path, vehicle("car"), make_controller("mpc"), cfg)
     assert r.metrics["completed"] and r.metrics["final_position_error"] < 0.15
+
+
+def test_mpc_sets_its_wheels_at_standstill_and_is_rate_limited_once_moving() -> None:
+    seg = Segment(np.array([[x, 0.0, 0.0] for x in np.linspace(0, 10, 201)]), 1, np.ones(201))
+    standing = MPC().steer(Observation.at(seg, 1.0, 0.3, 0.0, speed=0.0, steer=0.0))
+    moving = MPC().steer(Observation.at(seg, 1.0, 0.3, 0.0, speed=1.0, steer=0.0))
+    # standing, the wheels may turn before the car moves: it asks for far more than one
+    # period of steering rate (an S-curve starts at full lock); moving, it cannot
+    assert standing < -0.3
+    assert moving == pytest.approx(-1.0 * 0.05, abs=1e-4)
+
+
+def test_the_car_returns_from_an_offset_at_the_recovery_speed() -> None:
+    path = Trajectory.of([[x, 0.0, 0.0] for x in np.linspace(0.0, 20.0, 401)])
+    cfg = SimulationConfig(offset=(0.0, 0.3, 0.0), recover_speed=0.4, recover_error=0.05)
+    r = simulate(path, vehicle("car"), make_controller("mpc"), cfg)
+    far = np.abs(r.cross_track) > 0.1   # the commanded speed follows the error a step later
+    assert far.any() and np.max(np.abs(r.speeds[far])) <= 0.4 + 1e-9
+    assert np.max(np.abs(r.speeds)) > 1.0  # and the profile's speed once back on the path
+    free = simulate(path, vehicle("car"), make_controller("mpc"),
+                    SimulationConfig(offset=(0.0, 0.3, 0.0), recover_speed=None))
+    assert np.max(np.abs(free.speeds[np.abs(free.cross_track) > 0.1])) > 0.5
+    with pytest.raises(InputError, match="recover_speed"):
+        SimulationConfig(recover_speed=0.0)

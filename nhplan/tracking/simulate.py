@@ -90,6 +90,13 @@ class SimulationConfig:
         How close to a segment's end (m) the car must stop.
     time_limit
         Simulated seconds before giving up; default ``2 * profile + 20 + 5 per segment``.
+    recover_speed, recover_error
+        While the (measured) cross-track error exceeds ``recover_error`` (m) the commanded
+        speed is capped at ``recover_speed`` (m/s; ``None``: no cap).  Returning from an
+        offset is an S-curve at full lock both ways; the steering reverses at its rate limit,
+        and at walking pace it does so within a few centimetres instead of a metre (on the
+        narrow-corridor plan from a 0.3 m offset MPC's whole-drive RMS: 0.053 m uncapped,
+        0.050 m capped at 0.5 m/s).
 
     Examples
     --------
@@ -115,12 +122,19 @@ class SimulationConfig:
     compensate_delay: bool = True
     stop_tolerance: float = 0.02
     time_limit: float | None = None
+    recover_speed: float | None = 0.5
+    recover_error: float = 0.05
 
     def __post_init__(self) -> None:
         if self.model not in MODELS:
             raise InputError(f"unknown model {self.model!r}; known: {', '.join(MODELS)}",
                              field="model")
-        for name in ("delay", "noise", "stop_tolerance"):
+        if self.recover_speed is not None:
+            v = _nonneg("recover_speed", self.recover_speed)
+            if v == 0:
+                raise InputError("must be > 0 (or None), got 0", field="recover_speed")
+            object.__setattr__(self, "recover_speed", v)
+        for name in ("delay", "noise", "stop_tolerance", "recover_error"):
             object.__setattr__(self, name, _nonneg(name, getattr(self, name)))
         for name in ("dt", "max_steer_rate"):
             v = _nonneg(name, getattr(self, name))
@@ -398,6 +412,8 @@ def simulate(
         v_cmd = max(seg.speed_at(proj.s), min(0.4, 1.5 * rem))
         v_cmd = min(v_cmd, math.sqrt(2.0 * lim.max_decel * max(rem - 0.5 * cfg.stop_tolerance,
                                                                  0.0)))
+        if cfg.recover_speed is not None and abs(proj.cross_track) > cfg.recover_error:
+            v_cmd = min(v_cmd, cfg.recover_speed)
         if rem <= cfg.stop_tolerance:
             v_cmd = 0.0
         if proj.s < 0.2 and abs(x[3]) < 0.05:

@@ -36,6 +36,9 @@ __all__ = ["MPC"]
 
 FloatArray = NDArray[np.float64]
 
+#: Speed (m/s) below which the car counts as standing: it may set its wheels before moving.
+STANDING = 0.05
+
 
 @dataclass
 class MPC:
@@ -68,7 +71,7 @@ class MPC:
     horizon: int = 20
     step: float | None = 0.1
     q_e: float = 100.0
-    q_psi: float = 10.0
+    q_psi: float = 3.0
     q_steer: float = 0.05
     r_rate: float = 0.05
     terminal: float = 5.0
@@ -184,9 +187,14 @@ class MPC:
         rate = obs.max_steer_rate
         lo = np.concatenate([np.full(N, -rate), np.full(N, -steer_lim - st0)])
         hi = np.concatenate([np.full(N, rate), np.full(N, steer_lim - st0)])
+        standing = abs(obs.speed) < STANDING
+        if standing:
+            # the car sets its wheels before it moves (the simulation waits for them): the
+            # first step's steering is free within the lock, not bound by the rate
+            lo[0], hi[0] = -2.0 * steer_lim / h, 2.0 * steer_lim / h
         self._solver.update(Px=P[self._rows, self._cols], q=q, l=lo, u=hi)
         res = self._solver.solve(raise_error=False)
         self.last_status = str(res.info.status)
         if res.x is None or not np.all(np.isfinite(res.x)):
             return ff[0]
-        return float(st0 + obs.dt * res.x[0])
+        return float(st0 + (h if standing else obs.dt) * res.x[0])
