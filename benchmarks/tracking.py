@@ -9,6 +9,9 @@ Matrix
     error, RMS cross-track over the whole drive (the offset's transient included: the issue's
     figure), the distance to first come within 2 cm of the path and the RMS from there on, the
     max cross-track error, and the RMS of the same drive started on the path (no offset).
+    Per map, the floor no controller can beat (``nhplan.tracking.bound``: the least
+    ``integral e^2`` of a car bounded by its turning radius returning from the offset, over
+    the drive length) and the best controller's RMS as a multiple of it.
 Speed problem
     A ~100 m path with two cusps, built from exact arcs and lines (no map, so the figure is
     the tracking loop alone): forward through S-bends, reverse along a curve, forward again.
@@ -47,6 +50,7 @@ from nhplan import Trajectory, vehicle
 from nhplan.planning.planner import vehicle_kind
 from nhplan.planning.problem import TRACKING_MARGIN, TRACKING_STEER_RESERVE
 from nhplan.tracking import CONTROLLERS, SimulationConfig, make_controller, simulate
+from nhplan.tracking.bound import path_offset_bound
 
 MAPS = Path(__file__).resolve().parents[1] / "maps"
 OFFSET = (0.0, 0.3, math.radians(5.0))
@@ -169,6 +173,14 @@ def matrix() -> dict[str, Any]:
                   f"{m['max_cross_track']:6.3f} {m0['rms_cross_track']:6.3f}", flush=True)
         best = min(("lqr", "mpc"), key=lambda c: row["controllers"][c]["rms_cross_track"])
         row["best"] = best
+        bound = path_offset_bound(path, car.min_turning_radius, OFFSET)
+        row["rms_bound"] = bound.rms
+        row["offset_integral_bound"] = bound.integral
+        got = row["controllers"][best]["rms_cross_track"]
+        print(f"{p.stem}: floor on the whole-drive RMS from the offset {bound.rms:.4f} m "
+              f"(min integral e^2 ds {bound.integral:.4f} m^3 over {bound.length:.1f} m); "
+              f"best ({best}) {got:.4f} m = {got / bound.rms:.2f}x the floor"
+              + ("; 0.05 m is infeasible here" if bound.rms > 0.05 else ""), flush=True)
         cells[p.stem] = row
     return cells
 
@@ -214,6 +226,10 @@ def main() -> None:
             "mean_rms_cross_track": rms,
             "best_rms_per_map": {m: r["controllers"][r["best"]]["rms_cross_track"]
                                  for m, r in table.items()},
+            "rms_bound_per_map": {m: r["rms_bound"] for m, r in table.items()},
+            "best_over_bound_per_map": {
+                m: r["controllers"][r["best"]]["rms_cross_track"] / r["rms_bound"]
+                for m, r in table.items()},
             "best_rms_settled_per_map": {
                 m: min(r["controllers"][c]["rms_cross_track_settled"] or math.inf
                        for c in ("lqr", "mpc")) for m, r in table.items()},

@@ -10,9 +10,10 @@ delay (with its predictor).  Checked per map and controller: no body touches an 
 (CollisionChecker, margin 0, every integration step), the drive completes, the final pose is
 within 0.15 m and 3 degrees of the path's last pose.  Per map, the best of LQR and MPC tracks
 within 0.05 m RMS once the start offset is corrected (from the first time the car is within
-2 cm of the path on) and when it starts on the path; the RMS over the whole drive, the 0.3 m
-transient included, is what ``benchmarks/tracking.py`` prints (it is above 0.05 m on the short
-maps: see that benchmark and DEVELOPERS.md).
+2 cm of the path on) and when it starts on the path; over the whole drive, the 0.3 m
+transient included, it is at or under 0.05 m, or within 10 % of the floor that no controller
+can beat from that offset (``nhplan.tracking.bound``) where that floor is itself above
+0.05 m (the short maps: see ``benchmarks/tracking.py`` and DEVELOPERS.md).
 
 Worlds whose vehicle is articulated (trailers) are left out: the trackers drive cars.  The
 whole matrix is ``slow`` (planning every map for tracking takes minutes under load, as the
@@ -34,6 +35,7 @@ import nhplan
 from nhplan.planning.planner import vehicle_kind
 from nhplan.planning.problem import TRACKING_MARGIN, TRACKING_STEER_RESERVE
 from nhplan.tracking import SimulationConfig, make_controller, motion_curvatures, simulate
+from nhplan.tracking.bound import path_offset_bound
 
 MAPS = Path(__file__).resolve().parents[1] / "maps"
 
@@ -41,6 +43,8 @@ CONTROLLERS = ["pid", "pure-pursuit", "stanley", "lqr", "mpc"]
 OFFSET = (0.0, 0.3, math.radians(5.0))
 #: The acceptance criteria.
 FINAL_POSITION, FINAL_HEADING_DEG, BEST_RMS = 0.15, 3.0, 0.05
+#: Where the floor itself is above 0.05 m, how close to it the best controller must come.
+FLOOR_SLACK = 1.1
 
 
 def _car_maps() -> list[str]:
@@ -83,11 +87,19 @@ def _check(metrics: dict[str, Any]) -> None:
 
 
 def _check_best(name: str) -> None:
-    """The best of LQR and MPC: within 0.05 m RMS once settled and from the planned start."""
+    """The best of LQR and MPC: within 0.05 m RMS once settled and from the planned start;
+    over the whole drive, at or under 0.05 m or within 10 % of the floor no controller can
+    beat (:func:`~nhplan.tracking.bound.path_offset_bound`), and never below that floor."""
     settled = min(_drive(name, c)["rms_cross_track_settled"] for c in ("lqr", "mpc"))
     on_path = min(_drive(name, c, (0.0, 0.0, 0.0))["rms_cross_track"] for c in ("lqr", "mpc"))
     assert settled <= BEST_RMS, (name, settled)
     assert on_path <= BEST_RMS, (name, on_path)
+    world, result = _planned(name)
+    assert world.vehicle is not None
+    floor = path_offset_bound(result.trajectory, world.vehicle.min_turning_radius, OFFSET,
+                              step=0.01, max_length=15.0).rms
+    whole = min(_drive(name, c)["rms_cross_track"] for c in ("lqr", "mpc"))
+    assert 0.98 * floor <= whole <= max(BEST_RMS, FLOOR_SLACK * floor), (name, whole, floor)
 
 
 @pytest.mark.slow

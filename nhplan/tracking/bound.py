@@ -36,9 +36,11 @@ import scipy.optimize
 from numpy.typing import NDArray
 
 from nhplan.errors import InputError
-from nhplan.tracking.reference import Segment
+from nhplan.tracking.profile import speed_profile
+from nhplan.tracking.reference import Segment, segments
+from nhplan.trajectory import Trajectory
 
-__all__ = ["OffsetBound", "offset_rms_bound"]
+__all__ = ["OffsetBound", "offset_rms_bound", "path_offset_bound"]
 
 FloatArray = NDArray[np.float64]
 
@@ -192,3 +194,26 @@ def offset_rms_bound(segment: Segment, x: float, y: float, yaw: float, turning_r
     e, _ = _rollout(u, kappa, e0, psi0, ds)
     return OffsetBound(integral, float(drive_length), math.sqrt(integral / drive_length),
                        e0, psi0, u, e)
+
+
+def path_offset_bound(path: Trajectory, turning_radius: float,
+                      offset: tuple[float, float, float], **options: float) -> OffsetBound:
+    """:func:`offset_rms_bound` for a whole path and a start ``offset``.
+
+    ``offset`` is ``(dx, dy, dyaw)`` in the frame of the path's first pose (as
+    :class:`~nhplan.tracking.SimulationConfig` takes it); the drive length is the path's.
+
+    Examples
+    --------
+    >>> path = Trajectory.of([[x, 0, 0] for x in np.linspace(0, 30, 61)])
+    >>> b = path_offset_bound(path, 3.95, (0.0, 0.3, 0.0), step=0.02, max_length=6.0)
+    >>> round(b.e0, 3), b.length, 0.05 < b.rms < 0.06
+    (0.3, 30.0, True)
+    """
+    first = path.states[0]
+    dx, dy, dyaw = offset
+    c, s = math.cos(first[2]), math.sin(first[2])
+    seg = segments(speed_profile(path))[0]
+    return offset_rms_bound(seg, float(first[0] + c * dx - s * dy),
+                            float(first[1] + s * dx + c * dy), float(first[2] + dyaw),
+                            turning_radius, float(path.length), **options)
