@@ -23,8 +23,10 @@ __all__ = ["add_parser", "run_track"]
 DESCRIPTION = """\
 Time-parameterize the path in PATH.json (written by `nhplan plan --out`; plan paths meant to
 be driven with `nhplan plan --for-tracking`, which keeps clearance and a steering reserve),
-drive it with a controller in closed-loop simulation and print the errors. --out writes the
-drive as JSON, --image draws reference and driven paths over the map and the errors over time.
+drive it with a controller in closed-loop simulation and print the errors (a car with
+trailers: pure-pursuit, lqr or mpc; the errors of the tractor and the last trailer). --out
+writes the drive as JSON, --image draws reference and driven paths over the map and the errors
+over time.
 Exit status: 0 the drive completed without contact, 1 it touched an obstacle or did not
 complete, 2 bad input."""
 
@@ -123,6 +125,12 @@ def run_track(args: argparse.Namespace) -> int:
                                  source=args.path, field="map") from None
             raise
     vehicle = given.vehicle
+    from nhplan.vehicles import CarWithTrailers
+
+    if isinstance(vehicle, CarWithTrailers):
+        from nhplan_cli.track_articulated import run_articulated
+
+        return run_articulated(args, given, world, map_path, config)
     import numpy as np
 
     from nhplan.tracking import motion_curvatures, simulate

@@ -640,7 +640,8 @@ def reserved_vehicle(vehicle: VehicleModel, steer_reserve: float | None) -> Vehi
     """The vehicle a planner plans for when ``steer_reserve`` of the steering is kept back.
 
     The same bodies with the steering limit ``max_steer * (1 - steer_reserve)`` (so a larger
-    turning radius); the vehicle itself for ``None`` or 0.  Cars and rigid vehicles only.
+    turning radius); the vehicle itself for ``None`` or 0.  Cars, rigid vehicles and cars
+    with trailers (whose tractor steers).
 
     Examples
     --------
@@ -654,7 +655,7 @@ def reserved_vehicle(vehicle: VehicleModel, steer_reserve: float | None) -> Vehi
     """
     if not steer_reserve:
         return vehicle
-    from nhplan.vehicles import Car, RigidVehicle
+    from nhplan.vehicles import Car, CarWithTrailers, RigidVehicle
 
     factor = 1.0 - float(steer_reserve)
 
@@ -666,7 +667,9 @@ def reserved_vehicle(vehicle: VehicleModel, steer_reserve: float | None) -> Vehi
         return derived(vehicle)
     if isinstance(vehicle, RigidVehicle):
         return replace(vehicle, car=derived(vehicle.car))
-    raise InputError(f"steer_reserve needs a car or a rigid vehicle, got "
+    if isinstance(vehicle, CarWithTrailers):  # the tractor steers; the trailers follow
+        return replace(vehicle, tractor=derived(vehicle.tractor))
+    raise InputError(f"steer_reserve needs a car, a car with trailers or a rigid vehicle, got "
                      f"{type(vehicle).__name__}", field="steer_reserve")
 
 

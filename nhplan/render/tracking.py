@@ -156,6 +156,10 @@ def animate_drive(
         ax.set_xlim(b.xmin, b.xmax)
         ax.set_ylim(b.ymin, b.ymax)
     _reference(ax, ref, np.asarray(directions))
+    if ref.shape[1] > 3:  # a car with trailers: every trailer axle's reference path too
+        poses = np.asarray(vehicle.body_poses(ref))
+        for b in range(1, poses.shape[1]):
+            _reference(ax, poses[:, b], np.asarray(directions))
     duration = float(t[-1] - t[0]) if len(t) > 1 else 0.0
     n = max(2, min(max_frames, int(duration * fps) + 1))
     frame_t = np.linspace(float(t[0]), float(t[-1]) if len(t) else 0.0, n)

@@ -6,7 +6,10 @@
   linearized path-error model) and LTV-MPC (OSQP), all behind :class:`Controller`, forward and
   in reverse through the motion frame (:mod:`~nhplan.tracking.reference`);
 - :func:`simulate` drives the kinematic or second-order car in closed loop with steering
-  limits, delay, noise and an initial offset, and measures errors and contact.
+  limits, delay, noise and an initial offset, and measures errors and contact;
+- :func:`simulate_articulated` does the same for a car pulling trailers (pure pursuit, LQR and
+  MPC on the articulated error model, :mod:`~nhplan.tracking.articulated_control`), with
+  jackknife detection.
 
 Examples
 --------
@@ -19,6 +22,11 @@ Examples
 (True, True)
 """
 
+from nhplan.tracking.articulated_control import (
+    ARTICULATED_CONTROLLERS,
+    make_articulated_controller,
+)
+from nhplan.tracking.articulated_sim import ArticulatedTrackingResult, simulate_articulated
 from nhplan.tracking.controllers import (
     CONTROLLERS,
     LQR,
@@ -38,11 +46,13 @@ from nhplan.tracking.reference import Projection, Segment, segments
 from nhplan.tracking.simulate import MODELS, SimulationConfig, TrackingResult, simulate
 
 __all__ = [
+    "ARTICULATED_CONTROLLERS",
     "CONTROLLERS",
     "LQR",
     "MODELS",
     "MPC",
     "PID",
+    "ArticulatedTrackingResult",
     "Controller",
     "Observation",
     "PIDTracker",
@@ -56,9 +66,11 @@ __all__ = [
     "Stanley",
     "TrackingResult",
     "load_track_input",
+    "make_articulated_controller",
     "make_controller",
     "motion_curvatures",
     "segments",
     "simulate",
+    "simulate_articulated",
     "speed_profile",
 ]

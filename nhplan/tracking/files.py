@@ -21,8 +21,8 @@ from nhplan._input import read_bytes
 from nhplan.errors import InputError
 from nhplan.limits import Limits
 from nhplan.trajectory import Trajectory
-from nhplan.vehicles import Car, vehicle
-from nhplan.vehicles.presets import require_car
+from nhplan.vehicles import Car, CarWithTrailers, vehicle
+from nhplan.vehicles.presets import Vehicle, require_car
 
 __all__ = ["TrackInput", "load_track_input"]
 
@@ -42,12 +42,13 @@ class TrackInput:
     path
         The reference path (``times`` set when the file has them).
     vehicle
-        The car it was planned for.
+        The car (or car with trailers) it was planned for.
     map
         The map file it names, resolved against the JSON's folder when not found as given,
         or ``None``.
     driven
-        ``(M, 3)`` driven states and ``(M,)`` times of a track, else ``None``.
+        ``(M, 3)`` driven states (``(M, 3 + k)`` with ``k`` trailers) and ``(M,)`` times of a
+        track, else ``None``.
     data
         The parsed JSON.
 
@@ -66,7 +67,7 @@ class TrackInput:
     source: str
     kind: str
     path: Trajectory
-    vehicle: Car
+    vehicle: Vehicle
     map: str | None
     driven: tuple[FloatArray, FloatArray] | None
     data: dict[str, Any]
@@ -91,7 +92,7 @@ def _numbers(value: Any, src: str, name: str) -> FloatArray:
     return arr
 
 
-def _states(value: Any, src: str, name: str) -> FloatArray:
+def _states(value: Any, src: str, name: str, width: int = 3) -> FloatArray:
     if not isinstance(value, list) or len(value) < 2:
         n = len(value) if isinstance(value, list) else 0
         raise InputError(f"needs a list of at least two [x, y, yaw] states, got {n}",
@@ -102,7 +103,10 @@ def _states(value: Any, src: str, name: str) -> FloatArray:
     if arr.ndim != 2 or arr.shape[1] < 3:
         raise InputError(f"states must be [x, y, yaw, ...] rows, got shape {arr.shape}",
                          source=src, field=name)
-    return arr[:, :3]
+    if arr.shape[1] < width:
+        raise InputError(f"states of a vehicle with {width - 3} trailer(s) need {width} "
+                         f"columns, got {arr.shape[1]}", source=src, field=name)
+    return arr[:, :width]
 
 
 def _times(value: Any, n: int, src: str, name: str) -> FloatArray:
@@ -125,11 +129,29 @@ def _car_number(value: Any) -> float:
     return float(value)
 
 
-def _vehicle(value: Any, src: str) -> Car:
+def _articulated(value: dict[str, Any], src: str) -> CarWithTrailers:
+    """The car with trailers a path JSON describes (``CarWithTrailers.to_dict``)."""
+    tractor = value.get("tractor")
+    if not isinstance(tractor, dict):
+        raise InputError("a vehicle with trailers needs its tractor's parameters", source=src,
+                         field="vehicle.tractor")
+    car = {k: tractor[k] for k in ("name", "wheelbase", "length", "width", "rear_overhang",
+                                   "max_steer") if k in tractor}
+    spec = {"name": value.get("name", "custom-trailers"), "tractor": car,
+            "hitch_offset": value.get("hitch_offset", 0.0), "trailers": value.get("trailers")}
+    got = vehicle(spec, source=src)
+    if not isinstance(got, CarWithTrailers):  # pragma: no cover - the spec names trailers
+        raise InputError("not a vehicle with trailers", source=src, field="vehicle")
+    return got
+
+
+def _vehicle(value: Any, src: str) -> Vehicle:
     if value is None:
         return require_car(vehicle("car"))
     if not isinstance(value, dict):
         raise InputError("must be a mapping of car parameters", source=src, field="vehicle")
+    if value.get("kind") == "car_with_trailers":
+        return _articulated(value, src)
     keys = ("wheelbase", "length", "width", "rear_overhang")
     if all(k in value for k in keys):
         try:
@@ -148,7 +170,8 @@ def _vehicle(value: Any, src: str) -> Car:
         raise InputError(f"no car parameters and no preset name (got {preset!r:.40})",
                          source=src, field="vehicle")
     try:
-        return require_car(vehicle(preset), source=src)
+        found = vehicle(preset)
+        return found if isinstance(found, CarWithTrailers) else require_car(found, source=src)
     except InputError:
         raise InputError(f"no car parameters and no known preset name ({preset!r})", source=src,
                          field="vehicle") from None
@@ -192,7 +215,9 @@ def load_track_input(path: str | Path) -> TrackInput:
     if not isinstance(ref, dict):
         raise InputError("missing the reference path", source=src, field="reference")
     prefix = "reference." if kind == "track" else ""
-    states = _states(ref.get("states"), src, f"{prefix}states")
+    veh = _vehicle(data.get("vehicle"), src)
+    width = 3 + (veh.n_trailers if isinstance(veh, CarWithTrailers) else 0)
+    states = _states(ref.get("states"), src, f"{prefix}states", width)
     traj = Trajectory.of(states)
     if len(traj) < 2:
         raise InputError("needs at least two distinct states", source=src,
@@ -204,7 +229,7 @@ def load_track_input(path: str | Path) -> TrackInput:
             traj = Trajectory(traj.states, traj.gears, traj.length, t)
     driven = None
     if kind == "track":
-        ds = _states(data.get("states"), src, "states")
+        ds = _states(data.get("states"), src, "states", width)
         driven = (ds, _times(data.get("times"), len(ds), src, "times"))
     map_path = data.get("map")
     resolved: str | None = None
@@ -219,5 +244,4 @@ def load_track_input(path: str | Path) -> TrackInput:
             raise InputError(f"not a usable file name: {map_path!r:.60}", source=src,
                              field="map") from None
         resolved = str(cand)
-    return TrackInput(src, kind, traj, _vehicle(data.get("vehicle"), src), resolved, driven,
-                      data)
+    return TrackInput(src, kind, traj, veh, resolved, driven, data)
