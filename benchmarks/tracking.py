@@ -27,8 +27,15 @@ Figure
     Simulated seconds per wall second (best of ``--repeats``); for MPC also whether it runs at
     least 10x faster than real time at 20 Hz.
 
-Run: ``.venv/bin/python benchmarks/tracking.py [--repeats N] [--no-matrix]``; the last stdout
-line is JSON.
+Articulated (cars with trailers)
+    The trailer maps (``trailer_lane``, ``trailer_yard``, ``tug_yard``) planned the same way
+    (the steering reserve applies to the tractor), driven by pure pursuit, LQR and MPC from
+    the same offset and delay: pass/fail, RMS of the tractor and of the last trailer's axle,
+    simulated seconds per wall second against a loop of the articulated model alone (RK4,
+    same steps) timed in the same run.
+
+Run: ``.venv/bin/python benchmarks/tracking.py [--repeats N] [--no-matrix] [--no-articulated]
+[--only-articulated]``; the last stdout line is JSON.
 """
 
 from __future__ import annotations
@@ -173,11 +180,88 @@ def matrix() -> dict[str, Any]:
     return cells
 
 
+ARTICULATED = ("pure-pursuit", "lqr", "mpc")
+
+
+def articulated_baseline(vehicle_: Any, sim_time: float, dt: float, substeps: int) -> float:
+    """Wall seconds of a loop stepping the articulated model alone (RK4, fixed control)."""
+    from nhplan.dynamics import rk4_step
+    from nhplan.dynamics.trailers import KinematicCarWithTrailers
+
+    model = KinematicCarWithTrailers(vehicle_, -2.4, 2.4)
+    x = np.asarray(vehicle_.in_line([0.0, 0.0, 0.0])[0], dtype=float)
+    u = np.array([1.0, 0.1])
+    h = dt / substeps
+    t0 = time.perf_counter()
+    for _ in range(round(sim_time / dt) * substeps):
+        x = rk4_step(model, x, u, h)
+    return time.perf_counter() - t0
+
+
+def articulated_matrix() -> dict[str, Any]:
+    """The trailer maps planned for tracking (margin and steering reserve, as for the cars),
+    each driven by pure pursuit, LQR and MPC from the 0.3 m / 5 degree offset with a 50 ms
+    delay: the acceptance figures per cell, and each drive's simulated seconds per wall second
+    (the contact check included) beside the articulated model's own loop."""
+    from nhplan.tracking import simulate_articulated
+
+    cells: dict[str, Any] = {}
+    for name in ("trailer_lane", "trailer_yard", "tug_yard"):
+        world = nhplan.load_world(MAPS / f"{name}.yaml")
+        t0 = time.perf_counter()
+        result = nhplan.plan(world, seed=1, time_limit=900.0, margin=TRACKING_MARGIN,
+                             steer_reserve=TRACKING_STEER_RESERVE)
+        plan_s = time.perf_counter() - t0
+        path = result.trajectory
+        cfg = SimulationConfig(offset=OFFSET, delay=0.05, seed=1)
+        row: dict[str, Any] = {"length_m": path.length, "cusps": path.cusps, "plan_s": plan_s,
+                               "controllers": {}}
+        print(f"{name}: {result.status}, {path.length:.1f} m, {path.cusps} cusps, planned in "
+              f"{plan_s:.0f} s")
+        for c in ARTICULATED:
+            t0 = time.perf_counter()
+            r = simulate_articulated(path, world.vehicle, c, cfg, world=world)
+            wall = time.perf_counter() - t0
+            m = r.metrics
+            ok = (m["completed"] and m["contact"] is False and m["final_position_error"] <= 0.15
+                  and math.degrees(m["final_heading_error"]) <= 3.0)
+            sim = float(r.times[-1])
+            base = articulated_baseline(world.vehicle, sim, cfg.dt, cfg.substeps)
+            row["controllers"][c] = {
+                "ok": bool(ok), "status": m["status"], "contact": m["contact"],
+                "final_position_error": m["final_position_error"],
+                "final_heading_error_deg": math.degrees(m["final_heading_error"]),
+                "final_trailer_heading_error_deg": math.degrees(
+                    m["final_trailer_heading_error"]),
+                "rms_cross_track": m["rms_cross_track"],
+                "rms_cross_track_last": m["rms_cross_track_last"],
+                "max_cross_track_last": m["max_cross_track_last"],
+                "max_hitch_angle_deg": math.degrees(m["max_hitch_angle"]),
+                "sim_s": sim, "wall_s": wall, "sim_per_wall": sim / wall,
+                "baseline_sim_per_wall": sim / base,
+            }
+            print(f"  {c:13s} {'PASS' if ok else 'FAIL'} {m['status']:9s} contact "
+                  f"{m['contact']!s:5s} final {m['final_position_error']:.3f} m "
+                  f"{math.degrees(m['final_heading_error']):.2f} deg, RMS tractor "
+                  f"{m['rms_cross_track']:.3f} last trailer {m['rms_cross_track_last']:.3f} m,"
+                  f" {sim / wall:.1f}x real time (model loop alone {sim / base:.0f}x)")
+        cells[name] = row
+    return cells
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--no-matrix", action="store_true", help="only the speed figures")
+    ap.add_argument("--no-articulated", action="store_true",
+                    help="leave out the trailer maps (cars with trailers)")
+    ap.add_argument("--only-articulated", action="store_true",
+                    help="only the trailer maps")
     args = ap.parse_args()
+    articulated = {} if args.no_articulated else articulated_matrix()
+    if args.only_articulated:
+        print(json.dumps({"benchmark": "tracking", "articulated": articulated}))
+        return
     table = {} if args.no_matrix else matrix()
     path = course()
     car = vehicle("car")
@@ -228,6 +312,7 @@ def main() -> None:
         "control_hz": 1.0 / cfg.dt, "controllers": figures,
         "baseline_sim_per_wall": sim_time / base, "mpc_realtime_factor": mpc,
         "mpc_at_least_10x": mpc >= 10.0, "matrix": table, "matrix_summary": summary,
+        "articulated": articulated,
     }))
 
 

@@ -76,6 +76,7 @@ class ArticulatedLQR:
     reverse_gain: float = 4.0
     r: float = 1.0
     min_speed: float = 0.3
+    lead_time: float = 0.25
     name: str = "lqr"
     _cache: dict[tuple[float, ...], FloatArray] = field(default_factory=dict, repr=False)
 
@@ -148,7 +149,8 @@ class ArticulatedLQR:
         return np.asarray(np.linalg.eigvals(Ad - Bd @ self.gain(obs)))
 
     def steer(self, obs: ArticulatedObservation) -> float:
-        """``ff - K z``.
+        """``ff - K z``, the feed-forward previewed ``lead_time`` seconds ahead (the steering
+        is rate-limited: it must start turning before a curvature step to be centred on it).
 
         Examples
         --------
@@ -159,7 +161,8 @@ class ArticulatedLQR:
         True
         """
         K = self.gain(obs)
-        return obs.feedforward() - float(K[0] @ obs.errors())
+        ahead = obs.projection.s + abs(obs.speed) * self.lead_time
+        return obs.feedforward(ahead) - float(K[0] @ obs.errors())
 
 
 @dataclass

@@ -59,7 +59,7 @@ class ArticulatedPurePursuit:
     lookahead: float = 2.0
     per_trailer: float = 0.0
     gain: float = 0.5
-    q_hitch: float = 10.0
+    q_hitch: float = 5.0
     r: float = 0.5
     forward: PurePursuit = field(default_factory=PurePursuit)
     name: str = "pure-pursuit"
