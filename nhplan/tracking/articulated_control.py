@@ -30,7 +30,11 @@ import scipy.sparse
 from numpy.typing import NDArray
 
 from nhplan.errors import InputError
-from nhplan.tracking.articulated_model import discretize_zoh, error_model
+from nhplan.tracking.articulated_model import (
+    ArticulatedSegment,  # noqa: F401 (the examples use it)
+    discretize_zoh,
+    error_model,
+)
 from nhplan.tracking.articulated_observation import (
     ArticulatedController,
     ArticulatedObservation,

@@ -167,10 +167,27 @@ class ArticulatedController(Protocol):
     name: str
 
     def reset(self) -> None:
-        """Forget any state at the start of a segment."""
+        """Forget any state at the start of a segment.
+
+        Examples
+        --------
+        >>> from nhplan.tracking.articulated_control import make_articulated_controller
+        >>> make_articulated_controller("mpc").reset()
+        """
 
     def steer(self, obs: ArticulatedObservation) -> float:
-        """The steering angle (rad, vehicle frame) wanted for ``obs``."""
+        """The steering angle (rad, vehicle frame) wanted for ``obs``.
+
+        Examples
+        --------
+        >>> from nhplan.vehicles import vehicle
+        >>> from nhplan.tracking.articulated_control import make_articulated_controller
+        >>> v = vehicle("car-trailer")
+        >>> seg = ArticulatedSegment(v, v.in_line([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
+        >>> make_articulated_controller("lqr").steer(
+        ...     ArticulatedObservation.at(seg, v.in_line([1, 0, 0])[0]))
+        0.0
+        """
         ...
 
 

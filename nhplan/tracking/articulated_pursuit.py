@@ -12,6 +12,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from nhplan.tracking.articulated_model import (
+    ArticulatedSegment,  # noqa: F401 (the examples use it)
     discretize_zoh,
     error_model,
     steady_hitch_angles,

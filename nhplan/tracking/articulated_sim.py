@@ -87,6 +87,15 @@ class ArticulatedTrackingResult:
         ``final_heading_error`` (tractor), ``final_trailer_heading_error`` (the largest),
         ``final_last_position_error``, ``time``, ``profile_time``, ``contact``,
         ``contact_states``.
+
+    Examples
+    --------
+    >>> from nhplan.vehicles import vehicle
+    >>> v = vehicle("truck-trailer")
+    >>> path = Trajectory.of(v.in_line([[x, 0, 0] for x in np.linspace(0, 6, 121)]))
+    >>> r = simulate_articulated(path, v, "pure-pursuit")
+    >>> r.states.shape[1], r.hitch_angles.shape[1], r.metrics["jackknife"]
+    (4, 1, False)
     """
 
     controller: str
