@@ -526,6 +526,22 @@ def steer_toward(tree: Tree, nodes: NDArray[np.int64], targets: FloatArray, reac
     the extensions are integrated and checked in one batched call; each extension keeps its
     leading phases that are free, every phase end a node (subject to the witness test).
     Returns the nodes added.
+
+    Examples
+    --------
+    >>> import nhplan
+    >>> from nhplan.planning.kinodynamic.setup import build_setup
+    >>> from nhplan.planning.problem import PlannerConfig, Problem
+    >>> world = nhplan.World(nhplan.Bounds(0, 0, 20, 10))
+    >>> p = Problem.create(world, "car", start=(2, 5, 0), goal=(8, 5, 0),
+    ...                    goal_tolerance=(0.5, 0.2))
+    >>> ks = build_setup(p, nhplan.Planner(world, "car"), PlannerConfig(), default_samples=4)
+    >>> tree = Tree(ks, p.vehicle.min_turning_radius)
+    >>> stats = {"rejected": 0, "pruned": 0, "propagations": 0, "propagation_time": 0.0,
+    ...          "propagation_cpu_time": 0.0}
+    >>> added = steer_toward(tree, np.array([0]), np.array([[5.0, 5.0, 0.0]]), 2.0, 0.4, stats)
+    >>> len(added) >= 1, bool(tree.X[added[-1], 0] > 2.0)
+    (True, True)
     """
     from nhplan import metrics
 
