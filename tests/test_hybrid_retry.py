@@ -166,3 +166,23 @@ def test_the_default_planner_solves_the_winding_corridor_cases(name: str) -> Non
     r = nhplan.plan(world, time_limit=300.0, seed=1)
     assert r.status.value == "exact", r.stats.get("searches")
     assert _verified(r)
+
+
+@pytest.mark.slow
+def test_an_impossible_problem_ends_no_solution_when_every_retry_exhausted_its_lattice() -> None:
+    # a room barely longer than the car, its door 1.0 m wide (the car is 1.94 m wide): the
+    # plain 2D field passes the door, every lattice down to the finest retry empties its open
+    # list; that is no_solution (a proof at that resolution), not a timeout
+    obstacles = (shapely.box(0, 0, 14, 0.5), shapely.box(0, 3.5, 14, 4.0),
+                 shapely.box(0, 0, 0.5, 4.0), shapely.box(6.0, 0, 6.5, 1.5),
+                 shapely.box(6.0, 2.5, 6.5, 4.0))
+    world = nhplan.World(nhplan.Bounds(0, 0, 14, 4), obstacles)
+    r = nhplan.plan(world, "tpcap", start=(2.2, 2.0, 0), goal=(8.5, 2.0, 0),
+                    planner="hybrid-astar", seed=1, time_limit=300.0,
+                    planner_options={"portfolio": DEFAULT_PORTFOLIO[:1]})
+    assert r.status.value == "no_solution", r.stats["searches"]
+    assert r.stats["retries"] == len(RETRIES)
+    assert [s["ended"] for s in r.stats["searches"][-len(RETRIES):]] == ["exhausted"] * 2
+    assert r.stats["stopped_by"] == "planner"
+    assert "proof only at that resolution" in r.stats["error"]
+    assert "0.05 m" in r.stats["error"]

@@ -445,16 +445,37 @@ class HybridAStar:
             traj.states[-1] = q_goal
         else:
             traj = Trajectory.empty()
+            n_retries = int(stats.get("retries") or 0)
+            retried = endings[len(endings) - n_retries:] if n_retries else []
             if "time" in endings or not complete:
                 status, stats["stopped_by"] = "timeout", "time"
+            elif n_retries == len(retries) and retried and set(retried) == {"exhausted"}:
+                # every retry lattice, down to the finest, emptied its open list (searches
+                # before them may have stopped at their budget): say what was proven
+                status, stats["stopped_by"] = "no_solution", "planner"
+                stats["error"] = _no_path_message(retried, retries)
             elif "budget" in endings:
                 status, stats["stopped_by"] = "no_solution", "budget"
+                stats["error"] = ("no path found: every search reached its expansion budget "
+                                  "(not a proof that none exists)")
             else:
                 status, stats["stopped_by"] = "no_solution", "planner"
+                stats["error"] = _no_path_message(endings, retries if n_retries
+                                                  else portfolio)
         tree = None
         if config.record_tree and tree_edges:
             tree = np.asarray(tree_edges, dtype=float).reshape(-1, 2, 2)
         return Outcome(status, traj, t_end - t0, stats, tree)
+
+
+def _no_path_message(endings: list[str], searched: tuple[HybridAStarConfig, ...]) -> str:
+    """Why a run without a path ended ``no_solution``: what was proven, and at which lattice."""
+    if "unreachable" in endings:
+        return "no path: the goal is unreachable in the obstacle-aware 2D distance field"
+    finest = min(searched, key=lambda c: c.xy_resolution)
+    return (f"no path: every search emptied its open list, down to the finest lattice "
+            f"({finest.xy_resolution:g} m, {360.0 / finest.yaw_bins:g} degree cells); a proof "
+            "only at that resolution")
 
 
 #: The backend object the registry names.
