@@ -160,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
 
     runs: list[dict[str, Any]] = []
     for name in args.planners.split(","):
-        kw: dict[str, Any] = {"workers": args.workers} if name == "portfolio" else {}
+        kw: dict[str, Any] = {"workers": args.workers} if name in ("portfolio", "auto") else {}
         kept = nhplan.Planner(world, "car", planner=name)
         for qi, (s, g) in enumerate(queries):
             for mode in ("first", "fresh", "kept"):

@@ -232,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         for group, table, runs in (("tpcap", worlds, runs_t), ("maps", shipped, runs_m)):
             for case, (w, v) in table.items():
                 for seed in seeds:
-                    extra = {"workers": args.workers} if planner == "portfolio" else {}
+                    extra = {"workers": args.workers} if planner in ("portfolio", "auto") else {}
                     rec = run_one(w, v, planner, seed, args.time, **extra)
                     rec["case"] = case
                     runs.append(rec)

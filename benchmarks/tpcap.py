@@ -70,7 +70,7 @@ def run_case(path: Path, seeds: int, time_limit: float, best: dict[str, Any],
              planner: str = PLANNER, workers: int | None = None) -> dict[str, Any]:
     world = load_world(path)
     runs = []
-    extra = {"workers": workers} if planner == "portfolio" else {}
+    extra = {"workers": workers} if planner in ("portfolio", "auto") else {}
     for seed in range(1, seeds + 1):
         r = nhplan.plan(world, planner=planner, time_limit=time_limit, seed=seed, **extra)
         rec: dict[str, Any] = {
