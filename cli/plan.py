@@ -90,8 +90,9 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
     add_pose_options(p)
     p.add_argument("--vehicle", metavar="NAME|FILE", help=VEHICLE_HELP)
     p.add_argument("--planner", default=None, metavar="NAME",
-                   help="default: auto (Hybrid A* for reeds_shepp, RRT* for dubins, AORRTC for "
-                        "se2); `nhplan planners` lists all; case and -/_ variants accepted")
+                   help="default: auto (for reeds_shepp Hybrid A* with BIT* in a second process, "
+                        "see --workers; RRT* for dubins, AORRTC for se2); `nhplan planners` "
+                        "lists all; case and -/_ variants accepted")
     p.add_argument("--metric", default=None, metavar="NAME",
                    help="reeds_shepp (forward and reverse; the default), dubins (forward only) "
                         "or se2 (ignores the car's constraints: a baseline, not drivable)")
@@ -139,8 +140,8 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
                    help="goal region (kinodynamic default 0.5,0.2); a third value is every "
                    "trailer's heading tolerance (default 0.1)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="planners --planner portfolio runs at once, one process each "
-                   "(default: the cores, at most 4)")
+                   help="planners auto (for reeds_shepp) and portfolio run at once, one process "
+                   "each (default: the cores, at most 4; 1: Hybrid A* alone)")
     p.set_defaults(run=run_plan)
 
     q = sub.add_parser("planners", help="list the planners and metrics, one line each",

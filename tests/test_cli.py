@@ -297,7 +297,7 @@ def test_planners_lists_the_registry() -> None:
     assert "what auto (the default --planner) picks, per metric:" in lines
     for metric, planner in AUTO_PLANNERS.items():  # stated plainly, one line per metric
         assert any(ln.split() == ["--metric", metric, "->", planner] for ln in lines), metric
-    assert AUTO_PLANNERS == {"reeds_shepp": "hybrid-astar", "dubins": "rrtstar", "se2": "aorrtc"}
+    assert AUTO_PLANNERS == {"reeds_shepp": "portfolio", "dubins": "rrtstar", "se2": "aorrtc"}
     assert sum("deterministic" in ln for ln in lines) == len(SPECS)
 
 

@@ -232,10 +232,12 @@ def test_same_seed_same_states_through_plan_planner_and_cli(name: str, tmp_path:
 
 
 def test_auto_says_which_planner_ran() -> None:
-    r = nhplan.plan(nhplan.load_world(MAPS / "parallel_parking.yaml"), seed=1, time_limit=5.0)
-    assert r.planner == "hybrid-astar" and r.requested == "auto"
+    world = nhplan.load_world(MAPS / "parallel_parking.yaml")
+    r = nhplan.plan(world, seed=1, time_limit=5.0)
+    ran = Planner(world).resolved()[0].name  # the portfolio, or Hybrid A* on one core
+    assert r.planner == ran and r.requested == "auto"
     d = r.to_dict()
-    assert d["planner"] == "hybrid-astar" and d["requested_planner"] == "auto"
+    assert d["planner"] == ran and d["requested_planner"] == "auto"
     assert d["nhplan_version"] == nhplan.__version__
     assert d["stats"]["first_solution_time"] > 0 and d["stats"]["stopped_by"]
     assert d["goal_tolerance"] == {"pose": list(r.goal.as_array()), "position": 0.0,

@@ -140,5 +140,6 @@ def test_default_planner_on_a_parking_map() -> None:
     world = nhplan.load_world(REPO / "maps" / "parallel_parking.yaml")
     r = nhplan.plan(world, time_limit=5.0, seed=5, simplify=True)
     verified(r)
-    assert r.planner == "hybrid-astar" and r.metric == "reeds_shepp"  # what "auto" picks
+    # what "auto" picks: the portfolio (Hybrid A* alone on one core)
+    assert r.planner in ("portfolio", "hybrid-astar") and r.metric == "reeds_shepp"
     assert r.cusps >= 1  # parking into the gap needs reversing

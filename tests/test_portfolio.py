@@ -137,3 +137,59 @@ def test_cli_workers_option(tmp_path: Path) -> None:
         timeout=120,
     )
     assert bad.returncode == 2 and "--workers" in bad.stderr
+
+
+def test_auto_is_the_portfolio_with_hybrid_astar_in_this_process() -> None:
+    world = nhplan.load_world(MAPS / "parallel_parking.yaml")
+    before = set(_live_children())
+    r = nhplan.plan(world, "car", seed=3, workers=2, time_limit=30.0, simplify=False)
+    assert r.planner == "portfolio" and r.requested == "auto" and r.feasible
+    s = r.stats
+    assert [m["planner"] for m in s["members"]] == ["hybrid-astar", "bitstar"]
+    assert s["first_member"] in ("hybrid-astar", "bitstar")
+    assert s["returned_member"] in ("hybrid-astar", "bitstar")
+    assert r.length == pytest.approx(min(m["length"] for m in s["members"]
+                                         if m["status"] == "exact"), abs=1e-6)
+    d = json.loads(json.dumps(r.to_dict()))
+    assert d["requested_planner"] == "auto" and d["stats"]["first_member"] == s["first_member"]
+    assert not new_children(before)
+    # the same seed and worker count give the same states
+    again = nhplan.plan(world, "car", seed=3, workers=2, time_limit=30.0, simplify=False)
+    assert s["stopped_by"] != "time", s["members"]
+    assert np.array_equal(r.states, again.states)
+
+
+def test_auto_on_one_worker_or_for_a_trailer_is_hybrid_astar_alone() -> None:
+    world = nhplan.load_world(MAPS / "parallel_parking.yaml")
+    one = nhplan.plan(world, "car", seed=1, workers=1, simplify=False, time_limit=10.0)
+    alone = nhplan.plan(world, "car", planner="hybrid-astar", seed=1, simplify=False,
+                        time_limit=10.0)
+    assert one.planner == "hybrid-astar" and one.requested == "auto"
+    assert np.array_equal(one.states, alone.states)
+    spec, config = Planner(world, "car-trailer").resolved(workers=2)
+    assert spec.name == "hybrid-astar" and config.workers is None
+    assert Planner(world, "car").resolved(workers=2)[0].name == "portfolio"
+
+
+def test_auto_hybrid_member_runs_in_this_process_and_the_time_reserve_is_reported() -> None:
+    world = nhplan.load_world(MAPS / "open_field.yaml")
+    planner = Planner(world, workers=2, time_limit=5.0)
+    r = planner.plan(seed=2, simplify=False)
+    assert r.solved
+    assert r.stats["time_reserve"] > 0.0
+    # the inline member began in this process (no fork between the call and its start), the
+    # forked BIT* member after its fork: both report a first-solution time from the start
+    assert [m["planner"] for m in r.stats["members"]] == ["hybrid-astar", "bitstar"]
+
+
+def test_cli_auto_takes_workers(tmp_path: Path) -> None:
+    out = tmp_path / "r.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "nhplan_cli", "plan", str(MAPS / "open_field.yaml"), "--seed",
+         "1", "--workers", "2", "--time", "20", "--no-simplify", "--out", str(out)],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    d = json.loads(out.read_text())
+    assert d["planner"] == "portfolio" and d["requested_planner"] == "auto"
+    assert d["stats"]["workers"] == 2 and d["stats"]["returned_member"] is not None

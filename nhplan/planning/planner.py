@@ -52,6 +52,17 @@ T = TypeVar("T")
 
 #: Smallest check step (m) the start/goal clearance logic shrinks to.
 _MIN_RESOLUTION = 1e-3
+#: Seconds of ``time_limit`` always kept for what follows the backend (moving the path back,
+#: building the result, a child's exit), plus :data:`AFTER_FACTOR` times the longest recent
+#: post-backend time of this planner (verification; :data:`FIRST_AFTER` before the first).
+RESERVE = 0.03
+AFTER_FACTOR = 1.5
+FIRST_AFTER = 0.05
+#: Per call, the kept post-backend time shrinks by this factor (a long path's verification
+#: does not reserve for ever).
+DECAY = 0.8
+#: Least share of ``time_limit`` the backend gets after the set-up of the call.
+MIN_SHARE = 0.25
 #: Collision checkers a planner keeps (one per footprint margin; least recently used go).
 MAX_CHECKERS = 6
 #: Query-independent set-up values a planner keeps (:meth:`Planner.memo`; least recently
@@ -119,6 +130,7 @@ class Planner:
         self._checkers: OrderedDict[float, CollisionChecker] = OrderedDict()
         self._memo: OrderedDict[Hashable, object] = OrderedDict()
         self._owner: int | None = None
+        self._after = FIRST_AFTER
 
     # --- CheckerSource ---------------------------------------------------------------------
     def checker(self, margin: float) -> CollisionChecker:
@@ -184,9 +196,12 @@ class Planner:
         ('rrtstar', 'dubins')
         """
         config = self.config.with_changes(**changes) if changes else self.config
-        spec, metric = resolve(config.planner, config.metric)
-        check_config(spec, config)
         kind = vehicle_kind(self.vehicle)
+        spec, metric = resolve(config.planner, config.metric, vehicle_kind=kind,
+                               workers=config.workers)
+        if spec.family != "portfolio" and config.workers == 1 and _is_auto(config.planner):
+            config = replace(config, workers=None)  # auto on one worker: its first member alone
+        check_config(spec, config)
         if kind not in spec.vehicles:
             raise InputError(
                 f"{spec.name} does not plan for {kind} vehicles (it takes "
@@ -223,7 +238,7 @@ class Planner:
         --------
         >>> import nhplan
         >>> planner = nhplan.Planner(nhplan.load_world("maps/bay_parking.yaml"), time_limit=5)
-        >>> r = planner.plan(seed=1)
+        >>> r = planner.plan(seed=1, workers=1)
         >>> r.status.value, r.planner, r.feasible
         ('exact', 'hybrid-astar', True)
         >>> planner.plan(start=(1000.0, 0.0, 0.0)).status.value
@@ -240,12 +255,19 @@ class Planner:
         if spec.kind == "kinodynamic":  # integrated controls reach a region, not a pose
             problem = kinodynamic_goal(problem, goal_tolerance)
         local = self._to_local(problem)
-        deadline = t_call + config.time_limit
         backend: Backend = spec.load()
+        t_resolved = time.perf_counter()
         if config.metric != "se2":
             _warm_up(config.metric or "reeds_shepp")
-            deadline = time.perf_counter() + config.time_limit  # compiling is not planning
         t_ready = time.perf_counter()
+        # time_limit bounds the whole call after the one-time kernel load of the process
+        # (set-up, start/goal checks, planning, polish, verification): the backend stops early
+        # enough for what follows it (verification, twice for a portfolio's candidates), but
+        # gets at least MIN_SHARE of the limit
+        reserve = RESERVE + AFTER_FACTOR * self._after
+        warm = t_ready - t_call - (t_resolved - t_call)
+        deadline = max(t_call + warm + config.time_limit - reserve,
+                       t_ready + MIN_SHARE * config.time_limit)
         config, invalid = self._clear_ends(backend, local, config)
         if invalid is None and (spec.isolated or spec.family == "portfolio"):
             # samplers roam the map: one FCL model, shared
@@ -259,6 +281,8 @@ class Planner:
 
             outcome = run_isolated(work, deadline) if spec.isolated else work()
         outcome.stats["ends_check_time"] = ends_time
+        outcome.stats["time_reserve"] = reserve
+        outcome.stats["warmup_time"] = warm
         if config.steer_reserve:
             outcome.stats["steer_reserve"] = config.steer_reserve
             outcome.stats["planned_max_steer"] = float(getattr(planned, "max_steer", 0.0))
@@ -374,6 +398,10 @@ class Planner:
             )
         now = time.perf_counter()
         stats["verify_time"] = now - t_verify
+        # what followed the backend (a portfolio verifies its candidates too): the next
+        # call's reserve, so the wall time stays within the limit
+        after = now - t_verify + float(stats.get("pick_time") or 0.0)
+        self._after = max(after, DECAY * self._after)
         stats["wall_time"] = now - t_call
         return Result(
             status=status,
@@ -392,6 +420,10 @@ class Planner:
             tree=tree,
             requested=requested,
         )
+
+
+def _is_auto(name: str) -> bool:
+    return isinstance(name, str) and name.strip().lower() == "auto"
 
 
 def _module_of(backend: Backend) -> Any:

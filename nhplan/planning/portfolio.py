@@ -245,7 +245,8 @@ class Portfolio:
             outcomes = [works[0]()]  # no forking here: the first member alone
             members = members[:1]
         else:
-            outcomes = _run_all(works, deadline, early=stop == "first" and not seeded)
+            outcomes = _run_all(works, deadline, early=stop == "first" and not seeded,
+                                inline_first=not members[0].isolated)
         return _pick(members, outcomes, problem, config, t0)
 
 
@@ -288,18 +289,49 @@ def _failed(message: str, status: str = "error") -> Outcome:
     return Outcome(status, Trajectory.empty(), 0.0, {"error": message})
 
 
-def _run_all(works: list[Callable[[], Outcome]], deadline: float,
-             early: bool) -> list[Outcome | None]:
-    """Fork one child per work; collect every outcome (or, with ``early``, stop all at the
-    first exact one; the others stay ``None``)."""
+def _run_all(works: list[Callable[[], Outcome]], deadline: float, early: bool,
+             inline_first: bool = False) -> list[Outcome | None]:
+    """Fork one child per work (with ``inline_first``, every work but the first, which then
+    runs in this process while the children run); collect every outcome (or, with ``early``,
+    stop all at the first exact one; the others stay ``None``)."""
     outcomes: list[Outcome | None] = [None] * len(works)
     running: dict[int, tuple[int, int]] = {}  # fd -> (index, pid)
     chunks: dict[int, list[bytes]] = {}
+
+    def collect(wait: float) -> bool:
+        """Read what the children sent within ``wait`` s; whether the run is decided."""
+        ready, _, _ = select.select(list(running), [], [], wait)
+        done = False
+        for fd in ready:
+            chunk = os.read(fd, 1 << 20)
+            if chunk:
+                chunks[fd].append(chunk)
+                continue
+            i, pid = running.pop(fd)
+            os.close(fd)
+            _, status = os.waitpid(pid, 0)
+            out = decode(chunks.pop(fd), status, raise_errors=False)
+            outcomes[i] = out
+            if (early and out.status == "exact") or _unreachable(out):
+                done = True
+        return done
+
     try:
         for i, work in enumerate(works):
+            if i == 0 and inline_first:
+                continue
             pid, fd = _spawn(work)
             running[fd] = (i, pid)
             chunks[fd] = []
+        if inline_first:
+            first = works[0]()
+            outcomes[0] = first
+            if (early and first.status == "exact") or _unreachable(first):
+                # what already arrived counts (an earlier first solution wins by its time)
+                while running and not collect(0.0):
+                    if not select.select(list(running), [], [], 0.0)[0]:
+                        break
+                return outcomes
         while running:
             wait = deadline + GRACE - time.perf_counter()
             if wait <= 0:
@@ -312,21 +344,7 @@ def _run_all(works: list[Callable[[], Outcome]], deadline: float,
                     outcomes[i] = out
                 running.clear()
                 break
-            ready, _, _ = select.select(list(running), [], [], wait)
-            done = False
-            for fd in ready:
-                chunk = os.read(fd, 1 << 20)
-                if chunk:
-                    chunks[fd].append(chunk)
-                    continue
-                i, pid = running.pop(fd)
-                os.close(fd)
-                _, status = os.waitpid(pid, 0)
-                out = decode(chunks.pop(fd), status, raise_errors=False)
-                outcomes[i] = out
-                if (early and out.status == "exact") or _unreachable(out):
-                    done = True
-            if done:
+            if collect(wait):
                 break
     finally:  # early stop, Ctrl-C or an error: no child outlives the call
         for fd, (_, pid) in running.items():
@@ -383,8 +401,9 @@ def _pick(members: list[_Member], outcomes: list[Outcome | None], problem: Probl
          and len(o.trajectory)),
         key=lambda i: (outcomes[i].trajectory.length, i),  # type: ignore[union-attr]
     )
-    chosen = None
-    for i in exact:
+    t_pick = time.perf_counter()
+    chosen = exact[0] if len(exact) == 1 else None  # alone: the Planner's verification judges
+    for i in exact if chosen is None else ():
         if _verified(outcomes[i].trajectory, problem, config):  # type: ignore[union-attr]
             chosen = i
             break
@@ -405,6 +424,7 @@ def _pick(members: list[_Member], outcomes: list[Outcome | None], problem: Probl
     ended = [o.stats.get("stopped_by") for o in outcomes if o is not None]
     stopped = "time" if "time" in ended else "budget" if "budget" in ended else "planner"
     stats.update(
+        pick_time=t_end - t_pick,
         members=summary,
         workers=len(members),
         first_member=first_member,

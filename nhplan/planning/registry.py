@@ -46,15 +46,16 @@ METRICS: dict[str, str] = {
 DEFAULT_PLANNER = "auto"
 DEFAULT_METRIC = "reeds_shepp"
 
-#: What ``"auto"`` plans with, per metric (measured by ``benchmarks/planning.py``: on TPCAP
-#: Cases 1-12 hybrid-astar solved 36/36 runs, aorrtc 33/36, rrtconnect 33/36, bitstar 30/36,
-#: rrtstar 28/36; AORRTC cannot use the asymmetric Dubins metric and RRT-Connect often fails
-#: to connect its two Dubins trees).  The ``portfolio`` planner (several at once) is not the
-#: default yet: on 2 cores it solved no more than Hybrid A* alone and found first paths later
-#: (0.23 vs 0.13 s median on TPCAP, 3 s, 3 seeds), and its default seeded runs are stopped by
-#: the clock, so they do not repeat.
+#: What ``"auto"`` plans with, per metric.  For ``reeds_shepp`` the portfolio: Hybrid A* in the
+#: calling process and BIT* (then AORRTC, RRT*) in forked children, one per further worker
+#: (default: the cores, at most 4); with one worker, or for a vehicle the portfolio does not
+#: plan for (trailers), Hybrid A* alone (:func:`resolve`).  Hybrid A* alone solves every TPCAP
+#: case; BIT* over RS solves the winding corridors (``data/scenarios/corridors``) that Hybrid A*
+#: needs 80-150 s for.  For ``dubins`` RRT* (AORRTC cannot use the asymmetric metric, and
+#: RRT-Connect often fails to connect its two Dubins trees), for ``se2`` AORRTC (measured by
+#: ``benchmarks/planning.py``).
 AUTO_PLANNERS: dict[str, str] = {
-    "reeds_shepp": "hybrid-astar",
+    "reeds_shepp": "portfolio",
     "dubins": "rrtstar",
     "se2": "aorrtc",
 }
@@ -272,7 +273,8 @@ SPECS.update({
 
 #: Planner name -> one-line description (``auto`` first).
 PLANNERS: dict[str, str] = {
-    "auto": "the default: " + ", ".join(f"{p} for {m}" for m, p in AUTO_PLANNERS.items()),
+    "auto": "the default: " + ", ".join(f"{p} for {m}" for m, p in AUTO_PLANNERS.items())
+    + " (Hybrid A* alone with one worker or for trailers)",
     **{name: spec.description for name, spec in SPECS.items()},
 }
 
@@ -300,14 +302,23 @@ def _lookup(name: str, known: dict[str, str], field: str) -> str:
     raise InputError(f"unknown name '{name}'{hint} (known: {', '.join(known)})", field=field)
 
 
-def resolve(planner: str, metric: str | None) -> tuple[PlannerSpec, str]:
+def resolve(planner: str, metric: str | None, *, vehicle_kind: str | None = None,
+            workers: int | None = None) -> tuple[PlannerSpec, str]:
     """The planner spec and metric a request names (``auto`` resolved per metric).
+
+    ``auto`` names the portfolio for ``reeds_shepp``, except with one worker (``workers``, or
+    :func:`~nhplan.planning.portfolio.default_workers` when None) or for a ``vehicle_kind``
+    the portfolio does not plan for: then its first member (Hybrid A*) alone.
 
     Examples
     --------
-    >>> spec, metric = resolve("AUTO", None)
+    >>> spec, metric = resolve("AUTO", None, workers=2)
     >>> spec.name, metric
-    ('hybrid-astar', 'reeds_shepp')
+    ('portfolio', 'reeds_shepp')
+    >>> resolve("auto", None, workers=1)[0].name
+    'hybrid-astar'
+    >>> resolve("auto", None, vehicle_kind="articulated")[0].name
+    'hybrid-astar'
     >>> resolve("hybrid_astar", "reeds_shepp")[0].name
     'hybrid-astar'
     """
@@ -315,6 +326,12 @@ def resolve(planner: str, metric: str | None) -> tuple[PlannerSpec, str]:
     name = _lookup(planner, PLANNERS, "planner")
     if name == "auto":
         name = AUTO_PLANNERS[m or DEFAULT_METRIC]
+        if SPECS[name].family == "portfolio":
+            from nhplan.planning.portfolio import MEMBERS, default_workers
+
+            n = default_workers() if workers is None else int(workers)
+            if n <= 1 or (vehicle_kind is not None and vehicle_kind not in SPECS[name].vehicles):
+                name = MEMBERS[m or DEFAULT_METRIC][0]
     spec = SPECS[name]
     if m is None:
         m = DEFAULT_METRIC if DEFAULT_METRIC in spec.metrics else spec.metrics[0]
