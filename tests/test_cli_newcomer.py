@@ -135,7 +135,8 @@ def test_seed_0_degrees_csv_picture_and_verbose_table(open_map: Path, tmp_path: 
     assert set(data[:, 3]) <= {1.0, -1.0} and np.all(np.diff(data[:, 4]) >= 0)
     assert np.max(np.abs(data[:, 5])) <= 1 / nh.vehicle("car").min_turning_radius + 1e-3
     info = _info(png)
-    assert info["title"].startswith("open, vehicle car\nhybrid-astar / reeds_shepp: exact")
+    assert info["title"].startswith(tuple(f"open, vehicle car\n{p} / reeds_shepp: exact"
+                                          for p in ("portfolio", "hybrid-astar")))
     assert "forward" in info["legend"] and "footprint" in info["legend"]
 
 

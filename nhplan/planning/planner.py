@@ -199,8 +199,11 @@ class Planner:
         kind = vehicle_kind(self.vehicle)
         spec, metric = resolve(config.planner, config.metric, vehicle_kind=kind,
                                workers=config.workers)
-        if spec.family != "portfolio" and config.workers == 1 and _is_auto(config.planner):
-            config = replace(config, workers=None)  # auto on one worker: its first member alone
+        if spec.family != "portfolio" and config.workers is not None and _is_auto(
+                config.planner):
+            # auto resolved to one planner (one worker, a trailer, or a metric without a
+            # portfolio): that planner alone uses one of the cores it was given
+            config = replace(config, workers=None)
         check_config(spec, config)
         if kind not in spec.vehicles:
             raise InputError(

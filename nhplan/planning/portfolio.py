@@ -2,10 +2,14 @@
 
 For each metric, :data:`MEMBERS` lists the planners in order of preference (Hybrid A* first
 for Reeds-Shepp curves, then BIT*, AORRTC and RRT*); a run with ``workers`` N starts the first
-N of them at the same moment, each in its own child process forked from the caller (the
-children inherit the collision checkers the :class:`~nhplan.Planner` built, as in
+N of them at the same moment: a first member that needs no isolation (Hybrid A*) in the
+calling process, started right after the other members are forked (so no fork waits for its
+search and its first solution), every other member in its own child process forked from the
+caller (the children inherit the collision checkers the :class:`~nhplan.Planner` built, as in
 :mod:`nhplan.planning.isolation`, and OMPL members seed OMPL's RNG in their child).  With one
-worker the first member runs alone, as a single planner would.
+worker the first member runs alone, as a single planner would.  This is what ``auto`` plans
+with for Reeds-Shepp curves.  In ``"first"`` mode the member in this process cannot be
+interrupted: a child's earlier first path is returned once it ends.
 
 How it stops (``planner_options["stop"]``):
 
@@ -40,6 +44,7 @@ and ``workers``.
 from __future__ import annotations
 
 import contextlib
+import gc
 import math
 import multiprocessing as mp
 import os
@@ -316,6 +321,10 @@ def _run_all(works: list[Callable[[], Outcome]], deadline: float, early: bool,
                 done = True
         return done
 
+    # Objects that exist now stay out of the collector's passes while the children run: a
+    # pass writes to every tracked object, which after a fork copies their pages (in this
+    # process, during the inline member's search)
+    gc.freeze()
     try:
         for i, work in enumerate(works):
             if i == 0 and inline_first:
@@ -351,6 +360,7 @@ def _run_all(works: list[Callable[[], Outcome]], deadline: float, early: bool,
             _kill(pid)
             os.waitpid(pid, 0)
             os.close(fd)
+        gc.unfreeze()
     return outcomes
 
 
@@ -390,7 +400,7 @@ def _pick(members: list[_Member], outcomes: list[Outcome | None], problem: Probl
             at = None if fst is None or out.status != "exact" else begin - t0 + float(fst)
             entry.update(status=out.status, length=out.trajectory.length if len(out.trajectory)
                          else None, first_solution_time=at, planning_time=out.planning_time,
-                         stopped_by=out.stats.get("stopped_by"))
+                         stopped_by=out.stats.get("stopped_by"), started=begin - t0)
             if "error" in out.stats:
                 entry["error"] = out.stats["error"]
             if at is not None and at < first_at:
