@@ -96,8 +96,8 @@ def plan(
     motion_validation
         ``"batch"`` (default) or ``"per_state"`` (OMPL planners; the slow baseline).
     workers
-        Planners the ``portfolio`` planner runs at once, one process each (default: the cores
-        available, at most 4).
+        Planners ``auto`` (for ``reeds_shepp``) and ``portfolio`` run at once, one process each
+        (default: the cores available, at most 4; with 1, ``auto`` is Hybrid A* alone).
     goal_tolerance
         ``(position m, heading rad)`` around the goal pose (kinodynamic planners default to
         0.5 m / 0.2 rad).
@@ -119,9 +119,9 @@ def plan(
     --------
     >>> import nhplan
     >>> world = nhplan.load_world("maps/parallel_parking.yaml")
-    >>> r = nhplan.plan(world, seed=1, time_limit=5.0)
-    >>> r.status.value, r.planner, r.feasible
-    ('exact', 'hybrid-astar', True)
+    >>> r = nhplan.plan(world, seed=1, time_limit=5.0, workers=2)
+    >>> r.status.value, r.planner, r.stats["returned_member"] in ("hybrid-astar", "bitstar")
+    ('exact', 'portfolio', True)
     """
     from nhplan.planning.planner import Planner
 

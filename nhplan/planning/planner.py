@@ -57,7 +57,7 @@ _MIN_RESOLUTION = 1e-3
 #: post-backend time of this planner (verification; :data:`FIRST_AFTER` before the first).
 RESERVE = 0.03
 AFTER_FACTOR = 1.5
-FIRST_AFTER = 0.05
+FIRST_AFTER = 0.02
 #: Per call, the kept post-backend time shrinks by this factor (a long path's verification
 #: does not reserve for ever).
 DECAY = 0.8
@@ -272,8 +272,10 @@ class Planner:
         deadline = max(t_call + warm + config.time_limit - reserve,
                        t_ready + MIN_SHARE * config.time_limit)
         config, invalid = self._clear_ends(backend, local, config)
-        if invalid is None and (spec.isolated or spec.family == "portfolio"):
-            # samplers roam the map: one FCL model, shared
+        if invalid is None and spec.isolated:
+            # samplers roam the map: one FCL model, shared (not for a portfolio: its first
+            # member starts in this process at once and checks only the regions it visits; the
+            # forked samplers build region models in their own processes)
             self._whole_models(backend, local, config)
         ends_time = time.perf_counter() - t_ready
         if invalid is not None:

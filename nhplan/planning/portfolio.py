@@ -59,7 +59,7 @@ import numpy as np
 
 from nhplan.errors import InputError
 from nhplan.planning.backend import Backend, CheckerSource, Outcome
-from nhplan.planning.isolation import GRACE, _child, decode, run_isolated
+from nhplan.planning.isolation import _child, decode, run_isolated
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import VehicleModel
@@ -255,6 +255,10 @@ class Portfolio:
         return _pick(members, outcomes, problem, config, t0)
 
 
+#: Seconds a forked member may overrun the deadline before it is stopped (its outcome is then
+#: a timeout): time_limit bounds the whole call, and the other members have answered by then.
+MEMBER_GRACE = 0.25
+
 #: Niceness added to every member after the first: on a machine busier than its cores, the
 #: preferred member keeps its share of the CPU and the others use what is left.
 HELPER_NICENESS = 5
@@ -342,14 +346,14 @@ def _run_all(works: list[Callable[[], Outcome]], deadline: float, early: bool,
                         break
                 return outcomes
         while running:
-            wait = deadline + GRACE - time.perf_counter()
+            wait = deadline + MEMBER_GRACE - time.perf_counter()
             if wait <= 0:
                 for fd, (i, pid) in list(running.items()):
                     _kill(pid)
                     os.waitpid(pid, 0)
                     os.close(fd)
-                    out = _failed(f"the planning process overran its time limit by {GRACE:g} s "
-                                  "and was killed", "timeout")
+                    out = _failed(f"the member overran its time limit by {MEMBER_GRACE:g} s "
+                                  "and was stopped", "timeout")
                     outcomes[i] = out
                 running.clear()
                 break
