@@ -257,7 +257,7 @@ class Portfolio:
 
 #: Seconds a forked member may overrun the deadline before it is stopped (its outcome is then
 #: a timeout): time_limit bounds the whole call, and the other members have answered by then.
-MEMBER_GRACE = 0.25
+MEMBER_GRACE = 1.0
 
 #: Niceness added to every member after the first: on a machine busier than its cores, the
 #: preferred member keeps its share of the CPU and the others use what is left.
