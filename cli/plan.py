@@ -90,7 +90,7 @@ def add_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> Non
     add_pose_options(p)
     p.add_argument("--vehicle", metavar="NAME|FILE", help=VEHICLE_HELP)
     p.add_argument("--planner", default=None, metavar="NAME",
-                   help="default: auto (for reeds_shepp Hybrid A* with BIT* in a second process, "
+                   help="default: auto (for reeds_shepp Hybrid A* with AORRTC in a second process, "
                         "see --workers; RRT* for dubins, AORRTC for se2); `nhplan planners` "
                         "lists all; case and -/_ variants accepted")
     p.add_argument("--metric", default=None, metavar="NAME",

@@ -69,7 +69,7 @@ def test_help_has_examples_and_exit_codes(command: str) -> None:
 
 def test_plan_help_states_the_defaults() -> None:
     text = " ".join(nhplan("plan", "--help").stdout.split())
-    assert ("default: auto (for reeds_shepp Hybrid A* with BIT* in a second process, see "
+    assert ("default: auto (for reeds_shepp Hybrid A* with AORRTC in a second process, see "
             "--workers; RRT* for dubins, AORRTC for se2)") in text
     assert "reeds_shepp (forward and reverse; the default)" in text
     assert "default: 2" in text  # --time

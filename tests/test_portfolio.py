@@ -50,8 +50,8 @@ def test_the_portfolio_names_its_members() -> None:
     s = r.stats
     assert s["workers"] == 2
     assert [m["planner"] for m in s["members"]] == list(MEMBERS["reeds_shepp"][:2])
-    assert s["returned_member"] in ("hybrid-astar", "bitstar")
-    assert s["first_member"] in ("hybrid-astar", "bitstar")
+    assert s["returned_member"] in MEMBERS["reeds_shepp"][:2]
+    assert s["first_member"] in MEMBERS["reeds_shepp"][:2]
     lengths = [m["length"] for m in s["members"] if m["status"] == "exact"]
     assert r.length == pytest.approx(min(lengths), abs=1e-6)  # the shortest verified path
     assert s["first_solution_time"] == min(m["first_solution_time"] for m in s["members"]
@@ -145,9 +145,9 @@ def test_auto_is_the_portfolio_with_hybrid_astar_in_this_process() -> None:
     r = nhplan.plan(world, "car", seed=3, workers=2, time_limit=30.0, simplify=False)
     assert r.planner == "portfolio" and r.requested == "auto" and r.feasible
     s = r.stats
-    assert [m["planner"] for m in s["members"]] == ["hybrid-astar", "bitstar"]
-    assert s["first_member"] in ("hybrid-astar", "bitstar")
-    assert s["returned_member"] in ("hybrid-astar", "bitstar")
+    assert [m["planner"] for m in s["members"]] == ["hybrid-astar", "aorrtc"]
+    assert s["first_member"] in ("hybrid-astar", "aorrtc")
+    assert s["returned_member"] in ("hybrid-astar", "aorrtc")
     assert r.length == pytest.approx(min(m["length"] for m in s["members"]
                                          if m["status"] == "exact"), abs=1e-6)
     d = json.loads(json.dumps(r.to_dict()))
@@ -178,8 +178,10 @@ def test_auto_hybrid_member_runs_in_this_process_and_the_time_reserve_is_reporte
     assert r.solved
     assert r.stats["time_reserve"] > 0.0
     # the inline member began in this process (no fork between the call and its start), the
-    # forked BIT* member after its fork: both report a first-solution time from the start
-    assert [m["planner"] for m in r.stats["members"]] == ["hybrid-astar", "bitstar"]
+    # forked AORRTC member after its fork: both report when they started
+    members = r.stats["members"]
+    assert [m["planner"] for m in members] == ["hybrid-astar", "aorrtc"]
+    assert min(m["started"] for m in members) >= 0.0
 
 
 def test_cli_auto_takes_workers(tmp_path: Path) -> None:

@@ -120,7 +120,7 @@ def plan(
     >>> import nhplan
     >>> world = nhplan.load_world("maps/parallel_parking.yaml")
     >>> r = nhplan.plan(world, seed=1, time_limit=5.0, workers=2)
-    >>> r.status.value, r.planner, r.stats["returned_member"] in ("hybrid-astar", "bitstar")
+    >>> r.status.value, r.planner, r.stats["returned_member"] in ("hybrid-astar", "aorrtc")
     ('exact', 'portfolio', True)
     """
     from nhplan.planning.planner import Planner

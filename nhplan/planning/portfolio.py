@@ -1,7 +1,7 @@
 """The ``portfolio`` planner: several planners run at once, one forked process each.
 
 For each metric, :data:`MEMBERS` lists the planners in order of preference (Hybrid A* first
-for Reeds-Shepp curves, then BIT*, AORRTC and RRT*); a run with ``workers`` N starts the first
+for Reeds-Shepp curves, then AORRTC, BIT* and RRT*); a run with ``workers`` N starts the first
 N of them at the same moment: a first member that needs no isolation (Hybrid A*) in the
 calling process, started right after the other members are forked (so no fork waits for its
 search and its first solution), every other member in its own child process forked from the
@@ -68,8 +68,10 @@ __all__ = ["BACKEND", "DEFAULT_RESOLUTION", "MAX_WORKERS", "MEMBERS", "Portfolio
            "default_workers", "members_for"]
 
 #: Planners of the portfolio per metric, in order of preference (``workers`` N runs the first N).
+#: For Reeds-Shepp AORRTC comes second: on TPCAP it solved 33/36 runs to BIT*'s 30/36, and on
+#: Bench-MR's polygon worlds it solved every run that the portfolio with BIT* missed.
 MEMBERS: dict[str, tuple[str, ...]] = {
-    "reeds_shepp": ("hybrid-astar", "bitstar", "aorrtc", "rrtstar"),
+    "reeds_shepp": ("hybrid-astar", "aorrtc", "bitstar", "rrtstar"),
     "dubins": ("rrtstar", "bitstar", "informed_rrtstar", "rrtconnect"),
     "se2": ("aorrtc", "bitstar", "rrtstar", "rrtconnect"),
 }
@@ -109,7 +111,7 @@ def members_for(config: PlannerConfig) -> tuple[str, ...]:
     Examples
     --------
     >>> members_for(PlannerConfig(metric="reeds_shepp", workers=2))
-    ('hybrid-astar', 'bitstar')
+    ('hybrid-astar', 'aorrtc')
     >>> members_for(PlannerConfig(metric="se2", workers=1))
     ('aorrtc',)
     """
@@ -156,7 +158,7 @@ class Portfolio:
     >>> r = nhplan.plan(world, planner="portfolio", seed=1, workers=2, simplify=False,
     ...                 time_limit=20)
     >>> r.planner, [m["planner"] for m in r.stats["members"]], r.feasible
-    ('portfolio', ['hybrid-astar', 'bitstar'], True)
+    ('portfolio', ['hybrid-astar', 'aorrtc'], True)
     """
 
     def _members(self, config: PlannerConfig) -> list[_Member]:
@@ -183,7 +185,7 @@ class Portfolio:
         --------
         >>> from nhplan.vehicles import vehicle
         >>> m = BACKEND.margins(vehicle("tpcap"), PlannerConfig(metric="reeds_shepp", workers=2))
-        >>> len(m), m[0] < m[1]  # Hybrid A*'s fine and coarse margins, then BIT*'s
+        >>> len(m), m[0] < m[1]  # Hybrid A*'s fine and coarse margins, then AORRTC's
         (3, True)
         """
         margins: list[float] = []

@@ -47,11 +47,11 @@ DEFAULT_PLANNER = "auto"
 DEFAULT_METRIC = "reeds_shepp"
 
 #: What ``"auto"`` plans with, per metric.  For ``reeds_shepp`` the portfolio: Hybrid A* in the
-#: calling process and BIT* (then AORRTC, RRT*) in forked children, one per further worker
+#: calling process and AORRTC (then BIT*, RRT*) in forked children, one per further worker
 #: (default: the cores, at most 4); with one worker, or for a vehicle the portfolio does not
 #: plan for (trailers), Hybrid A* alone (:func:`resolve`).  Hybrid A* alone solves every TPCAP
-#: case; BIT* over RS solves the winding corridors (``data/scenarios/corridors``) that Hybrid A*
-#: needs 80-150 s for.  For ``dubins`` RRT* (AORRTC cannot use the asymmetric metric, and
+#: case; the sampling member covers problems Hybrid A* misses within the limit (Bench-MR's
+#: polygon worlds).  For ``dubins`` RRT* (AORRTC cannot use the asymmetric metric, and
 #: RRT-Connect often fails to connect its two Dubins trees), for ``se2`` AORRTC (measured by
 #: ``benchmarks/planning.py``).
 AUTO_PLANNERS: dict[str, str] = {
@@ -199,7 +199,7 @@ SPECS: dict[str, PlannerSpec] = {
         ),
         PlannerSpec(
             name="portfolio",
-            description="several planners at once, one process each (Hybrid A*, BIT*, AORRTC, "
+            description="several planners at once, one process each (Hybrid A*, AORRTC, BIT*, "
             "RRT* for reeds_shepp; `workers` of them); the first or the shortest path wins",
             family="portfolio", kind="geometric", metrics=("dubins", "reeds_shepp", "se2"),
             anytime=True, deterministic=True, symmetric_metric=False, vehicles=("car", "rigid"),
