@@ -1,11 +1,15 @@
 """The ``portfolio`` planner: several planners run at once, one forked process each.
 
 For each metric, :data:`MEMBERS` lists the planners in order of preference (Hybrid A* first
-for Reeds-Shepp curves, then BIT*, AORRTC and RRT*); a run with ``workers`` N starts the first
-N of them at the same moment, each in its own child process forked from the caller (the
-children inherit the collision checkers the :class:`~nhplan.Planner` built, as in
+for Reeds-Shepp curves, then AORRTC, BIT* and RRT*); a run with ``workers`` N starts the first
+N of them at the same moment: a first member that needs no isolation (Hybrid A*) in the
+calling process, started right after the other members are forked (so no fork waits for its
+search and its first solution), every other member in its own child process forked from the
+caller (the children inherit the collision checkers the :class:`~nhplan.Planner` built, as in
 :mod:`nhplan.planning.isolation`, and OMPL members seed OMPL's RNG in their child).  With one
-worker the first member runs alone, as a single planner would.
+worker the first member runs alone, as a single planner would.  This is what ``auto`` plans
+with for Reeds-Shepp curves.  In ``"first"`` mode the member in this process cannot be
+interrupted: a child's earlier first path is returned once it ends.
 
 How it stops (``planner_options["stop"]``):
 
@@ -40,6 +44,7 @@ and ``workers``.
 from __future__ import annotations
 
 import contextlib
+import gc
 import math
 import multiprocessing as mp
 import os
@@ -54,7 +59,7 @@ import numpy as np
 
 from nhplan.errors import InputError
 from nhplan.planning.backend import Backend, CheckerSource, Outcome
-from nhplan.planning.isolation import GRACE, _child, decode, run_isolated
+from nhplan.planning.isolation import _child, decode, run_isolated
 from nhplan.planning.problem import PlannerConfig, Problem
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import VehicleModel
@@ -63,8 +68,10 @@ __all__ = ["BACKEND", "DEFAULT_RESOLUTION", "MAX_WORKERS", "MEMBERS", "Portfolio
            "default_workers", "members_for"]
 
 #: Planners of the portfolio per metric, in order of preference (``workers`` N runs the first N).
+#: For Reeds-Shepp AORRTC comes second: on TPCAP it solved 33/36 runs to BIT*'s 30/36, and on
+#: Bench-MR's polygon worlds it solved every run that the portfolio with BIT* missed.
 MEMBERS: dict[str, tuple[str, ...]] = {
-    "reeds_shepp": ("hybrid-astar", "bitstar", "aorrtc", "rrtstar"),
+    "reeds_shepp": ("hybrid-astar", "aorrtc", "bitstar", "rrtstar"),
     "dubins": ("rrtstar", "bitstar", "informed_rrtstar", "rrtconnect"),
     "se2": ("aorrtc", "bitstar", "rrtstar", "rrtconnect"),
 }
@@ -104,7 +111,7 @@ def members_for(config: PlannerConfig) -> tuple[str, ...]:
     Examples
     --------
     >>> members_for(PlannerConfig(metric="reeds_shepp", workers=2))
-    ('hybrid-astar', 'bitstar')
+    ('hybrid-astar', 'aorrtc')
     >>> members_for(PlannerConfig(metric="se2", workers=1))
     ('aorrtc',)
     """
@@ -151,7 +158,7 @@ class Portfolio:
     >>> r = nhplan.plan(world, planner="portfolio", seed=1, workers=2, simplify=False,
     ...                 time_limit=20)
     >>> r.planner, [m["planner"] for m in r.stats["members"]], r.feasible
-    ('portfolio', ['hybrid-astar', 'bitstar'], True)
+    ('portfolio', ['hybrid-astar', 'aorrtc'], True)
     """
 
     def _members(self, config: PlannerConfig) -> list[_Member]:
@@ -178,7 +185,7 @@ class Portfolio:
         --------
         >>> from nhplan.vehicles import vehicle
         >>> m = BACKEND.margins(vehicle("tpcap"), PlannerConfig(metric="reeds_shepp", workers=2))
-        >>> len(m), m[0] < m[1]  # Hybrid A*'s fine and coarse margins, then BIT*'s
+        >>> len(m), m[0] < m[1]  # Hybrid A*'s fine and coarse margins, then AORRTC's
         (3, True)
         """
         margins: list[float] = []
@@ -245,9 +252,14 @@ class Portfolio:
             outcomes = [works[0]()]  # no forking here: the first member alone
             members = members[:1]
         else:
-            outcomes = _run_all(works, deadline, early=stop == "first" and not seeded)
+            outcomes = _run_all(works, deadline, early=stop == "first" and not seeded,
+                                inline_first=not members[0].isolated)
         return _pick(members, outcomes, problem, config, t0)
 
+
+#: Seconds a forked member may overrun the deadline before it is stopped (its outcome is then
+#: a timeout): time_limit bounds the whole call, and the other members have answered by then.
+MEMBER_GRACE = 1.0
 
 #: Niceness added to every member after the first: on a machine busier than its cores, the
 #: preferred member keeps its share of the CPU and the others use what is left.
@@ -288,51 +300,73 @@ def _failed(message: str, status: str = "error") -> Outcome:
     return Outcome(status, Trajectory.empty(), 0.0, {"error": message})
 
 
-def _run_all(works: list[Callable[[], Outcome]], deadline: float,
-             early: bool) -> list[Outcome | None]:
-    """Fork one child per work; collect every outcome (or, with ``early``, stop all at the
-    first exact one; the others stay ``None``)."""
+def _run_all(works: list[Callable[[], Outcome]], deadline: float, early: bool,
+             inline_first: bool = False) -> list[Outcome | None]:
+    """Fork one child per work (with ``inline_first``, every work but the first, which then
+    runs in this process while the children run); collect every outcome (or, with ``early``,
+    stop all at the first exact one; the others stay ``None``)."""
     outcomes: list[Outcome | None] = [None] * len(works)
     running: dict[int, tuple[int, int]] = {}  # fd -> (index, pid)
     chunks: dict[int, list[bytes]] = {}
+
+    def collect(wait: float) -> bool:
+        """Read what the children sent within ``wait`` s; whether the run is decided."""
+        ready, _, _ = select.select(list(running), [], [], wait)
+        done = False
+        for fd in ready:
+            chunk = os.read(fd, 1 << 20)
+            if chunk:
+                chunks[fd].append(chunk)
+                continue
+            i, pid = running.pop(fd)
+            os.close(fd)
+            _, status = os.waitpid(pid, 0)
+            out = decode(chunks.pop(fd), status, raise_errors=False)
+            outcomes[i] = out
+            if (early and out.status == "exact") or _unreachable(out):
+                done = True
+        return done
+
+    # Objects that exist now stay out of the collector's passes while the children run: a
+    # pass writes to every tracked object, which after a fork copies their pages (in this
+    # process, during the inline member's search)
+    gc.freeze()
     try:
         for i, work in enumerate(works):
+            if i == 0 and inline_first:
+                continue
             pid, fd = _spawn(work)
             running[fd] = (i, pid)
             chunks[fd] = []
+        if inline_first:
+            first = works[0]()
+            outcomes[0] = first
+            if (early and first.status == "exact") or _unreachable(first):
+                # what already arrived counts (an earlier first solution wins by its time)
+                while running and not collect(0.0):
+                    if not select.select(list(running), [], [], 0.0)[0]:
+                        break
+                return outcomes
         while running:
-            wait = deadline + GRACE - time.perf_counter()
+            wait = deadline + MEMBER_GRACE - time.perf_counter()
             if wait <= 0:
                 for fd, (i, pid) in list(running.items()):
                     _kill(pid)
                     os.waitpid(pid, 0)
                     os.close(fd)
-                    out = _failed(f"the planning process overran its time limit by {GRACE:g} s "
-                                  "and was killed", "timeout")
+                    out = _failed(f"the member overran its time limit by {MEMBER_GRACE:g} s "
+                                  "and was stopped", "timeout")
                     outcomes[i] = out
                 running.clear()
                 break
-            ready, _, _ = select.select(list(running), [], [], wait)
-            done = False
-            for fd in ready:
-                chunk = os.read(fd, 1 << 20)
-                if chunk:
-                    chunks[fd].append(chunk)
-                    continue
-                i, pid = running.pop(fd)
-                os.close(fd)
-                _, status = os.waitpid(pid, 0)
-                out = decode(chunks.pop(fd), status, raise_errors=False)
-                outcomes[i] = out
-                if (early and out.status == "exact") or _unreachable(out):
-                    done = True
-            if done:
+            if collect(wait):
                 break
     finally:  # early stop, Ctrl-C or an error: no child outlives the call
         for fd, (_, pid) in running.items():
             _kill(pid)
             os.waitpid(pid, 0)
             os.close(fd)
+        gc.unfreeze()
     return outcomes
 
 
@@ -372,7 +406,7 @@ def _pick(members: list[_Member], outcomes: list[Outcome | None], problem: Probl
             at = None if fst is None or out.status != "exact" else begin - t0 + float(fst)
             entry.update(status=out.status, length=out.trajectory.length if len(out.trajectory)
                          else None, first_solution_time=at, planning_time=out.planning_time,
-                         stopped_by=out.stats.get("stopped_by"))
+                         stopped_by=out.stats.get("stopped_by"), started=begin - t0)
             if "error" in out.stats:
                 entry["error"] = out.stats["error"]
             if at is not None and at < first_at:
@@ -383,8 +417,9 @@ def _pick(members: list[_Member], outcomes: list[Outcome | None], problem: Probl
          and len(o.trajectory)),
         key=lambda i: (outcomes[i].trajectory.length, i),  # type: ignore[union-attr]
     )
-    chosen = None
-    for i in exact:
+    t_pick = time.perf_counter()
+    chosen = exact[0] if len(exact) == 1 else None  # alone: the Planner's verification judges
+    for i in exact if chosen is None else ():
         if _verified(outcomes[i].trajectory, problem, config):  # type: ignore[union-attr]
             chosen = i
             break
@@ -405,6 +440,7 @@ def _pick(members: list[_Member], outcomes: list[Outcome | None], problem: Probl
     ended = [o.stats.get("stopped_by") for o in outcomes if o is not None]
     stopped = "time" if "time" in ended else "budget" if "budget" in ended else "planner"
     stats.update(
+        pick_time=t_end - t_pick,
         members=summary,
         workers=len(members),
         first_member=first_member,
