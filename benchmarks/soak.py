@@ -146,6 +146,7 @@ def run(plans: int, seed: int, warmup: int, sampler_field: bool = False) -> dict
     fds0, children0 = _fds(), _children()
     crashes: list[str] = []
     slow: list[str] = []
+    errors: list[str] = []  # results with status "error" (a planning child died or raised)
     statuses: dict[str, int] = {}
     exact = verified = within = beyond = se2_exact = 0
     rss_after_warmup = None
@@ -187,6 +188,9 @@ def run(plans: int, seed: int, warmup: int, sampler_field: bool = False) -> dict
             continue
         wall = time.perf_counter() - t0
         statuses[r.status.value] = statuses.get(r.status.value, 0) + 1
+        if r.status.value == "error":
+            errors.append(f"plan {i}: {wname}/{veh.name}/{planner}/{metric} limit {time_limit}: "
+                          f"{str(r.stats.get('error', ''))[:400]}")
         within += wall <= time_limit * 1.1 + 0.2
         beyond += wall > 2 * time_limit + 1.0
         worst_ratio = max(worst_ratio, wall / time_limit)
@@ -218,6 +222,7 @@ def run(plans: int, seed: int, warmup: int, sampler_field: bool = False) -> dict
         "crashes": len(crashes),
         "crash_examples": crashes[:5],
         "statuses": statuses,
+        "error_examples": errors[:5],
         "rss_after_warmup_mb": rss_after_warmup,
         "rss_end_mb": rss_end,
         "rss_growth_mb": None if rss_after_warmup is None else rss_end - rss_after_warmup,
