@@ -80,6 +80,25 @@ def test_a_planning_child_killed_mid_plan_is_an_error_status() -> None:
     assert after.solved and set(_children(os.getpid())) <= before
 
 
+def test_a_real_ompl_crash_is_an_error_status_and_the_next_plan_works() -> None:
+    # Found by benchmarks/soak.py (seed 1, plan 1050): OMPL 2.0.1's BIT* dies of SIGSEGV inside
+    # solve() on this problem, every time (an OMPL bug of the kind reported in ompl/ompl#1317).
+    # The isolation must turn it into a Result naming the signal, and the process must go on.
+    world = nhplan.load_world(REPO / "maps" / "narrow_corridor.yaml")
+    start = (32.900750291472114, 11.257369760460076, 0.016285622551791334)
+    goal = (31.40271127546637, 10.780118761116753, 2.825485325908542)
+    r = nhplan.plan(world, "car", start, goal, planner="bitstar", metric="reeds_shepp",
+                    time_limit=1.0, seed=958)
+    if r.status is Status.ERROR:  # the crash: reported, not raised
+        assert "SIGSEGV" in r.stats["error"], r.stats["error"]
+    else:  # an OMPL without the bug: then the path must be a real one
+        assert r.status in (Status.EXACT, Status.APPROXIMATE, Status.TIMEOUT)
+        assert not r.solved or r.feasible
+    after = nhplan.plan(world, "car", start, goal, planner="rrtconnect", metric="reeds_shepp",
+                        time_limit=5.0, seed=1)
+    assert after.status is Status.EXACT and after.feasible
+
+
 def test_ctrl_c_during_plan_exits_130_quickly_without_orphans() -> None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "nhplan_cli", "plan", str(MAZE), "--planner", "rrtstar",
