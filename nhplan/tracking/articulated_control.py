@@ -22,11 +22,9 @@ negated in reverse): reversing with trailers is a different system, not a mirror
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import scipy.linalg
-import scipy.sparse
 from numpy.typing import NDArray
 
 from nhplan.errors import InputError
@@ -41,6 +39,7 @@ from nhplan.tracking.articulated_observation import (
     state_weights,
 )
 from nhplan.tracking.articulated_pursuit import ArticulatedPurePursuit
+from nhplan.tracking.controllers.qp import SteeringQP, predicted_speeds
 from nhplan.vehicles import CarWithTrailers
 
 __all__ = [
@@ -197,12 +196,7 @@ class ArticulatedMPC:
     terminal: float = 5.0
     name: str = "mpc"
     last_status: str = field(default="", init=False)
-    _solver: Any = field(default=None, init=False, repr=False)
-    _key: tuple[float, float, float] | None = field(default=None, init=False, repr=False)
-    _rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), init=False,
-                                    repr=False)
-    _cols: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), init=False,
-                                    repr=False)
+    _qp: SteeringQP | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, int) and 2 <= self.horizon <= 200):
@@ -219,20 +213,6 @@ class ArticulatedMPC:
         >>> ArticulatedMPC().reset()
         """
 
-    def _setup(self, h: float, max_steer: float, rate: float) -> None:
-        import osqp
-
-        N = self.horizon
-        cols, rows = np.nonzero(np.tril(np.ones((N, N))))
-        self._rows, self._cols = rows, cols
-        P = scipy.sparse.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(N, N))
-        A = scipy.sparse.csc_matrix(np.vstack([np.eye(N), h * np.tril(np.ones((N, N)))]))
-        lo = np.concatenate([np.full(N, -rate), np.full(N, -max_steer)])
-        solver = osqp.OSQP()
-        solver.setup(P, np.zeros(N), A, lo, -lo, verbose=False, warm_starting=True,
-                     polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=4000)
-        self._solver, self._key = solver, (h, max_steer, rate)
-
     def steer(self, obs: ArticulatedObservation) -> float:
         """Solve the QP and return the steering angle after one control period.
 
@@ -245,26 +225,15 @@ class ArticulatedMPC:
         0.0
         """
         N, h = self.horizon, float(self.step)
-        key = (h, obs.max_steer, obs.max_steer_rate)
-        if self._solver is None or self._key != key:
-            self._setup(*key)
+        if self._qp is None or self._qp.horizon != N:
+            self._qp = SteeringQP(N)
         seg, g = obs.segment, obs.gear
         veh = obs.vehicle
         # the reference along the horizon at the arc lengths the profile speeds reach
-        s = obs.projection.s
-        speed = max(abs(obs.speed), 0.05)
-        refs, vs, ffs = [], [], []
-        for _ in range(N):
-            refs.append(seg.reference(s))
-            vs.append(g * max(speed, 0.3))
-            ffs.append(obs.feedforward(s))
-            rem = max(seg.length - s, 0.0)
-            target = max(seg.tractor.speed_at(s), min(0.4, 1.5 * rem), 0.05)
-            nxt = max(min(target, speed + 1.5 * h), speed - 1.5 * h, 0.05)
-            s += 0.5 * (speed + nxt) * h
-            speed = nxt
-        ffs.append(obs.feedforward(s))
-        refs.append(seg.reference(s))
+        arc, speeds = predicted_speeds(seg.tractor, obs.projection.s, obs.speed, h, N)
+        refs = [seg.reference(s) for s in arc]
+        vs = [g * max(v, 0.3) for v in speeds]
+        ffs = [obs.feedforward(s) for s in arc]
         nz = 2 + veh.n_trailers
         nx = nz + 1
         x0 = np.concatenate([obs.errors(), [obs.steer]])
@@ -296,20 +265,11 @@ class ArticulatedMPC:
             ref[nz] = ffs[k + 1]
             P += Gam[k].T @ Qs[k] @ Gam[k]
             q += Gam[k].T @ Qs[k] @ (free[k] - ref)
-        scale = 1.0 / max(float(np.max(np.diag(P))), 1e-12)
-        P *= scale
-        q *= scale
-        lim = obs.max_steer
-        st0 = min(max(obs.steer, -lim), lim)
-        rate = obs.max_steer_rate
-        lo = np.concatenate([np.full(N, -rate), np.full(N, -lim - st0)])
-        hi = np.concatenate([np.full(N, rate), np.full(N, lim - st0)])
-        self._solver.update(Px=P[self._rows, self._cols], q=q, l=lo, u=hi)
-        res = self._solver.solve(raise_error=False)
-        self.last_status = str(res.info.status)
-        if res.x is None or not np.all(np.isfinite(res.x)):
+        rates, st0 = self._qp.solve(P, q, h, obs.steer, obs.max_steer, obs.max_steer_rate)
+        self.last_status = self._qp.status
+        if rates is None:
             return ffs[0]
-        return float(st0 + obs.dt * res.x[0])
+        return float(st0 + obs.dt * rates[0])
 
 
 #: The controllers for cars with trailers (``nhplan track --controller``).

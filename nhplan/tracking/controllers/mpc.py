@@ -16,21 +16,21 @@ planned start, now 1 mm).  The states are eliminated (condensed form), leaving a
 the ``horizon`` rates: quadratic cost on ``e``, ``psi``, ``steer - ff`` and the rates; bounds
 ``|rate| <= max_steer_rate`` and ``|steer[k]| <= max_steer``.  The constraint matrix does not
 change between calls, so one OSQP problem is set up once and only its cost and bounds are
-updated, warm-started from the last solution.
+updated, warm-started from the last solution (:class:`~nhplan.tracking.controllers.qp.SteeringQP`,
+shared with the articulated MPC).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
-import scipy.sparse
 from numpy.typing import NDArray
 
 from nhplan.errors import InputError
 from nhplan.tracking.controllers.base import Observation
+from nhplan.tracking.controllers.qp import SteeringQP, predicted_speeds
 
 __all__ = ["MPC"]
 
@@ -77,12 +77,7 @@ class MPC:
     terminal: float = 5.0
     name: str = "mpc"
     last_status: str = field(default="", init=False)
-    _solver: Any = field(default=None, init=False, repr=False)
-    _key: tuple[float, float, float] | None = field(default=None, init=False, repr=False)
-    _rows: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), init=False,
-                                    repr=False)
-    _cols: NDArray[np.intp] = field(default_factory=lambda: np.zeros(0, np.intp), init=False,
-                                    repr=False)
+    _qp: SteeringQP | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, int) and 2 <= self.horizon <= 200):
@@ -101,22 +96,6 @@ class MPC:
         >>> MPC().reset()
         """
 
-    def _setup(self, h: float, max_steer: float, rate: float) -> None:
-        import osqp
-
-        N = self.horizon
-        # the triangle of P, column by column (OSQP wants the upper triangle in CSC order)
-        cols, rows = np.nonzero(np.tril(np.ones((N, N))))
-        self._rows, self._cols = rows, cols
-        P = scipy.sparse.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(N, N))
-        A = scipy.sparse.csc_matrix(np.vstack([np.eye(N), h * np.tril(np.ones((N, N)))]))
-        lo = np.concatenate([np.full(N, -rate), np.full(N, -max_steer)])
-        solver = osqp.OSQP()
-        solver.setup(P, np.zeros(N), A, lo, -lo, verbose=False, warm_starting=True,
-                     polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=4000)
-        self._solver = solver
-        self._key = (h, max_steer, rate)
-
     def steer(self, obs: Observation) -> float:
         """Solve the QP from ``obs`` and return the steering angle after one control period.
 
@@ -130,26 +109,12 @@ class MPC:
         N = self.horizon
         h = obs.dt if self.step is None else float(self.step)
         L = obs.wheelbase
-        key = (h, obs.max_steer, obs.max_steer_rate)
-        if self._solver is None or self._key != key:
-            self._setup(*key)
+        if self._qp is None or self._qp.horizon != N:
+            self._qp = SteeringQP(N)
         seg = obs.segment
         # speeds and curvatures along the horizon, from the profile at predicted arc lengths
-        v = np.empty(N)
-        ff = np.empty(N + 1)  # the feed-forward steer at predicted steps 0 .. N
-        s = obs.projection.s
-        speed = max(abs(obs.speed), 0.05)
-        for k in range(N + 1):
-            ff[k] = math.atan(L * seg.curvature_at(s))
-            if k == N:
-                break
-            v[k] = speed
-            # the speed the car is commanded along the profile (as the simulation does), up
-            # to what it can reach from its speed now at 1.5 m/s^2
-            rem = max(seg.length - s, 0.0)
-            target = max(seg.speed_at(s), min(0.4, 1.5 * rem), 0.05)
-            speed = max(min(target, speed + 1.5 * h), speed - 1.5 * h, 0.05)
-            s += 0.5 * (v[k] + speed) * h
+        arc, v = predicted_speeds(seg, obs.projection.s, obs.speed, h, N)
+        ff = np.array([math.atan(L * seg.curvature_at(s)) for s in arc])  # steps 0 .. N
         gain = h * v / (L * np.cos(ff[:N]) ** 2)
         # condensed prediction: x[k+1] = Phi[k] x0 + Gam[k] U + c[k], x = (e, psi, steer)
         x = np.array([obs.cross_track, obs.heading_error, obs.steer])
@@ -177,24 +142,12 @@ class MPC:
         W = w.reshape(-1)
         P = G.T @ (W[:, None] * G) + self.r_rate * np.eye(N)
         q = G.T @ (W * (free - ref).reshape(-1))
-        # the same minimiser with the cost scaled to a unit diagonal: OSQP's tolerances are
-        # absolute, and with large error weights it stopped "solved inaccurate"
-        scale = 1.0 / max(float(np.max(np.diag(P))), 1e-12)
-        P *= scale
-        q *= scale
-        steer_lim = obs.max_steer
-        st0 = min(max(obs.steer, -steer_lim), steer_lim)
-        rate = obs.max_steer_rate
-        lo = np.concatenate([np.full(N, -rate), np.full(N, -steer_lim - st0)])
-        hi = np.concatenate([np.full(N, rate), np.full(N, steer_lim - st0)])
+        # the car sets its wheels before it moves (the simulation waits for them): standing,
+        # the first step's steering is free within the lock, not bound by the rate
         standing = abs(obs.speed) < STANDING
-        if standing:
-            # the car sets its wheels before it moves (the simulation waits for them): the
-            # first step's steering is free within the lock, not bound by the rate
-            lo[0], hi[0] = -2.0 * steer_lim / h, 2.0 * steer_lim / h
-        self._solver.update(Px=P[self._rows, self._cols], q=q, l=lo, u=hi)
-        res = self._solver.solve(raise_error=False)
-        self.last_status = str(res.info.status)
-        if res.x is None or not np.all(np.isfinite(res.x)):
-            return ff[0]
-        return float(st0 + (h if standing else obs.dt) * res.x[0])
+        rates, st0 = self._qp.solve(P, q, h, obs.steer, obs.max_steer, obs.max_steer_rate,
+                                    free_first=standing)
+        self.last_status = self._qp.status
+        if rates is None:
+            return float(ff[0])
+        return float(st0 + (h if standing else obs.dt) * rates[0])
