@@ -24,10 +24,7 @@ Examples
 
 from __future__ import annotations
 
-import dataclasses
-import itertools
 import math
-from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,14 +35,31 @@ from nhplan.dynamics import get_integrator
 from nhplan.dynamics.trailers import KinematicCarWithTrailers
 from nhplan.errors import InputError
 from nhplan.geometry import wrap_angle
+from nhplan.tracking.actuators import (
+    STOPPED,
+    DelayLine,
+    actuate,
+    commanded_speed,
+    config_record,
+    contact_metrics,
+    measure,
+    metric_record,
+    noise_sigma,
+    reference_record,
+    rms,
+    segment_done,
+    timed_profile,
+    waits_to_steer,
+)
 from nhplan.tracking.articulated_control import (
     ArticulatedController,
     ArticulatedObservation,
     make_articulated_controller,
 )
 from nhplan.tracking.articulated_model import ArticulatedSegment
-from nhplan.tracking.profile import SpeedProfile, speed_profile
-from nhplan.tracking.simulate import SimulationConfig, _rms
+from nhplan.tracking.profile import SpeedProfile
+from nhplan.tracking.reference import gear_spans
+from nhplan.tracking.simulate import SimulationConfig
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import CarWithTrailers
 from nhplan.world import World
@@ -126,26 +140,12 @@ class ArticulatedTrackingResult:
         ('completed', 4)
         """
         c = self.config
-        ref = self.profile.trajectory
         return {
             "controller": self.controller,
             "model": self.model,
-            "config": {
-                "model": "kinematic", "integrator": c.integrator or "rk4", "dt": c.dt,
-                "substeps": c.substeps, "delay": c.delay, "noise": c.noise,
-                "offset": list(c.offset), "seed": c.seed, "max_steer_rate": c.max_steer_rate,
-                "limits": {k: getattr(c.limits, k) for k in
-                           ("max_speed", "max_accel", "max_decel", "max_lateral_accel")},
-            },
-            "metrics": {k: (None if v is None else (v if isinstance(v, bool | int | str) else
-                                                    float(v)))
-                        for k, v in self.metrics.items()},
-            "reference": {
-                "states": np.asarray(ref.states, dtype=float).tolist(),
-                "directions": [int(d) for d in ref.directions],
-                "times": np.asarray(self.profile.times).tolist(),
-                "speeds": np.asarray(self.profile.speeds).tolist(),
-            },
+            "config": config_record(c, "kinematic", c.integrator or "rk4"),
+            "metrics": metric_record(self.metrics),
+            "reference": reference_record(self.profile),
             "times": self.times.tolist(),
             "states": self.states.tolist(),
             "speeds": self.speeds.tolist(),
@@ -161,16 +161,8 @@ class ArticulatedTrackingResult:
 
 def _segments(vehicle: CarWithTrailers, profile: SpeedProfile) -> list[ArticulatedSegment]:
     traj = profile.trajectory
-    n = len(traj)
-    if n < 2:
-        raise InputError(f"a path to track needs at least two states, got {n}", field="states")
-    cuts = [0, *traj.cusp_indices.tolist(), n - 1]
-    out = []
-    for a, b in itertools.pairwise(cuts):
-        if b > a:
-            out.append(ArticulatedSegment(vehicle, traj.states[a : b + 1], int(traj.gears[a]),
-                                          profile.speeds[a : b + 1]))
-    return out
+    return [ArticulatedSegment(vehicle, traj.states[a : b + 1], int(traj.gears[a]),
+                               profile.speeds[a : b + 1]) for a, b in gear_spans(profile)]
 
 
 def _step(model: KinematicCarWithTrailers, step: Any, x: FloatArray, v: float, d: float,
@@ -227,17 +219,11 @@ def simulate_articulated(
     k = vehicle.n_trailers
     L = float(vehicle.wheelbase)
     max_steer = float(cfg.max_steer if cfg.max_steer is not None else vehicle.max_steer)
-    if isinstance(path, SpeedProfile):
-        profile = path
-    else:
-        if path.states.shape[1] != 3 + k:
-            raise InputError(f"expected states with {3 + k} columns "
-                             f"({', '.join(vehicle.state_names)}), got {path.states.shape[1]}",
-                             field="states")
-        limits = cfg.limits
-        if limits.max_steer_rate is None:
-            limits = dataclasses.replace(limits, max_steer_rate=cfg.max_steer_rate)
-        profile = speed_profile(path, limits, wheelbase=L)
+    if not isinstance(path, SpeedProfile) and path.states.shape[1] != 3 + k:
+        raise InputError(f"expected states with {3 + k} columns "
+                         f"({', '.join(vehicle.state_names)}), got {path.states.shape[1]}",
+                         field="states")
+    profile = timed_profile(path, cfg.limits, cfg.max_steer_rate, L)
     segs = _segments(vehicle, profile)
     lim = profile.limits
     v_top = lim.max_speed * 1.2
@@ -258,33 +244,28 @@ def simulate_articulated(
     limit = cfg.time_limit if cfg.time_limit is not None else (
         2.0 * profile.duration + 20.0 + 5.0 * len(segs))
     max_hitch = vehicle.max_hitch_angles
-    pending: deque[tuple[float, float, float]] = deque()
-    applied = (0.0, 0.0)
+    line = DelayLine(cfg.delay)
     seg_i, hint, last_hint, waited, t = 0, 0, 0, 0.0, 0.0
     ctl.reset()
     rec: dict[str, list[Any]] = {n: [] for n in ("t", "x", "v", "d", "e", "el", "he", "k")}
     dense = [x.copy()]
     status = "timeout"
-    sig = np.concatenate([[cfg.noise, cfg.noise], np.full(1 + k, cfg.noise / L)])
+    sig = noise_sigma(cfg.noise, L, 1 + k)
+
+    def advance(state: FloatArray, v: float, d: float, span: float) -> FloatArray:
+        return _step(model, step, state, v, d, span)
+
     while True:
         seg = segs[seg_i]
         g = seg.gear
-        meas = x + (rng.normal(0.0, 1.0, 3 + k) * sig if cfg.noise > 0 else 0.0)
-        steer_now = applied[1]
+        meas = measure(x, rng, sig, cfg.noise)
+        steer_now = line.applied[1]
         if cfg.compensate_delay and cfg.delay > 0:
-            tau, cmd = t, applied
-            for t_eff, v_c, d_c in pending:
-                if t_eff > tau:
-                    meas = _step(model, step, meas, cmd[0], cmd[1], t_eff - tau)
-                    tau = t_eff
-                cmd = (v_c, d_c)
-            if t + cfg.delay > tau:
-                meas = _step(model, step, meas, cmd[0], cmd[1], t + cfg.delay - tau)
-            steer_now = cmd[1]
+            meas, steer_now = line.predict(meas, t, advance)
         proj = seg.tractor.project(float(meas[0]), float(meas[1]), hint)
         hint = proj.index
         rem = seg.length - proj.s
-        if (rem <= cfg.stop_tolerance and abs(speed) < 0.05) or rem < -0.1:
+        if segment_done(rem, speed, cfg.stop_tolerance):
             if seg_i == len(segs) - 1:
                 status = "completed"
             else:
@@ -315,30 +296,19 @@ def simulate_articulated(
                                      steer_now, seg, proj, vehicle, dt, max_steer,
                                      cfg.max_steer_rate)
         want = min(max(float(ctl.steer(obs)), -max_steer), max_steer)
-        v_cmd = max(seg.tractor.speed_at(proj.s), min(0.4, 1.5 * rem))
-        v_cmd = min(v_cmd, math.sqrt(2.0 * lim.max_decel * max(rem - 0.5 * cfg.stop_tolerance,
-                                                                 0.0)))
-        if rem <= cfg.stop_tolerance:
-            v_cmd = 0.0
-        if proj.s < 0.2 and abs(speed) < 0.05:
+        v_cmd = commanded_speed(seg.tractor.speed_at(proj.s), rem, lim.max_decel,
+                                cfg.stop_tolerance)
+        if proj.s < 0.2 and abs(speed) < STOPPED:
             # turn the wheels at standstill before setting off (as the car's simulation does)
-            path_steer = min(max(obs.feedforward(max(proj.s, 0.0) + 0.1), -max_steer),
-                             max_steer)
-            if (waited < 2.0 * max_steer / cfg.max_steer_rate
-                    and max(abs(steer - want), abs(steer - path_steer)) > 0.15):
+            path_steer = obs.feedforward(max(proj.s, 0.0) + 0.1)
+            if waits_to_steer(steer, want, path_steer, waited, max_steer, cfg.max_steer_rate):
                 v_cmd = 0.0
                 waited += dt
-        pending.append((t + cfg.delay, g * v_cmd, want))
+        line.send(t, g * v_cmd, want)
         # --- integrate ------------------------------------------------------------------------
         for i in range(n_sub):
-            ts = t + i * h
-            while pending and pending[0][0] <= ts + 1e-9:
-                _, v_c, d_c = pending.popleft()
-                applied = (v_c, d_c)
-            steer += min(max(applied[1] - steer, -cfg.max_steer_rate * h),
-                         cfg.max_steer_rate * h)
-            steer = min(max(steer, -max_steer), max_steer)
-            speed += min(max(applied[0] - speed, -accel * h), accel * h)
+            speed, steer = actuate(speed, steer, line.at(t + i * h), max_steer,
+                                   cfg.max_steer_rate, accel, h)
             x = _step(model, step, x, speed, steer, h)
             dense.append(x.copy())
         t += dt
@@ -366,9 +336,9 @@ def _result(ctl: ArticulatedController, profile: SpeedProfile, vehicle: CarWithT
         "status": status,
         "completed": status == "completed",
         "jackknife": status == "jackknife",
-        "rms_cross_track": _rms(e, weights),
+        "rms_cross_track": rms(e, weights),
         "max_cross_track": float(np.max(np.abs(e))),
-        "rms_cross_track_last": _rms(el, weights),
+        "rms_cross_track_last": rms(el, weights),
         "max_cross_track_last": float(np.max(np.abs(el))),
         "max_heading_error": float(np.max(np.abs(he))),
         "max_hitch_angle": float(np.max(np.abs(hitch))),
@@ -381,17 +351,8 @@ def _result(ctl: ArticulatedController, profile: SpeedProfile, vehicle: CarWithT
                                                       lp_true[1] - lp_ref[1])),
         "time": float(rec["t"][-1]),
         "profile_time": profile.duration,
-        "contact": None,
-        "contact_states": None,
+        **contact_metrics(dense, vehicle, world, checker),
     }
-    if checker is None and world is not None:
-        from nhplan.collision import CollisionChecker
-
-        checker = CollisionChecker(world, vehicle, margin=0.0)
-    if checker is not None:
-        bad = int(np.count_nonzero(~np.asarray(checker.is_valid(dense))))
-        metrics["contact"] = bad > 0
-        metrics["contact_states"] = bad
     return ArticulatedTrackingResult(
         getattr(ctl, "name", type(ctl).__name__), profile, np.array(rec["t"]), states, v,
         np.array(rec["d"]), e, el, he, hitch, np.array(rec["k"], dtype=np.intp), metrics, cfg)

@@ -21,7 +21,7 @@ from nhplan.errors import InputError
 from nhplan.tracking.profile import SpeedProfile
 from nhplan.trajectory import motion_lengths
 
-__all__ = ["Projection", "Segment", "segments"]
+__all__ = ["Projection", "Segment", "gear_spans", "segments"]
 
 FloatArray = NDArray[np.float64]
 
@@ -226,13 +226,23 @@ def segments(profile: SpeedProfile) -> list[Segment]:
     [(3, 1), (2, -1)]
     """
     traj = profile.trajectory
-    n = len(traj)
+    return [Segment(traj.states[a : b + 1, :3], int(traj.gears[a]), profile.speeds[a : b + 1])
+            for a, b in gear_spans(profile)]
+
+
+def gear_spans(profile: SpeedProfile) -> list[tuple[int, int]]:
+    """The first and last state index of every gear segment (the car's and the articulated
+    segments are cut the same way).
+
+    Examples
+    --------
+    >>> from nhplan.tracking import speed_profile
+    >>> from nhplan.trajectory import Trajectory
+    >>> gear_spans(speed_profile(Trajectory.of([[0, 0, 0], [1, 0, 0], [2, 0, 0], [1, 0, 0]])))
+    [(0, 2), (2, 3)]
+    """
+    n = len(profile.trajectory)
     if n < 2:
         raise InputError(f"a path to track needs at least two states, got {n}", field="states")
-    cuts = [0, *traj.cusp_indices.tolist(), n - 1]
-    out = []
-    for a, b in itertools.pairwise(cuts):
-        if b > a:
-            out.append(Segment(traj.states[a : b + 1, :3], int(traj.gears[a]),
-                               profile.speeds[a : b + 1]))
-    return out
+    cuts = [0, *profile.trajectory.cusp_indices.tolist(), n - 1]
+    return [(a, b) for a, b in itertools.pairwise(cuts) if b > a]

@@ -18,9 +18,7 @@ gear.  The controller steers; for a reversing segment the steering it asks for i
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,8 +28,24 @@ from numpy.typing import NDArray
 from nhplan.dynamics import KinematicCar, SecondOrderCar, get_integrator
 from nhplan.errors import InputError
 from nhplan.geometry import finite_float, wrap_angle
+from nhplan.tracking.actuators import (
+    STOPPED,
+    DelayLine,
+    actuate,
+    commanded_speed,
+    config_record,
+    contact_metrics,
+    measure,
+    metric_record,
+    noise_sigma,
+    reference_record,
+    rms,
+    segment_done,
+    timed_profile,
+    waits_to_steer,
+)
 from nhplan.tracking.controllers import Controller, Observation
-from nhplan.tracking.profile import SpeedLimits, SpeedProfile, speed_profile
+from nhplan.tracking.profile import SpeedLimits, SpeedProfile
 from nhplan.tracking.reference import Segment, segments
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import Car
@@ -241,27 +255,12 @@ class TrackingResult:
         ['config', 'controller', 'cross_track', 'heading_error']
         """
         c = self.config
-        ref = self.profile.trajectory
         return {
             "controller": self.controller,
             "model": self.model,
-            "config": {
-                "model": c.model, "integrator": c.integrator or MODELS[c.model], "dt": c.dt,
-                "substeps": c.substeps, "delay": c.delay, "noise": c.noise,
-                "offset": list(c.offset), "seed": c.seed,
-                "max_steer_rate": c.max_steer_rate,
-                "limits": {k: getattr(c.limits, k) for k in
-                           ("max_speed", "max_accel", "max_decel", "max_lateral_accel")},
-            },
-            "metrics": {k: (None if v is None else (v if isinstance(v, bool | int) else
-                                                    float(v)))
-                        for k, v in self.metrics.items()},
-            "reference": {
-                "states": np.asarray(ref.states, dtype=float).tolist(),
-                "directions": [int(d) for d in ref.directions],
-                "times": np.asarray(self.profile.times).tolist(),
-                "speeds": np.asarray(self.profile.speeds).tolist(),
-            },
+            "config": config_record(c, c.model, c.integrator or MODELS[c.model]),
+            "metrics": metric_record(self.metrics),
+            "reference": reference_record(self.profile),
             "times": self.times.tolist(),
             "states": self.states.tolist(),
             "speeds": self.speeds.tolist(),
@@ -270,11 +269,6 @@ class TrackingResult:
             "heading_error": self.heading_error.tolist(),
             "segment": self.segment.tolist(),
         }
-
-
-def _rms(e: FloatArray, weights: FloatArray) -> float:
-    """Distance-weighted RMS of ``e``."""
-    return float(np.sqrt(np.sum(e * e * weights) / max(float(np.sum(weights)), 1e-12)))
 
 
 def _arc(x: float, y: float, yaw: float, v: float, steer: float, L: float,
@@ -330,13 +324,7 @@ def simulate(
                          field="vehicle")
     L = float(wheelbase)
     max_steer = float(cfg.max_steer if cfg.max_steer is not None else vehicle.max_steer)
-    if isinstance(path, SpeedProfile):
-        profile = path
-    else:
-        limits = cfg.limits
-        if limits.max_steer_rate is None:
-            limits = dataclasses.replace(limits, max_steer_rate=cfg.max_steer_rate)
-        profile = speed_profile(path, limits, wheelbase=L)
+    profile = timed_profile(path, cfg.limits, cfg.max_steer_rate, L)
     segs: list[Segment] = segments(profile)
     lim = profile.limits
     v_top = lim.max_speed * 1.2
@@ -355,38 +343,34 @@ def simulate(
     limit = cfg.time_limit if cfg.time_limit is not None else (
         2.0 * profile.duration + 20.0 + 5.0 * len(segs))
 
-    pending: deque[tuple[float, float, float]] = deque()
-    applied = (0.0, 0.0)
+    line = DelayLine(cfg.delay)
     k, hint, waited = 0, 0, 0.0
     controller.reset()
     t = 0.0
     rec_t, rec_x, rec_v, rec_d, rec_e, rec_h, rec_k = [], [], [], [], [], [], []
     dense = [x[:3].copy()]
     completed = False
-    sig = np.array([cfg.noise, cfg.noise, cfg.noise / L])
+    sig = noise_sigma(cfg.noise, L, 1)
+
+    def arc(p: tuple[float, float, float], v: float, d: float,
+            span: float) -> tuple[float, float, float]:
+        return _arc(*p, v, d, L, span)
+
     while True:
         seg = segs[k]
         g = seg.gear
         # --- measure, predict over the delay -------------------------------------------
-        mx, my, myaw = x[:3] + (rng.normal(0.0, 1.0, 3) * sig if cfg.noise > 0 else 0.0)
-        steer_now = applied[1]
+        mx, my, myaw = measure(x[:3], rng, sig, cfg.noise)
+        steer_now = line.applied[1]
         if cfg.compensate_delay and cfg.delay > 0:
-            tau, cmd = t, applied
-            for t_eff, v_c, d_c in pending:
-                if t_eff > tau:
-                    mx, my, myaw = _arc(mx, my, myaw, cmd[0], cmd[1], L, t_eff - tau)
-                    tau = t_eff
-                cmd = (v_c, d_c)
-            if t + cfg.delay > tau:
-                mx, my, myaw = _arc(mx, my, myaw, cmd[0], cmd[1], L, t + cfg.delay - tau)
-            steer_now = cmd[1]
+            (mx, my, myaw), steer_now = line.predict((mx, my, myaw), t, arc)
         heading = myaw + (0.0 if g > 0 else math.pi)
         proj = seg.project(mx, my, hint)
         hint = proj.index
         rem = seg.length - proj.s
         speed = float(x[3]) * g
         # --- gear segment finished? ------------------------------------------------------
-        if (rem <= cfg.stop_tolerance and abs(x[3]) < 0.05) or rem < -0.1:
+        if segment_done(rem, x[3], cfg.stop_tolerance):
             if k == len(segs) - 1:
                 completed = True
             else:
@@ -409,34 +393,24 @@ def simulate(
                           cfg.max_steer_rate)
         want = min(max(float(controller.steer(obs)), -max_steer), max_steer)
         steer_cmd = g * want
-        v_cmd = max(seg.speed_at(proj.s), min(0.4, 1.5 * rem))
-        v_cmd = min(v_cmd, math.sqrt(2.0 * lim.max_decel * max(rem - 0.5 * cfg.stop_tolerance,
-                                                                 0.0)))
-        if cfg.recover_speed is not None and abs(proj.cross_track) > cfg.recover_error:
-            v_cmd = min(v_cmd, cfg.recover_speed)
-        if rem <= cfg.stop_tolerance:
-            v_cmd = 0.0
-        if proj.s < 0.2 and abs(x[3]) < 0.05:
+        recovering = abs(proj.cross_track) > cfg.recover_error
+        v_cmd = commanded_speed(seg.speed_at(proj.s), rem, lim.max_decel, cfg.stop_tolerance,
+                                cfg.recover_speed if recovering else None)
+        if proj.s < 0.2 and abs(x[3]) < STOPPED:
             # turn the wheels at standstill before setting off: to what the controller asks
             # and to what the path needs right away, for at most one lock-to-lock sweep
             path_steer = g * math.atan(L * seg.curvature_at(max(proj.s, 0.0) + 0.1))
-            path_steer = min(max(path_steer, -max_steer), max_steer)
-            if (waited < 2.0 * max_steer / cfg.max_steer_rate
-                    and max(abs(x[4] - steer_cmd), abs(x[4] - path_steer)) > 0.15):
+            if waits_to_steer(x[4], steer_cmd, path_steer, waited, max_steer,
+                              cfg.max_steer_rate):
                 v_cmd = 0.0
                 waited += dt
-        pending.append((t + cfg.delay, g * v_cmd, steer_cmd))
+        line.send(t, g * v_cmd, steer_cmd)
         # --- integrate -------------------------------------------------------------------
         for i in range(n_sub):
-            ts = t + i * h
-            while pending and pending[0][0] <= ts + 1e-9:
-                _, v_c, d_c = pending.popleft()
-                applied = (v_c, d_c)
+            applied = line.at(t + i * h)
             if cfg.model == "kinematic":
-                x[4] += min(max(applied[1] - x[4], -cfg.max_steer_rate * h),
-                            cfg.max_steer_rate * h)
-                x[4] = min(max(x[4], -max_steer), max_steer)
-                x[3] += min(max(applied[0] - x[3], -accel * h), accel * h)
+                x[3], x[4] = actuate(x[3], x[4], applied, max_steer, cfg.max_steer_rate, accel,
+                                     h)
                 x[:3] = step(kin, x[:3], x[3:5], h)
             else:
                 a = min(max((applied[0] - x[3]) / 0.1, -accel), accel)
@@ -452,14 +426,14 @@ def simulate(
     e = np.array(rec_e)
     he = np.array(rec_h)
     weights = np.abs(v) * dt
-    rms = _rms(e, weights)
+    rms_all = rms(e, weights)
     # the initial offset's transient: until the car first comes within SETTLED m of the path
     near = np.nonzero(np.abs(e) <= SETTLED)[0]
     first = int(near[0]) if len(near) else len(e)
     last = profile.trajectory.states[-1]
     metrics: dict[str, Any] = {
-        "rms_cross_track": rms,
-        "rms_cross_track_settled": _rms(e[first:], weights[first:]) if len(near) else None,
+        "rms_cross_track": rms_all,
+        "rms_cross_track_settled": rms(e[first:], weights[first:]) if len(near) else None,
         "settle_distance": float(np.sum(weights[:first])) if len(near) else None,
         "max_cross_track": float(np.max(np.abs(e))),
         "max_heading_error": float(np.max(np.abs(he))),
@@ -469,17 +443,8 @@ def simulate(
         "time": float(rec_t[-1]),
         "profile_time": profile.duration,
         "completed": completed,
-        "contact": None,
-        "contact_states": None,
+        **contact_metrics(np.array(dense), vehicle, world, checker),
     }
-    if checker is None and world is not None:
-        from nhplan.collision import CollisionChecker
-
-        checker = CollisionChecker(world, vehicle, margin=0.0)
-    if checker is not None:
-        bad = int(np.count_nonzero(~np.asarray(checker.is_valid(np.array(dense)))))
-        metrics["contact"] = bad > 0
-        metrics["contact_states"] = bad
     return TrackingResult(
         getattr(controller, "name", type(controller).__name__), cfg.model, profile,
         np.array(rec_t), states, v, np.array(rec_d), e, he, np.array(rec_k, dtype=np.intp),
