@@ -7,6 +7,7 @@ import json
 import math
 import sys
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Protocol
 
 from nhplan_cli.common import (
     CMDLINE,
@@ -18,7 +19,22 @@ from nhplan_cli.common import (
 from nhplan import __version__
 from nhplan.errors import InputError
 
-__all__ = ["add_parser", "run_track"]
+if TYPE_CHECKING:  # pragma: no cover
+    import numpy as np
+
+    from nhplan.render.mpl import Axes
+    from nhplan.vehicles.presets import Vehicle
+
+__all__ = ["add_parser", "contact_word", "run_track", "write_drive"]
+
+
+class Drive(Protocol):
+    """A simulated drive (car or car with trailers) as the outputs read it."""
+
+    @property
+    def states(self) -> np.ndarray: ...
+
+    def to_dict(self) -> dict[str, Any]: ...
 
 DESCRIPTION = """\
 Time-parameterize the path in PATH.json (written by `nhplan plan --out`; plan paths meant to
@@ -144,7 +160,7 @@ def run_track(args: argparse.Namespace) -> int:
 
     result = simulate(given.path, vehicle, controller, config, world=world)
     m = result.metrics
-    contact = "no map" if m["contact"] is None else ("CONTACT" if m["contact"] else "no contact")
+    contact = contact_word(m)
     print(
         f"{result.controller}: RMS cross-track {m['rms_cross_track']:.3f} m"
         + ("" if m["rms_cross_track_settled"] is None else
@@ -157,6 +173,27 @@ def run_track(args: argparse.Namespace) -> int:
         f"(profile {m['profile_time']:.1f} s), {contact}"
         + ("" if m["completed"] else ", NOT completed")
     )
+
+    def draw() -> Axes:
+        from nhplan.render import draw_tracking
+
+        return draw_tracking(result, world, vehicle)
+
+    write_drive(args, map_path, vehicle, result, draw)
+    return 0 if m["completed"] and not m["contact"] else 1
+
+
+def contact_word(metrics: dict[str, Any]) -> str:
+    """``no map``, ``CONTACT`` or ``no contact``: the contact check of a drive's metrics."""
+    if metrics["contact"] is None:
+        return "no map"
+    return "CONTACT" if metrics["contact"] else "no contact"
+
+
+def write_drive(args: argparse.Namespace, map_path: str | None, vehicle: Vehicle,
+                result: Drive, draw: Callable[[], Axes]) -> None:
+    """Write ``--out`` (the drive's JSON with the vehicle, the map and every body's poses) and
+    ``--image`` (the picture ``draw`` makes) where asked, atomically."""
     if args.out is not None:
         from nhplan.planning.result import vehicle_dict
 
@@ -167,9 +204,8 @@ def run_track(args: argparse.Namespace) -> int:
         write_output(args.out, "--out", lambda path: write_bytes_atomic(path, data))
         print(f"wrote {args.out}")
     if args.image is not None:
-        from nhplan.render import draw_tracking, save_figure
+        from nhplan.render import save_figure
 
-        ax = draw_tracking(result, world, vehicle)
+        ax = draw()
         write_output(args.image, "--image", lambda path: save_figure(ax, path))
         print(f"wrote {args.image}")
-    return 0 if m["completed"] and not m["contact"] else 1

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from nhplan_cli.common import CMDLINE, write_bytes_atomic, write_output
+from nhplan_cli.common import CMDLINE
+from nhplan_cli.track import contact_word, write_drive
 
-from nhplan import __version__
 from nhplan.errors import InputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from nhplan.render.mpl import Axes
 
 __all__ = ["run_articulated"]
 
@@ -32,7 +34,7 @@ def run_articulated(args: argparse.Namespace, given: Any, world: Any, map_path: 
     vehicle = given.vehicle
     result = simulate_articulated(given.path, vehicle, controller, config, world=world)
     m = result.metrics
-    contact = "no map" if m["contact"] is None else ("CONTACT" if m["contact"] else "no contact")
+    contact = contact_word(m)
     print(
         f"{result.controller}: RMS cross-track tractor {m['rms_cross_track']:.3f} m, last "
         f"trailer {m['rms_cross_track_last']:.3f} m, max {m['max_cross_track']:.3f} / "
@@ -43,20 +45,11 @@ def run_articulated(args: argparse.Namespace, given: Any, world: Any, map_path: 
         f"(profile {m['profile_time']:.1f} s), {contact}"
         + ("" if m["completed"] else f", {m['status'].upper()}")
     )
-    if args.out is not None:
-        from nhplan.planning.result import vehicle_dict
 
-        record = {"nhplan_version": __version__, "kind": "track", "path": args.path,
-                  "map": map_path, "vehicle": vehicle_dict(vehicle), **result.to_dict(),
-                  "body_poses": vehicle.body_poses(result.states).tolist()}
-        data = json.dumps(record, allow_nan=False).encode("utf-8") + b"\n"
-        write_output(args.out, "--out", lambda path: write_bytes_atomic(path, data))
-        print(f"wrote {args.out}")
-    if args.image is not None:
-        from nhplan.render import save_figure
+    def draw() -> Axes:
         from nhplan.render.tracking_articulated import draw_articulated_tracking
 
-        ax = draw_articulated_tracking(result, world, vehicle)
-        write_output(args.image, "--image", lambda path: save_figure(ax, path))
-        print(f"wrote {args.image}")
+        return draw_articulated_tracking(result, world, vehicle)
+
+    write_drive(args, map_path, vehicle, result, draw)
     return 0 if m["completed"] and not m["contact"] else 1
