@@ -65,19 +65,11 @@ def draw_tracking(result: TrackingResult, world: World | None, vehicle: Vehicle,
     3
     """
     ref = result.profile.trajectory
-    if world is not None:
-        top, mid, low = new_track_figure(world.bounds)
-        top, handles = draw_background(world, top)
-    else:
-        top, mid, low = new_track_figure(_bounds_of(ref.states, result.states))
-        top.set_aspect("equal")
-        handles = []
+    top, mid, low, handles = track_figure(world, ref.states, result.states)
     _reference(top, ref.states, ref.directions)
     draw_polyline(result.states[:, :2], top, color=DRIVEN, lw=1.0, zorder=5)
     draw_footprints(vehicle, result.states[-1:], top, color=DRIVEN, lw=1.0)
-    handles += [legend_handle("reference forward", COLORS["forward"]),
-                legend_handle("reference reverse", COLORS["reverse"]),
-                legend_handle("driven", DRIVEN)]
+    handles += [*reference_handles(), legend_handle("driven", DRIVEN)]
     m = result.metrics
     text = title or result.controller
     text += (f": RMS {m['rms_cross_track']:.3f} m, max {m['max_cross_track']:.3f} m, "
@@ -85,22 +77,52 @@ def draw_tracking(result: TrackingResult, world: World | None, vehicle: Vehicle,
              f"{math.degrees(m['final_heading_error']):.1f} deg")
     if m.get("contact"):
         text += ", CONTACT"
+    finish_track_map(top, world, vehicle, ref.states, text, handles)
+    mid.plot(result.times, result.cross_track, color=DRIVEN, lw=1.0)
+    low.plot(result.times, np.degrees(result.heading_error), color=DRIVEN, lw=1.0)
+    label_error_axes(mid, low, "heading (deg)")
+    return top
+
+
+def track_figure(world: World | None, *points: np.ndarray) -> tuple[Axes, Axes, Axes, list[Any]]:
+    """The map, cross-track and lower axes of a drive's picture, with the world drawn (or the
+    frame around ``points``, rows ``(x, y, ...)``), and the world's legend handles."""
     if world is not None:
-        s0, s1 = ref.states[0], ref.states[-1]
+        top, mid, low = new_track_figure(world.bounds)
+        top, handles = draw_background(world, top)
+        return top, mid, low, handles
+    top, mid, low = new_track_figure(_bounds_of(*points))
+    top.set_aspect("equal")
+    return top, mid, low, []
+
+
+def reference_handles() -> list[Any]:
+    """Legend handles of the reference by gear."""
+    return [legend_handle("reference forward", COLORS["forward"]),
+            legend_handle("reference reverse", COLORS["reverse"])]
+
+
+def finish_track_map(top: Axes, world: World | None, vehicle: Vehicle, reference: np.ndarray,
+                     text: str, handles: list[Any]) -> None:
+    """Title and legend of the map (with the world: its start and goal poses of ``reference``
+    marked as every picture marks them)."""
+    if world is not None:
         from nhplan.geometry import Pose
 
+        s0, s1 = reference[0], reference[-1]
         finish_picture(top, world, vehicle, Pose(*s0[:3]), Pose(*s1[:3]), text, handles)
     else:
         top.set_title(text, loc="left", fontsize="medium")
         top.legend(handles=handles, loc="best", fontsize="small")
-    mid.plot(result.times, result.cross_track, color=DRIVEN, lw=1.0)
+
+
+def label_error_axes(mid: Axes, low: Axes, low_label: str) -> None:
+    """The cross-track axes' and the lower axes' labels and zero lines."""
     mid.set_ylabel("cross-track (m)")
     mid.axhline(0.0, color="#888888", lw=0.6)
-    low.plot(result.times, np.degrees(result.heading_error), color=DRIVEN, lw=1.0)
-    low.set_ylabel("heading (deg)")
+    low.set_ylabel(low_label)
     low.set_xlabel("time (s)")
     low.axhline(0.0, color="#888888", lw=0.6)
-    return top
 
 
 def _bounds_of(*arrays: np.ndarray) -> Any:

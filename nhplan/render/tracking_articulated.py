@@ -12,16 +12,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nhplan.render.mpl import (
-    COLORS,
-    draw_background,
-    draw_footprints,
-    draw_polyline,
-    finish_picture,
-    legend_handle,
-    new_track_figure,
+from nhplan.render.mpl import draw_footprints, draw_polyline, legend_handle
+from nhplan.render.tracking import (
+    DRIVEN,
+    _reference,
+    finish_track_map,
+    label_error_axes,
+    reference_handles,
+    track_figure,
 )
-from nhplan.render.tracking import DRIVEN, _bounds_of, _reference
 from nhplan.vehicles import CarWithTrailers
 from nhplan.world import World
 
@@ -56,14 +55,8 @@ def draw_articulated_tracking(result: ArticulatedTrackingResult, world: World | 
     ref = result.profile.trajectory
     ref_poses = np.asarray(vehicle.body_poses(ref.states))
     driven = np.asarray(vehicle.body_poses(result.states))
-    if world is not None:
-        top, mid, low = new_track_figure(world.bounds)
-        top, handles = draw_background(world, top)
-    else:
-        pts = [ref_poses.reshape(-1, 3), driven.reshape(-1, 3)]
-        top, mid, low = new_track_figure(_bounds_of(*pts))
-        top.set_aspect("equal")
-        handles = []
+    top, mid, low, handles = track_figure(world, ref_poses.reshape(-1, 3),
+                                          driven.reshape(-1, 3))
     for b in range(ref_poses.shape[1]):
         _reference(top, ref_poses[:, b], ref.directions)
     draw_polyline(driven[:, 0, :2], top, color=DRIVEN, lw=1.0, zorder=5)
@@ -71,9 +64,7 @@ def draw_articulated_tracking(result: ArticulatedTrackingResult, world: World | 
         color = TRAILER_DRIVEN[(b - 1) % len(TRAILER_DRIVEN)]
         draw_polyline(driven[:, b, :2], top, color=color, lw=1.0, zorder=5)
     draw_footprints(vehicle, result.states[-1:], top, color=DRIVEN, lw=1.0)
-    handles += [legend_handle("reference forward", COLORS["forward"]),
-                legend_handle("reference reverse", COLORS["reverse"]),
-                legend_handle("driven: tractor", DRIVEN)]
+    handles += [*reference_handles(), legend_handle("driven: tractor", DRIVEN)]
     handles += [legend_handle(f"driven: trailer {b}", TRAILER_DRIVEN[(b - 1) % 3])
                 for b in range(1, driven.shape[1])]
     m = result.metrics
@@ -85,25 +76,14 @@ def draw_articulated_tracking(result: ArticulatedTrackingResult, world: World | 
         text += ", CONTACT"
     if m.get("jackknife"):
         text += ", JACKKNIFE"
-    if world is not None:
-        from nhplan.geometry import Pose
-
-        s0, s1 = ref.states[0], ref.states[-1]
-        finish_picture(top, world, vehicle, Pose(*s0[:3]), Pose(*s1[:3]), text, handles)
-    else:
-        top.set_title(text, loc="left", fontsize="medium")
-        top.legend(handles=handles, loc="best", fontsize="small")
+    finish_track_map(top, world, vehicle, ref.states, text, handles)
     mid.plot(result.times, result.cross_track, color=DRIVEN, lw=1.0, label="tractor")
     mid.plot(result.times, result.cross_track_last, color=TRAILER_DRIVEN[0], lw=1.0,
              label="last trailer")
-    mid.set_ylabel("cross-track (m)")
-    mid.axhline(0.0, color="#888888", lw=0.6)
-    mid.legend(loc="best", fontsize="small")
     for i in range(result.hitch_angles.shape[1]):
         low.plot(result.times, np.degrees(result.hitch_angles[:, i]),
                  color=TRAILER_DRIVEN[i % 3], lw=1.0, label=f"hitch {i + 1}")
-    low.set_ylabel("hitch angle (deg)")
-    low.set_xlabel("time (s)")
-    low.axhline(0.0, color="#888888", lw=0.6)
+    label_error_axes(mid, low, "hitch angle (deg)")
+    mid.legend(loc="best", fontsize="small")
     low.legend(loc="best", fontsize="small")
     return top
