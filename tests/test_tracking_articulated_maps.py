@@ -20,45 +20,29 @@ from __future__ import annotations
 
 import functools
 import math
-from pathlib import Path
 from typing import Any
 
 import pytest
+from tracking_helpers import FINAL_HEADING_DEG, MAPS, check_arrival, drive_config, planned
 
 import nhplan
-from nhplan.planning.problem import TRACKING_MARGIN, TRACKING_STEER_RESERVE
-from nhplan.tracking import SimulationConfig, simulate_articulated
+from nhplan.tracking import simulate_articulated
 
-MAPS = Path(__file__).resolve().parents[1] / "maps"
 TRAILER_MAPS = ["trailer_lane", "trailer_yard", "tug_yard"]
 CONTROLLERS = ["pure-pursuit", "lqr", "mpc"]
-OFFSET = (0.0, 0.3, math.radians(5.0))
-
-
-@functools.cache
-def _planned(name: str) -> tuple[nhplan.World, nhplan.Result]:
-    world = nhplan.load_world(MAPS / f"{name}.yaml")
-    result = nhplan.plan(world, seed=1, time_limit=900.0, margin=TRACKING_MARGIN,
-                         steer_reserve=TRACKING_STEER_RESERVE)
-    assert result.solved and result.feasible, result
-    assert result.stats["stopped_by"] != "time", result.stats
-    return world, result
 
 
 @functools.cache
 def _drive(name: str, controller: str) -> dict[str, Any]:
-    world, result = _planned(name)
-    cfg = SimulationConfig(offset=OFFSET, delay=0.05, seed=1)
-    return simulate_articulated(result.trajectory, world.vehicle, controller, cfg,
+    world, result = planned(name)
+    return simulate_articulated(result.trajectory, world.vehicle, controller, drive_config(),
                                 world=world).metrics
 
 
 def _check(m: dict[str, Any]) -> None:
     assert m["status"] == "completed" and not m["jackknife"], m
-    assert m["contact"] is False, m
-    assert m["final_position_error"] <= 0.15, m
-    assert math.degrees(m["final_heading_error"]) <= 3.0, m
-    assert math.degrees(m["final_trailer_heading_error"]) <= 3.0, m
+    check_arrival(m)
+    assert math.degrees(m["final_trailer_heading_error"]) <= FINAL_HEADING_DEG, m
 
 
 def test_the_trailer_maps_are_the_articulated_ones() -> None:
@@ -69,7 +53,7 @@ def test_the_trailer_maps_are_the_articulated_ones() -> None:
 
 
 def test_the_plan_keeps_the_tractors_steering_reserve() -> None:
-    world, result = _planned("trailer_lane")
+    world, result = planned("trailer_lane")
     assert world.vehicle is not None
     assert result.stats["planned_max_steer"] == pytest.approx(world.vehicle.max_steer * 0.85)
 

@@ -25,24 +25,21 @@ from __future__ import annotations
 
 import functools
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from tracking_helpers import MAPS, OFFSET, check_arrival, drive_config, planned
 
 import nhplan
 from nhplan.planning.planner import vehicle_kind
-from nhplan.planning.problem import TRACKING_MARGIN, TRACKING_STEER_RESERVE
-from nhplan.tracking import SimulationConfig, make_controller, motion_curvatures, simulate
+from nhplan.planning.problem import TRACKING_STEER_RESERVE
+from nhplan.tracking import make_controller, motion_curvatures, simulate
 from nhplan.tracking.bound import path_offset_bound
 
-MAPS = Path(__file__).resolve().parents[1] / "maps"
-
 CONTROLLERS = ["pid", "pure-pursuit", "stanley", "lqr", "mpc"]
-OFFSET = (0.0, 0.3, math.radians(5.0))
-#: The acceptance criteria.
-FINAL_POSITION, FINAL_HEADING_DEG, BEST_RMS = 0.15, 3.0, 0.05
+#: The acceptance criterion of the best controller (the final pose's: tracking_helpers).
+BEST_RMS = 0.05
 #: Where the floor itself is above 0.05 m, how close to it the best controller must come.
 FLOOR_SLACK = 1.1
 
@@ -60,30 +57,16 @@ MAP_NAMES = _car_maps()
 
 
 @functools.cache
-def _planned(name: str) -> tuple[nhplan.World, nhplan.Result]:
-    world = nhplan.load_world(MAPS / f"{name}.yaml")
-    # a generous clock: the seeded plan stops on its work budget, so it is the same under load
-    result = nhplan.plan(world, seed=1, time_limit=900.0, margin=TRACKING_MARGIN,
-                         steer_reserve=TRACKING_STEER_RESERVE)
-    assert result.solved and result.feasible, result
-    assert result.stats["stopped_by"] != "time", result.stats
-    return world, result
-
-
-@functools.cache
 def _drive(name: str, controller: str, offset: tuple[float, float, float] = OFFSET
            ) -> dict[str, Any]:
-    world, result = _planned(name)
-    cfg = SimulationConfig(offset=offset, delay=0.05, seed=1)
-    return simulate(result.trajectory, world.vehicle, make_controller(controller), cfg,
-                    world=world).metrics
+    world, result = planned(name)
+    return simulate(result.trajectory, world.vehicle, make_controller(controller),
+                    drive_config(offset), world=world).metrics
 
 
 def _check(metrics: dict[str, Any]) -> None:
     assert metrics["completed"], metrics
-    assert metrics["contact"] is False, metrics
-    assert metrics["final_position_error"] <= FINAL_POSITION, metrics
-    assert math.degrees(metrics["final_heading_error"]) <= FINAL_HEADING_DEG, metrics
+    check_arrival(metrics)
 
 
 def _check_best(name: str) -> None:
@@ -94,7 +77,7 @@ def _check_best(name: str) -> None:
     on_path = min(_drive(name, c, (0.0, 0.0, 0.0))["rms_cross_track"] for c in ("lqr", "mpc"))
     assert settled <= BEST_RMS, (name, settled)
     assert on_path <= BEST_RMS, (name, on_path)
-    world, result = _planned(name)
+    world, result = planned(name)
     assert world.vehicle is not None
     floor = path_offset_bound(result.trajectory, world.vehicle.min_turning_radius, OFFSET,
                               step=0.01, max_length=15.0).rms
@@ -129,7 +112,7 @@ def test_best_controller_rms_on_the_parking_manoeuvre() -> None:
 def test_the_plan_keeps_the_steering_reserve() -> None:
     """The path turns no tighter than the reduced steering allows, and the verifier judged it
     against the real car (its curvature bound is the real one)."""
-    world, result = _planned("parallel_parking")
+    world, result = planned("parallel_parking")
     car = world.vehicle
     assert car is not None
     planned = math.tan(car.max_steer * (1 - TRACKING_STEER_RESERVE)) / car.wheelbase
