@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import NDArray
 
 from nhplan.errors import InputError
@@ -39,6 +38,7 @@ from nhplan.tracking.articulated_observation import (
     state_weights,
 )
 from nhplan.tracking.articulated_pursuit import ArticulatedPurePursuit
+from nhplan.tracking.controllers.lqr import discrete_lqr_gain
 from nhplan.tracking.controllers.qp import SteeringQP, predicted_speeds
 from nhplan.vehicles import CarWithTrailers
 
@@ -130,9 +130,7 @@ class ArticulatedLQR:
         K = self._cache.get(key)
         if K is None:
             Ad, Bd, Q = self._model(key, obs.vehicle)
-            R = np.array([[self.r]])
-            P = scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)
-            K = np.asarray(np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad))
+            K = discrete_lqr_gain(Ad, Bd, Q, np.array([[self.r]]))
             self._cache[key] = K
         return K
 

@@ -8,7 +8,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import NDArray
 
 from nhplan.tracking.articulated_model import (
@@ -19,6 +18,7 @@ from nhplan.tracking.articulated_model import (
 )
 from nhplan.tracking.articulated_observation import ArticulatedObservation
 from nhplan.tracking.controllers import PurePursuit
+from nhplan.tracking.controllers.lqr import discrete_lqr_gain
 from nhplan.vehicles import CarWithTrailers
 
 __all__ = ["ArticulatedPurePursuit"]
@@ -122,9 +122,7 @@ class ArticulatedPurePursuit:
         Ad, Bd = discretize_zoh(Ah, Bh, obs.dt)
         Q = self.q_hitch * np.eye(k)
         Q[-1, -1] *= 4.0
-        R = np.array([[self.r]])
-        P = scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)
-        return np.asarray(np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad))
+        return discrete_lqr_gain(Ad, Bd, Q, np.array([[self.r]]))
 
 
 def _hitch_system(H: FloatArray, k: int) -> FloatArray:

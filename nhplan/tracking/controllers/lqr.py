@@ -25,7 +25,7 @@ from nhplan.dynamics import discretize, linearize
 from nhplan.errors import InputError
 from nhplan.tracking.controllers.base import Observation
 
-__all__ = ["LQR", "PathErrorModel"]
+__all__ = ["LQR", "PathErrorModel", "discrete_lqr_gain"]
 
 FloatArray = NDArray[np.float64]
 
@@ -164,6 +164,21 @@ class PathErrorModel:
         return A, B
 
 
+def discrete_lqr_gain(Ad: FloatArray, Bd: FloatArray, Q: FloatArray,
+                      R: FloatArray) -> FloatArray:
+    """The infinite-horizon discrete LQR gain ``K`` (``u = -K x``) of ``x' = Ad x + Bd u``
+    with cost ``x Q x + u R u``: ``(R + Bd' P Bd)^-1 Bd' P Ad``, ``P`` from
+    :func:`scipy.linalg.solve_discrete_are`.
+
+    Examples
+    --------
+    >>> discrete_lqr_gain(np.eye(1), np.eye(1), np.eye(1), np.eye(1)).round(6).tolist()
+    [[0.618034]]
+    """
+    P = scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)
+    return np.asarray(np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad))
+
+
 @dataclass
 class LQR:
     """Discrete LQR on ``(e, psi)`` with weights ``Q = diag(q_e, q_psi)``, ``R = r``.
@@ -226,10 +241,8 @@ class LQR:
         K = self._cache.get(key)
         if K is None:
             Ad, Bd = self.discrete_model(key[0] / 10.0, dt, wheelbase)
-            Q = np.diag([self.q_e, self.q_psi])
-            R = np.array([[self.r]])
-            P = scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)
-            K = np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad)
+            K = discrete_lqr_gain(Ad, Bd, np.diag([self.q_e, self.q_psi]),
+                                  np.array([[self.r]]))
             self._cache[key] = K
         return K
 
