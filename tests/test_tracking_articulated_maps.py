@@ -23,7 +23,13 @@ import math
 from typing import Any
 
 import pytest
-from tracking_helpers import FINAL_HEADING_DEG, MAPS, check_arrival, drive_config, planned
+from tracking_helpers import (
+    FINAL_HEADING_DEG,
+    MAPS,
+    check_arrival,
+    drive_config,
+    plan_for_tracking,
+)
 
 import nhplan
 from nhplan.tracking import simulate_articulated
@@ -34,7 +40,7 @@ CONTROLLERS = ["pure-pursuit", "lqr", "mpc"]
 
 @functools.cache
 def _drive(name: str, controller: str) -> dict[str, Any]:
-    world, result = planned(name)
+    world, result = plan_for_tracking(name)
     return simulate_articulated(result.trajectory, world.vehicle, controller, drive_config(),
                                 world=world).metrics
 
@@ -53,7 +59,7 @@ def test_the_trailer_maps_are_the_articulated_ones() -> None:
 
 
 def test_the_plan_keeps_the_tractors_steering_reserve() -> None:
-    world, result = planned("trailer_lane")
+    world, result = plan_for_tracking("trailer_lane")
     assert world.vehicle is not None
     assert result.stats["planned_max_steer"] == pytest.approx(world.vehicle.max_steer * 0.85)
 

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from tracking_helpers import MAPS, OFFSET, check_arrival, drive_config, planned
+from tracking_helpers import MAPS, OFFSET, check_arrival, drive_config, plan_for_tracking
 
 import nhplan
 from nhplan.planning.planner import vehicle_kind
@@ -59,7 +59,7 @@ MAP_NAMES = _car_maps()
 @functools.cache
 def _drive(name: str, controller: str, offset: tuple[float, float, float] = OFFSET
            ) -> dict[str, Any]:
-    world, result = planned(name)
+    world, result = plan_for_tracking(name)
     return simulate(result.trajectory, world.vehicle, make_controller(controller),
                     drive_config(offset), world=world).metrics
 
@@ -77,7 +77,7 @@ def _check_best(name: str) -> None:
     on_path = min(_drive(name, c, (0.0, 0.0, 0.0))["rms_cross_track"] for c in ("lqr", "mpc"))
     assert settled <= BEST_RMS, (name, settled)
     assert on_path <= BEST_RMS, (name, on_path)
-    world, result = planned(name)
+    world, result = plan_for_tracking(name)
     assert world.vehicle is not None
     floor = path_offset_bound(result.trajectory, world.vehicle.min_turning_radius, OFFSET,
                               step=0.01, max_length=15.0).rms
@@ -112,7 +112,7 @@ def test_best_controller_rms_on_the_parking_manoeuvre() -> None:
 def test_the_plan_keeps_the_steering_reserve() -> None:
     """The path turns no tighter than the reduced steering allows, and the verifier judged it
     against the real car (its curvature bound is the real one)."""
-    world, result = planned("parallel_parking")
+    world, result = plan_for_tracking("parallel_parking")
     car = world.vehicle
     assert car is not None
     planned = math.tan(car.max_steer * (1 - TRACKING_STEER_RESERVE)) / car.wheelbase

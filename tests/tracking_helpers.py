@@ -21,7 +21,7 @@ FINAL_POSITION, FINAL_HEADING_DEG = 0.15, 3.0
 
 
 @functools.cache
-def planned(name: str) -> tuple[nhplan.World, nhplan.Result]:
+def plan_for_tracking(name: str) -> tuple[nhplan.World, nhplan.Result]:
     """The map ``name`` and ``nhplan.plan(world, seed=1)`` on it, planned for tracking."""
     world = nhplan.load_world(MAPS / f"{name}.yaml")
     # a generous clock: the seeded plan stops on its work budget, so it is the same under load

@@ -17,7 +17,7 @@ import dataclasses
 import math
 from collections import deque
 from collections.abc import Callable
-from typing import Any, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,6 +26,9 @@ from nhplan.tracking.profile import SpeedLimits, SpeedProfile, speed_profile
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import VehicleModel
 from nhplan.world import World
+
+if TYPE_CHECKING:  # pragma: no cover
+    from nhplan.tracking.simulate import SimulationConfig
 
 __all__ = [
     "DelayLine",
@@ -48,20 +51,6 @@ State = TypeVar("State")
 
 #: Speed (m/s) below which the car counts as stopped (segment ends, steering at standstill).
 STOPPED = 0.05
-
-
-class _Config(Protocol):
-    """The fields of :class:`~nhplan.tracking.SimulationConfig` the records read."""
-
-    integrator: str | None
-    dt: float
-    substeps: int
-    delay: float
-    noise: float
-    offset: tuple[float, float, float]
-    seed: int
-    max_steer_rate: float
-    limits: SpeedLimits
 
 
 class StateChecker(Protocol):
@@ -273,7 +262,7 @@ def contact_metrics(dense: FloatArray, vehicle: VehicleModel | None, world: Worl
     return {"contact": bad > 0, "contact_states": bad}
 
 
-def config_record(c: _Config, model: str, integrator: str) -> dict[str, Any]:
+def config_record(c: SimulationConfig, model: str, integrator: str) -> dict[str, Any]:
     """The JSON of a simulation's settings (``integrator``: the one used).
 
     Examples

@@ -35,22 +35,7 @@ from nhplan.dynamics import get_integrator
 from nhplan.dynamics.trailers import KinematicCarWithTrailers
 from nhplan.errors import InputError
 from nhplan.geometry import wrap_angle
-from nhplan.tracking.actuators import (
-    STOPPED,
-    DelayLine,
-    actuate,
-    commanded_speed,
-    config_record,
-    contact_metrics,
-    measure,
-    metric_record,
-    noise_sigma,
-    reference_record,
-    rms,
-    segment_done,
-    timed_profile,
-    waits_to_steer,
-)
+from nhplan.tracking import actuators as act
 from nhplan.tracking.articulated_control import (
     ArticulatedController,
     ArticulatedObservation,
@@ -143,9 +128,9 @@ class ArticulatedTrackingResult:
         return {
             "controller": self.controller,
             "model": self.model,
-            "config": config_record(c, "kinematic", c.integrator or "rk4"),
-            "metrics": metric_record(self.metrics),
-            "reference": reference_record(self.profile),
+            "config": act.config_record(c, "kinematic", c.integrator or "rk4"),
+            "metrics": act.metric_record(self.metrics),
+            "reference": act.reference_record(self.profile),
             "times": self.times.tolist(),
             "states": self.states.tolist(),
             "speeds": self.speeds.tolist(),
@@ -223,7 +208,7 @@ def simulate_articulated(
         raise InputError(f"expected states with {3 + k} columns "
                          f"({', '.join(vehicle.state_names)}), got {path.states.shape[1]}",
                          field="states")
-    profile = timed_profile(path, cfg.limits, cfg.max_steer_rate, L)
+    profile = act.timed_profile(path, cfg.limits, cfg.max_steer_rate, L)
     segs = _segments(vehicle, profile)
     lim = profile.limits
     v_top = lim.max_speed * 1.2
@@ -244,13 +229,13 @@ def simulate_articulated(
     limit = cfg.time_limit if cfg.time_limit is not None else (
         2.0 * profile.duration + 20.0 + 5.0 * len(segs))
     max_hitch = vehicle.max_hitch_angles
-    line = DelayLine(cfg.delay)
+    line = act.DelayLine(cfg.delay)
     seg_i, hint, last_hint, waited, t = 0, 0, 0, 0.0, 0.0
     ctl.reset()
     rec: dict[str, list[Any]] = {n: [] for n in ("t", "x", "v", "d", "e", "el", "he", "k")}
     dense = [x.copy()]
     status = "timeout"
-    sig = noise_sigma(cfg.noise, L, 1 + k)
+    sig = act.noise_sigma(cfg.noise, L, 1 + k)
 
     def advance(state: FloatArray, v: float, d: float, span: float) -> FloatArray:
         return _step(model, step, state, v, d, span)
@@ -258,14 +243,14 @@ def simulate_articulated(
     while True:
         seg = segs[seg_i]
         g = seg.gear
-        meas = measure(x, rng, sig, cfg.noise)
+        meas = act.measure(x, rng, sig, cfg.noise)
         steer_now = line.applied[1]
         if cfg.compensate_delay and cfg.delay > 0:
             meas, steer_now = line.predict(meas, t, advance)
         proj = seg.tractor.project(float(meas[0]), float(meas[1]), hint)
         hint = proj.index
         rem = seg.length - proj.s
-        if segment_done(rem, speed, cfg.stop_tolerance):
+        if act.segment_done(rem, speed, cfg.stop_tolerance):
             if seg_i == len(segs) - 1:
                 status = "completed"
             else:
@@ -296,19 +281,20 @@ def simulate_articulated(
                                      steer_now, seg, proj, vehicle, dt, max_steer,
                                      cfg.max_steer_rate)
         want = min(max(float(ctl.steer(obs)), -max_steer), max_steer)
-        v_cmd = commanded_speed(seg.tractor.speed_at(proj.s), rem, lim.max_decel,
-                                cfg.stop_tolerance)
-        if proj.s < 0.2 and abs(speed) < STOPPED:
+        v_cmd = act.commanded_speed(seg.tractor.speed_at(proj.s), rem, lim.max_decel,
+                                    cfg.stop_tolerance)
+        if proj.s < 0.2 and abs(speed) < act.STOPPED:
             # turn the wheels at standstill before setting off (as the car's simulation does)
             path_steer = obs.feedforward(max(proj.s, 0.0) + 0.1)
-            if waits_to_steer(steer, want, path_steer, waited, max_steer, cfg.max_steer_rate):
+            if act.waits_to_steer(steer, want, path_steer, waited, max_steer,
+                                  cfg.max_steer_rate):
                 v_cmd = 0.0
                 waited += dt
         line.send(t, g * v_cmd, want)
         # --- integrate ------------------------------------------------------------------------
         for i in range(n_sub):
-            speed, steer = actuate(speed, steer, line.at(t + i * h), max_steer,
-                                   cfg.max_steer_rate, accel, h)
+            speed, steer = act.actuate(speed, steer, line.at(t + i * h), max_steer,
+                                       cfg.max_steer_rate, accel, h)
             x = _step(model, step, x, speed, steer, h)
             dense.append(x.copy())
         t += dt
@@ -336,9 +322,9 @@ def _result(ctl: ArticulatedController, profile: SpeedProfile, vehicle: CarWithT
         "status": status,
         "completed": status == "completed",
         "jackknife": status == "jackknife",
-        "rms_cross_track": rms(e, weights),
+        "rms_cross_track": act.rms(e, weights),
         "max_cross_track": float(np.max(np.abs(e))),
-        "rms_cross_track_last": rms(el, weights),
+        "rms_cross_track_last": act.rms(el, weights),
         "max_cross_track_last": float(np.max(np.abs(el))),
         "max_heading_error": float(np.max(np.abs(he))),
         "max_hitch_angle": float(np.max(np.abs(hitch))),
@@ -351,7 +337,7 @@ def _result(ctl: ArticulatedController, profile: SpeedProfile, vehicle: CarWithT
                                                       lp_true[1] - lp_ref[1])),
         "time": float(rec["t"][-1]),
         "profile_time": profile.duration,
-        **contact_metrics(dense, vehicle, world, checker),
+        **act.contact_metrics(dense, vehicle, world, checker),
     }
     return ArticulatedTrackingResult(
         getattr(ctl, "name", type(ctl).__name__), profile, np.array(rec["t"]), states, v,

@@ -116,7 +116,7 @@ def predicted_speeds(seg: Segment, s: float, speed: float, h: float, n: int
     >>> seg = Segment(np.array([[0, 0, 0], [9, 0, 0]]), 1, np.ones(2))
     >>> s, v = predicted_speeds(seg, 1.0, 0.0, 0.1, 2)
     >>> v.round(2).tolist(), s.round(4).tolist()
-    [[0.05, 0.2], [1.0, 1.0125, 1.04]]
+    ([0.05, 0.2], [1.0, 1.0125, 1.04])
     """
     arc = np.empty(n + 1)
     v = np.empty(n)
