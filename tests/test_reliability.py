@@ -36,6 +36,16 @@ def _children(pid: int) -> list[int]:
     return out
 
 
+def _as_from_a_terminal() -> None:
+    """Run in the child before exec: Ctrl-C's default action, as a terminal's foreground job has.
+
+    A job started in the background by a non-interactive shell (``make test &``, ``nohup``)
+    inherits SIGINT *ignored*, and a Python started like that never installs its
+    KeyboardInterrupt handler, so it would rightly ignore the Ctrl-C these tests send.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_a_small_soak_leaves_nothing_behind() -> None:
     proc = subprocess.run(
         [sys.executable, str(REPO / "benchmarks" / "soak.py"), "--plans", "30", "--warmup", "10",
@@ -104,6 +114,7 @@ def test_ctrl_c_during_plan_exits_130_quickly_without_orphans() -> None:
         [sys.executable, "-m", "nhplan_cli", "plan", str(MAZE), "--planner", "rrtstar",
          "--time", "60"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_as_from_a_terminal,
     )
     t0 = time.perf_counter()
     kids: list[int] = []
@@ -142,6 +153,7 @@ def test_ctrl_c_during_compare_exits_130_quickly_without_orphans(tmp_path: Path,
          "rrtstar,bitstar", "--runs", "8", "--time", "30", "--workers", "2", "--out",
          str(tmp_path / "cmp"), "-q"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_as_from_a_terminal,
         cwd=REPO,
     )
     want = 1 if phase == "importing" else 4  # the fork server, its resource tracker, 2 runs
