@@ -38,6 +38,34 @@ def _rates(yaw0: float, tr: FloatArray, v: float, w: float, offs: FloatArray,
 
 
 @numba.njit(cache=True, nogil=True)
+def _rk4_step(yaw0: float, u: float, h: float, sg: float, w: float, offs: FloatArray,
+              links: FloatArray, tr: FloatArray, tmp: FloatArray, k1: FloatArray,
+              k2: FloatArray, k3: FloatArray, k4: FloatArray) -> None:
+    """Advance the trailer headings ``tr`` in place by one RK4 step of ``h`` metres of arc.
+
+    The tractor drives an arc of signed curvature ``w`` (direction ``sg``) from heading
+    ``yaw0``; ``u`` is the arc length at the start of the step.  ``tmp`` and ``k1..k4`` are
+    scratch arrays of the trailers' count.
+    """
+    k = tr.shape[0]
+    ya = yaw0 + w * u
+    yb = yaw0 + w * (u + 0.5 * h)
+    yc = yaw0 + w * (u + h)
+    _rates(ya, tr, sg, w, offs, links, k1)
+    for t in range(k):
+        tmp[t] = tr[t] + 0.5 * h * k1[t]
+    _rates(yb, tmp, sg, w, offs, links, k2)
+    for t in range(k):
+        tmp[t] = tr[t] + 0.5 * h * k2[t]
+    _rates(yb, tmp, sg, w, offs, links, k3)
+    for t in range(k):
+        tmp[t] = tr[t] + h * k3[t]
+    _rates(yc, tmp, sg, w, offs, links, k4)
+    for t in range(k):
+        tr[t] = tr[t] + h / 6.0 * (k1[t] + 2.0 * k2[t] + 2.0 * k3[t] + k4[t])
+
+
+@numba.njit(cache=True, nogil=True)
 def _arc_rows(s0: FloatArray, sign: FloatArray, kappa: FloatArray, length: FloatArray, m: int,
               max_sub: float, offs: FloatArray, links: FloatArray, out: FloatArray) -> None:
     n, d = s0.shape
@@ -62,21 +90,7 @@ def _arc_rows(s0: FloatArray, sign: FloatArray, kappa: FloatArray, length: Float
         u = 0.0
         for j in range(1, m + 1):
             for _ in range(sub):
-                ya = yaw0 + w * u
-                yb = yaw0 + w * (u + 0.5 * h)
-                yc = yaw0 + w * (u + h)
-                _rates(ya, tr, sg, w, offs, links, k1)
-                for t in range(k):
-                    tmp[t] = tr[t] + 0.5 * h * k1[t]
-                _rates(yb, tmp, sg, w, offs, links, k2)
-                for t in range(k):
-                    tmp[t] = tr[t] + 0.5 * h * k2[t]
-                _rates(yb, tmp, sg, w, offs, links, k3)
-                for t in range(k):
-                    tmp[t] = tr[t] + h * k3[t]
-                _rates(yc, tmp, sg, w, offs, links, k4)
-                for t in range(k):
-                    tr[t] = tr[t] + h / 6.0 * (k1[t] + 2.0 * k2[t] + 2.0 * k3[t] + k4[t])
+                _rk4_step(yaw0, u, h, sg, w, offs, links, tr, tmp, k1, k2, k3, k4)
                 u += h
             u = j * ds
             turn = w * u
@@ -117,21 +131,7 @@ def _curve_ends(s0: FloatArray, kap: FloatArray, seg: FloatArray, max_sub: float
             h = length / sub
             u = 0.0
             for _ in range(sub):
-                ya = yaw + w * u
-                yb = yaw + w * (u + 0.5 * h)
-                yc = yaw + w * (u + h)
-                _rates(ya, tr, sg, w, offs, links, k1)
-                for t in range(k):
-                    tmp[t] = tr[t] + 0.5 * h * k1[t]
-                _rates(yb, tmp, sg, w, offs, links, k2)
-                for t in range(k):
-                    tmp[t] = tr[t] + 0.5 * h * k2[t]
-                _rates(yb, tmp, sg, w, offs, links, k3)
-                for t in range(k):
-                    tmp[t] = tr[t] + h * k3[t]
-                _rates(yc, tmp, sg, w, offs, links, k4)
-                for t in range(k):
-                    tr[t] = tr[t] + h / 6.0 * (k1[t] + 2.0 * k2[t] + 2.0 * k3[t] + k4[t])
+                _rk4_step(yaw, u, h, sg, w, offs, links, tr, tmp, k1, k2, k3, k4)
                 u += h
             turn = w * length
             a = turn / 2.0
