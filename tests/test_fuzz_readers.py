@@ -22,6 +22,7 @@ from typing import Any
 
 import pytest
 import yaml
+from fuzz_helpers import get_at, set_at
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree
@@ -157,19 +158,6 @@ def _paths(value: Any, prefix: tuple[Any, ...] = ()) -> Iterator[tuple[Any, ...]
             yield from _paths(v, (*prefix, i))
 
 
-def _get(value: Any, path: tuple[Any, ...]) -> Any:
-    for p in path:
-        value = value[p]
-    return value
-
-
-def _set(value: Any, path: tuple[Any, ...], new: Any) -> Any:
-    if not path:
-        return new
-    _get(value, path[:-1])[path[-1]] = new
-    return value
-
-
 @st.composite
 def yaml_mutation(draw: st.DrawFn, data: bytes) -> bytes:
     doc = yaml.safe_load(data)
@@ -178,22 +166,22 @@ def yaml_mutation(draw: st.DrawFn, data: bytes) -> bytes:
         path = draw(st.sampled_from(paths))
         kind = draw(st.sampled_from(["wrong", "swap", "delete", "nest"]))
         if kind == "wrong":
-            doc = _set(doc, path, draw(WRONG))
+            doc = set_at(doc, path, draw(WRONG))
         elif kind == "swap":
             other = draw(st.sampled_from(paths))
             if path and other and path[: len(other)] != other and other[: len(path)] != path:
-                a, b = _get(doc, path), _get(doc, other)
-                doc = _set(doc, path, b)
-                doc = _set(doc, other, a)
+                a, b = get_at(doc, path), get_at(doc, other)
+                doc = set_at(doc, path, b)
+                doc = set_at(doc, other, a)
         elif kind == "delete" and path:
-            parent = _get(doc, path[:-1])
+            parent = get_at(doc, path[:-1])
             del parent[path[-1]]
         elif kind == "nest":
             depth = draw(st.integers(1, 80))
-            new: Any = _get(doc, path)
+            new: Any = get_at(doc, path)
             for _ in range(depth):
                 new = [new]
-            doc = _set(doc, path, new)
+            doc = set_at(doc, path, new)
     try:
         text = yaml.safe_dump(doc, sort_keys=False, width=10**6)
     except (yaml.YAMLError, RecursionError, ValueError):

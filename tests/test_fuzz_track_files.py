@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from fuzz_helpers import get_at, set_at
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from nhplan_cli.main import main
@@ -95,19 +96,6 @@ def _paths(value: Any, prefix: tuple[Any, ...] = (), depth: int = 0) -> Iterator
             yield from _paths(value[i], (*prefix, i), depth + 1)
 
 
-def _get(value: Any, path: tuple[Any, ...]) -> Any:
-    for p in path:
-        value = value[p]
-    return value
-
-
-def _set(value: Any, path: tuple[Any, ...], new: Any) -> Any:
-    if not path:
-        return new
-    _get(value, path[:-1])[path[-1]] = new
-    return value
-
-
 @st.composite
 def json_mutation(draw: st.DrawFn, data: bytes) -> bytes:
     doc = json.loads(data)
@@ -117,18 +105,18 @@ def json_mutation(draw: st.DrawFn, data: bytes) -> bytes:
         path = draw(st.sampled_from(paths))
         kind = draw(st.sampled_from(["wrong", "swap", "delete", "nest"]))
         if kind == "wrong":
-            doc = _set(doc, path, draw(WRONG))
+            doc = set_at(doc, path, draw(WRONG))
         elif kind == "swap":
             other = draw(st.sampled_from(paths))
             if path and other and path[: len(other)] != other and other[: len(path)] != path:
-                a, b = _get(doc, path), _get(doc, other)
-                doc = _set(_set(doc, path, b), other, a)
+                a, b = get_at(doc, path), get_at(doc, other)
+                doc = set_at(set_at(doc, path, b), other, a)
         elif kind == "delete" and path:
-            del _get(doc, path[:-1])[path[-1]]
+            del get_at(doc, path[:-1])[path[-1]]
         elif kind == "nest":
             marker = f"@@nest{len(nests)}@@"
-            nests.append((marker, draw(st.sampled_from([1, 2, 40, 3000])), _get(doc, path)))
-            doc = _set(doc, path, marker)
+            nests.append((marker, draw(st.sampled_from([1, 2, 40, 3000])), get_at(doc, path)))
+            doc = set_at(doc, path, marker)
     text = json.dumps(doc)
     for marker, depth, value in nests:
         try:
