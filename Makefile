@@ -18,8 +18,12 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 # Compile the numba metric kernels once (about 20 s when cold, a second or two when cached),
-# so that neither the demo's planning clock nor two parallel test workers pay for it.
+# so that neither the demo's planning clock nor two parallel test workers pay for it.  The
+# project's own modules are byte-compiled too, as pip does for an installed package: an editable
+# install leaves them to the interpreter, which does not write its caches where
+# PYTHONDONTWRITEBYTECODE is set and then compiles some 90 modules (0.15-0.2 s) at every start.
 warm: $(STAMP)
+	$(BIN)/python -m compileall -q nhplan cli
 	$(BIN)/python -m nhplan.metrics.warmup
 	$(BIN)/python -m nhplan.dynamics.warmup
 	$(BIN)/python -m nhplan.planning.hybrid.warmup

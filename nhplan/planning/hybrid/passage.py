@@ -14,7 +14,6 @@ from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.ndimage import maximum_filter
 
 from nhplan.geometry import wrap_angle
 from nhplan.planning.hybrid.heuristics import DistanceField, Heuristic
@@ -192,6 +191,9 @@ class CorridorHeuristic(Heuristic):
         slack: float,
         cost: float,
     ) -> None:
+        # imported here: scipy.ndimage costs 0.1-0.15 s to import, and only corridors need it
+        from scipy.ndimage import maximum_filter
+
         super().__init__(field, target, radius, rs_distance)
         reach = half_width + slack
         r = max(1, math.ceil(reach / field.resolution))
