@@ -63,13 +63,16 @@ def test_unfilled_tiles_leave_the_decision_to_fcl(slam: nhplan.World) -> None:
     rng = np.random.default_rng(2)
     states = np.column_stack([rng.uniform(-10, 30, 4000), rng.uniform(-10, 10, 4000),
                               rng.uniform(-3.2, 3.2, 4000)])
-    first = lazy.is_valid(states[:HOT - 1])  # too few lookups to fill a tile
+    first = lazy.is_valid(states[:HOT - 1])  # too few lookups to fill any tile
     assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision == 0
     assert np.array_equal(first, exact.is_valid(states[:HOT - 1]))
-    once = lazy.is_valid(states)  # one call counts once per tile: nothing filled yet
-    assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision == 0
+    # every body centre counts: tiles the big call looks up HOT times or more are filled
+    # within it, the rest stay with FCL; the answers are FCL's either way
+    once = lazy.is_valid(states)
+    assert np.array_equal(once, exact.is_valid(states))
+    assert 0 < lazy.stats.fcl_states - (HOT - 1) < len(states)
     got = np.concatenate([lazy.is_valid(part) for part in np.array_split(states, 100)])
-    assert np.array_equal(got, exact.is_valid(states)) and np.array_equal(once, got)
+    assert np.array_equal(got, once)
     assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision > 0.4 * len(states)
     filled = lazy.field is not None and lazy._tiled is not None and lazy._tiled.stats()
     assert filled and filled["tiles_filled"] < 0.2 * filled["tiles_total"]  # a region only

@@ -40,10 +40,14 @@ __all__ = ["ObstacleIndex", "TiledField", "TiledModel", "grid_cells"]
 
 #: The smallest tile side (m): smaller tiles waste less but cost more bookkeeping per build.
 MIN_TILE = 4.0
-#: Calls that look up an unfilled tile before it is filled: until then FCL decides those
-#: bodies (a uniform sampler that visits each part of a large map a few times does not pay for
-#: filling the whole field; a search that keeps coming back fills what it uses).
-HOT = 24
+#: Body lookups of an unfilled tile before it is filled: until then FCL decides those bodies.
+#: Filling a tile costs about as much as this many FCL queries (0.6 ms a tile on the shipped
+#: maps and on a 1140 x 1036-cell SLAM map, against 8-30 us a query), so a tile is filled once
+#: leaving it to FCL has cost what filling it would: a uniform sampler that visits each part of
+#: a large map a few times does not pay for filling the whole field, and a search that keeps
+#: coming back (Hybrid A* asks about dozens of poses per expansion) fills what it uses at once.
+#: Counting calls instead (24 of them) left 60 % of a first Hybrid A* search's states to FCL.
+HOT = 48
 #: Smallest side (m) of the regions that get their own FCL model.
 MIN_FCL_TILE = 16.0
 
@@ -284,8 +288,8 @@ class TiledField:
 
     def cold(self, X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Which bodies centred at ``X, Y`` (any shape) must not use the field: their tile is
-        not filled.  Each call counts once for every unfilled tile it looks up, and a tile
-        looked up in :data:`HOT` calls is filled (then its bodies use the field).
+        not filled.  Each body centre counts one lookup of its tile, and a tile looked up
+        :data:`HOT` times is filled (then its bodies, from this call on, use the field).
 
         Examples
         --------
@@ -294,7 +298,7 @@ class TiledField:
         >>> t = TiledField(index, (0.0, 0.0), 1.0, (10, 10), 1.0, halo=1.0)
         >>> t.cold(np.array([1.0]), np.array([1.0])).tolist()
         [True]
-        >>> [bool(t.cold(np.ones(2), np.ones(2)).any()) for _ in range(HOT - 1)][-2:]
+        >>> [bool(t.cold(np.ones(2), np.ones(2)).any()) for _ in range(HOT // 2)][-2:]
         [True, False]
         >>> t.is_ready(1.0, 1.0)
         True
@@ -305,8 +309,8 @@ class TiledField:
         ok = self.ready.take(flat)
         if ok.all():
             return ~ok
-        miss = np.unique(flat[~ok])  # one count per call: a motion's poses are one visit
-        self.misses[miss] += 1
+        miss, looked = np.unique(flat[~ok], return_counts=True)
+        self.misses[miss] += looked
         hot = miss[self.misses.take(miss) >= HOT]
         if hot.size:
             for t in hot.tolist():
