@@ -4,10 +4,11 @@ A trailer's axle moves along the trailer's heading and turns with radius at leas
 (:func:`nhplan.planning.hybrid.articulated_solver.trailer_radii`): it is a Reeds-Shepp car of
 radius ``R`` whose body is the trailer's rectangle.  The RS distance alone ignores obstacles
 (it lets a semi-trailer pivot in front of a dock as in the open); the 2D field ignores the
-heading (it lets the trailer enter the dock nose first).  This table has both: a Dijkstra from
+heading (it lets the trailer enter the dock nose first).  This table has both: the shortest way from
 the trailer's goal axle pose over ``(x, y, yaw)`` cells, moves being arcs of that car (radius
 ``R``, straight, forward and reverse) of ``1.5`` cells, on cells where the trailer is not
-certainly in collision.
+certainly in collision (every move costs the same, so a breadth-first search, compiled in
+:mod:`nhplan.planning.hybrid._table_kernel`, finds it).
 
 A cell is certainly in collision when a disc inside the trailer's rectangle (radius half its
 width, centred on its centre line) reaches an obstacle, judged from the clearance raster with
@@ -24,10 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from nhplan.geometry import Rectangle
+from nhplan.planning.hybrid._table_kernel import blocked_cells, hop_distances, move_targets
 
 __all__ = ["TrailerTable", "trailer_table"]
 
@@ -77,29 +77,14 @@ class TrailerTable:
         return out
 
 
-def _blocked(raster: FloatArray, raster_res: float, origin: tuple[float, float],
-             X: FloatArray, Y: FloatArray, T: FloatArray, rect: Rectangle) -> NDArray[np.bool_]:
-    """Cells whose trailer certainly collides: a centre-line disc reaches an obstacle."""
+def _discs(rect: Rectangle) -> tuple[FloatArray, float, float]:
+    """Centres along the trailer's centre line, their line's offset and the disc radius."""
     r = 0.5 * (rect.ymax - rect.ymin)
     yc = 0.5 * (rect.ymax + rect.ymin)
     lo, hi = rect.xmin + r, rect.xmax - r
     xs = np.linspace(lo, hi, max(2, math.ceil((hi - lo) / (0.5 * r)) + 1)) if hi > lo \
         else np.array([0.5 * (rect.xmin + rect.xmax)])
-    need = r - raster_res / math.sqrt(2.0)
-    rows, cols = raster.shape
-    blocked = np.zeros(X.shape, dtype=bool)
-    c, s = np.cos(T), np.sin(T)
-    for px in xs:
-        wx = X + c * px - s * yc
-        wy = Y + s * px + c * yc
-        jj = np.floor((wx - origin[0]) / raster_res).astype(np.int64)
-        ii = np.floor((wy - origin[1]) / raster_res).astype(np.int64)
-        out = (ii < 0) | (ii >= rows) | (jj < 0) | (jj >= cols)
-        val = np.zeros(X.shape)
-        ok = ~out
-        val[ok] = raster[ii[ok], jj[ok]]
-        blocked |= out | (val < need)
-    return blocked
+    return np.asarray(xs, dtype=float), float(yc), float(r)
 
 
 def trailer_table(
@@ -113,7 +98,7 @@ def trailer_table(
     resolution: float = 1.0,
     yaw_bins: int = 36,
 ) -> TrailerTable:
-    """Dijkstra (module notes) from the axle pose ``goal`` over the raster's extent.
+    """Shortest ways (module notes) from the axle pose ``goal`` over the raster's extent.
 
     Parameters
     ----------
@@ -137,44 +122,18 @@ def trailer_table(
     nx = max(1, math.ceil(cols * raster_res / resolution))
     ny = max(1, math.ceil(rows * raster_res / resolution))
     nt = int(yaw_bins)
-    xs = origin[0] + (np.arange(nx) + 0.5) * resolution
-    ys = origin[1] + (np.arange(ny) + 0.5) * resolution
-    ts = np.arange(nt) * (2 * math.pi / nt)
-    Y, X, T = np.meshgrid(ys, xs, ts, indexing="ij")
-    blocked = _blocked(raster, raster_res, origin, X, Y, T, rect)
-    gi = min(max(int((goal[1] - origin[1]) // resolution), 0), ny - 1)
-    gj = min(max(int((goal[0] - origin[0]) // resolution), 0), nx - 1)
+    ox, oy = float(origin[0]), float(origin[1])
+    discs, yc, r = _discs(rect)
+    raster = np.ascontiguousarray(raster, dtype=float)
+    blocked = blocked_cells(raster, float(raster_res), ox, oy, ny, nx, nt, float(resolution),
+                            discs, yc, r - raster_res / math.sqrt(2.0))
+    gi = min(max(int((goal[1] - oy) // resolution), 0), ny - 1)
+    gj = min(max(int((goal[0] - ox) // resolution), 0), nx - 1)
     gt = round((goal[2] % (2 * math.pi)) / (2 * math.pi) * nt) % nt
     blocked[gi, gj, gt] = False
-    idx = np.arange(ny * nx * nt).reshape(ny, nx, nt)
-    L = 1.5 * resolution
-    src: list[NDArray[np.int64]] = []
-    dst: list[NDArray[np.int64]] = []
-    for kappa in ((1.0 / radius) if radius > 0 else 0.0, 0.0, (-1.0 / radius) if radius > 0
-                  else 0.0):
-        th = kappa * L
-        if abs(kappa) > 1e-12:
-            ox, oy = math.sin(th) / kappa, (1.0 - math.cos(th)) / kappa
-        else:
-            ox, oy = L, 0.0
-        ex = X + np.cos(T) * ox - np.sin(T) * oy
-        ey = Y + np.sin(T) * ox + np.cos(T) * oy
-        et = T + th
-        j2 = np.floor((ex - origin[0]) / resolution).astype(np.int64)
-        i2 = np.floor((ey - origin[1]) / resolution).astype(np.int64)
-        t2 = np.round((et % (2 * math.pi)) / (2 * math.pi) * nt).astype(np.int64) % nt
-        inside = (i2 >= 0) & (i2 < ny) & (j2 >= 0) & (j2 < nx)
-        ok = inside & ~blocked
-        ok[inside] &= ~blocked[i2[inside], j2[inside], t2[inside]]
-        a = idx[ok]
-        b = idx[i2[ok], j2[ok], t2[ok]]
-        keep = a != b
-        src.append(a[keep])
-        dst.append(b[keep])
-    n = ny * nx * nt
-    s, t = np.concatenate(src), np.concatenate(dst)
-    graph = coo_matrix((np.ones(len(s)), (s, t)), shape=(n, n)).tocsr()
-    graph.data[:] = L  # duplicates (two moves into one cell) were summed: one move costs L
-    dist = dijkstra(graph, directed=False, indices=int(idx[gi, gj, gt]))
-    return TrailerTable(np.asarray(dist, dtype=float).reshape(ny, nx, nt), origin, resolution,
-                        nt)
+    kappa = 1.0 / radius if radius > 0 else 0.0
+    step = 1.5 * resolution
+    targets = move_targets(blocked, ox, oy, float(resolution), np.array([kappa, 0.0, -kappa]),
+                           step)
+    dist = hop_distances(targets, (gi * nx + gj) * nt + gt, step)
+    return TrailerTable(dist.reshape(ny, nx, nt), origin, resolution, nt)

@@ -2,7 +2,8 @@
 
 Hybrid A* for a car runs four metric kernel groups (:data:`CAR_GROUPS`); for a car with
 trailers it also integrates the trailer headings in
-:mod:`nhplan.planning.hybrid._articulated_kernel`.  That kernel is compiled on first use and
+:mod:`nhplan.planning.hybrid._articulated_kernel` and builds the trailers' cost-to-go tables in
+:mod:`nhplan.planning.hybrid._table_kernel`.  That kernel is compiled on first use and
 cached next to its source; a cold compile takes several seconds, which before this module a
 fresh checkout's first trailer plan spent inside its time limit (``maps/tug_yard.yaml`` ended
 ``timeout`` after 215 expansions).  ``make warm`` runs ``python -m
@@ -33,8 +34,9 @@ def _articulated() -> None:
     from numba.core.dispatcher import Dispatcher
 
     from nhplan.planning.hybrid import _articulated_kernel as k
+    from nhplan.planning.hybrid import _table_kernel as tk
 
-    kernels = [v for v in vars(k).values() if isinstance(v, Dispatcher)]
+    kernels = [v for mod in (k, tk) for v in vars(mod).values() if isinstance(v, Dispatcher)]
     if not all(is_cached(d) for d in kernels):
         print("nhplan: compiling the trailer kernels once (about 4 s) ...", file=sys.stderr,
               flush=True)
@@ -42,6 +44,10 @@ def _articulated() -> None:
     k.arc_rows(np.zeros((1, 4)), np.array([1.0]), np.array([0.1]), np.array([2.0]), 4, offs,
                links)
     k.curve_ends(np.zeros((1, 4)), np.array([[0.1, 0.0]]), np.array([[1.0, 1.0]]), offs, links)
+    blocked = tk.blocked_cells(np.ones((2, 2)), 1.0, 0.0, 0.0, 2, 2, 4, 1.0, np.zeros(2), 0.0,
+                               0.5)
+    tk.hop_distances(tk.move_targets(blocked, 0.0, 0.0, 1.0, np.array([0.5, 0.0, -0.5]), 1.5),
+                     0, 1.5)
 
 
 def warm_up(articulated: bool = False) -> float:
