@@ -28,8 +28,10 @@ def _check_tug(seed: int, tmp_path: Path) -> None:
     proc = run_cli("plan", TUG, "--seed", str(seed), "--out", out, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     data = json.loads(out.read_text())
-    assert data["status"] == "exact" and data["planner"] == "hybrid-astar"
+    assert data["status"] == "exact" and data["planner"] in ("portfolio", "hybrid-astar")
     stats = data["stats"]
+    if data["planner"] == "portfolio":  # on 2 cores: Hybrid A* searches share the workers
+        assert stats["returned_member"] == "hybrid-astar[1/2]"
     # the greedy first search finds the path itself (before, it spent 2,200-2,400 expansions
     # round the goal and the default ended timeout)
     assert stats["searches"][0]["ended"] == "found"

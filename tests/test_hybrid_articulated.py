@@ -145,10 +145,11 @@ def test_trailer_goal_heading_is_honoured() -> None:
     assert abs(wrap_angle(r.states[-1, 3] - 0.3)) <= 0.1 + 1e-9
 
 
-def test_hybrid_astar_is_what_auto_picks_for_trailers() -> None:
+def test_auto_for_trailers_is_hybrid_astar_alone_or_sharing_its_searches() -> None:
     world = nhplan.World(nhplan.Bounds(0, 0, 60, 30))
-    spec, _ = nhplan.Planner(world, "truck-trailer").resolved()
-    assert spec.name == "hybrid-astar"
+    assert nhplan.Planner(world, "truck-trailer").resolved(workers=1)[0].name == "hybrid-astar"
+    spec, config = nhplan.Planner(world, "truck-trailer").resolved(workers=2)
+    assert spec.name == "portfolio" and config.workers == 2
 
 
 @pytest.mark.slow
@@ -156,7 +157,7 @@ def test_hybrid_astar_is_what_auto_picks_for_trailers() -> None:
 def test_semi_trailer_reversed_into_the_dock_of_trailer_yard(seed: int) -> None:
     world = nhplan.load_world(YARD)
     r = nhplan.plan(world, seed=seed, time_limit=30)  # its own truck, start and goal
-    assert r.planner == "hybrid-astar"
+    assert r.planner in ("portfolio", "hybrid-astar")
     check_articulated_path(r)
     assert r.cusps >= 1
     tail = r.vehicle.body_poses(r.states[-1:])[0, 1]

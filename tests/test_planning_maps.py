@@ -48,10 +48,11 @@ def test_every_shipped_map(path: Path) -> None:
         # rrtconnect must refuse a car with trailers in one clear error, not plan a car ...
         with pytest.raises(nhplan.InputError, match=f"does not plan for {kind} vehicles"):
             nhplan.plan(world, planner="rrtconnect", time_limit=1.0, seed=1)
-        # ... and the default planner (hybrid-astar) solves the world
+        # ... and the default planner (Hybrid A*, its searches shared by the workers) solves it
         assert isinstance(world.vehicle, CarWithTrailers)
         r = nhplan.plan(world, time_limit=30.0, seed=1)  # benchmarks/trailers.py times it
-        assert r.planner == "hybrid-astar"
+        assert r.planner in ("portfolio", "hybrid-astar")
+        assert r.planner == "hybrid-astar" or r.stats["returned_member"].startswith("hybrid-astar[")
         assert bool(np.all(world.vehicle.within_limits(r.states)))
         assert r.goal_region.contains(r.states[-1:])[0]  # every trailer in its tolerance
     else:

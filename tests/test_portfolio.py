@@ -159,16 +159,39 @@ def test_auto_is_the_portfolio_with_hybrid_astar_in_this_process() -> None:
     assert np.array_equal(r.states, again.states)
 
 
-def test_auto_on_one_worker_or_for_a_trailer_is_hybrid_astar_alone() -> None:
+def test_auto_on_one_worker_is_hybrid_astar_alone() -> None:
     world = nhplan.load_world(MAPS / "parallel_parking.yaml")
     one = nhplan.plan(world, "car", seed=1, workers=1, simplify=False, time_limit=10.0)
     alone = nhplan.plan(world, "car", planner="hybrid-astar", seed=1, simplify=False,
                         time_limit=10.0)
     assert one.planner == "hybrid-astar" and one.requested == "auto"
     assert np.array_equal(one.states, alone.states)
-    spec, config = Planner(world, "car-trailer").resolved(workers=2)
+    spec, config = Planner(world, "car-trailer").resolved(workers=1)
     assert spec.name == "hybrid-astar" and config.workers is None
     assert Planner(world, "car").resolved(workers=2)[0].name == "portfolio"
+
+
+def test_trailer_portfolio_deals_out_the_searches_and_repeats_with_a_seed() -> None:
+    world = nhplan.load_world(MAPS / "tug_yard.yaml")
+    tug = world.vehicle
+    assert isinstance(tug, nhplan.CarWithTrailers)
+    assert members_for(PlannerConfig(workers=2), tug) == ("hybrid-astar", "hybrid-astar")
+    with pytest.raises(nhplan.InputError, match="members"):
+        members_for(PlannerConfig(workers=2, planner_options={"members": ["aorrtc"]}), tug)
+    lane = nhplan.load_world(MAPS / "trailer_lane.yaml")  # every search ends within seconds
+    planner = Planner(lane, workers=2, time_limit=20.0)
+    runs = [planner.plan(seed=4) for _ in range(2)]
+    for r in runs:
+        assert r.planner == "portfolio" and r.status is nhplan.Status.EXACT and r.feasible
+        names = [m["planner"] for m in r.stats["members"]]
+        assert names == ["hybrid-astar[1/2]", "hybrid-astar[2/2]"]
+        assert r.stats["returned_member"] in names
+    assert np.array_equal(runs[0].states, runs[1].states)
+    # a share beyond the sequence (tug-2 runs 4 searches) is refused in one clear error
+    alone = Planner(world, planner="hybrid-astar", time_limit=5.0)
+    for share in ((4, 5), (2, 2), "0/2"):
+        with pytest.raises(nhplan.InputError, match="articulated_share"):
+            alone.plan(planner_options={"articulated_share": share})
 
 
 def test_auto_hybrid_member_runs_in_this_process_and_the_time_reserve_is_reported() -> None:

@@ -461,9 +461,9 @@ def _module_of(backend: Backend) -> Any:
 def _warm_up(spec: PlannerSpec, metric: str, kind: str) -> None:
     """Compile/load the kernels the planner runs once in this process (forked children inherit
     them): Hybrid A* only its own (:mod:`nhplan.planning.hybrid.warmup`), any other planner
-    every kernel of its metric."""
-    if spec.family == "hybrid-astar":
-        from nhplan.planning.hybrid.warmup import warm_up as warm_hybrid
+    every kernel of its metric (a portfolio for a car with trailers runs Hybrid A* only)."""
+    if spec.family == "hybrid-astar" or (spec.family == "portfolio" and kind == "articulated"):
+        from nhplan.planning.hybrid.warmup import warm_up as warm_hybrid  # its members' kernels
 
         warm_hybrid(articulated=kind == "articulated")
     elif metric != "se2":

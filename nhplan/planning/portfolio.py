@@ -11,6 +11,12 @@ worker the first member runs alone, as a single planner would.  This is what ``a
 with for Reeds-Shepp curves.  In ``"first"`` mode the member in this process cannot be
 interrupted: a child's earlier first path is returned once it ends.
 
+A car with trailers has one planner here, Hybrid A*, which runs a sequence of searches (a
+greedy one for a fast first path, then finer ones).  The portfolio deals that sequence out
+(``hybrid-astar[k/n]`` runs the k-th search of every n): with two workers the finer searches
+start at once on the second core instead of after the first ones (maps/tug_yard.yaml: the
+search that finds its 48.5 m path starts at 0 s, not after the 53.9 m one).
+
 How it stops (``planner_options["stop"]``):
 
 * ``"best"`` (the default): every member keeps improving until the time limit or its own work
@@ -60,9 +66,9 @@ import numpy as np
 from nhplan.errors import InputError
 from nhplan.planning.backend import Backend, CheckerSource, Outcome
 from nhplan.planning.isolation import _child, decode, run_isolated
-from nhplan.planning.problem import PlannerConfig, Problem
+from nhplan.planning.problem import PlannerConfig, Problem, goal_state, start_state
 from nhplan.trajectory import Trajectory
-from nhplan.vehicles import VehicleModel
+from nhplan.vehicles import CarWithTrailers, VehicleModel
 
 __all__ = ["BACKEND", "DEFAULT_RESOLUTION", "MAX_WORKERS", "MEMBERS", "Portfolio",
            "default_workers", "members_for"]
@@ -102,11 +108,14 @@ def default_workers() -> int:
     return max(1, min(MAX_WORKERS, cores))
 
 
-def members_for(config: PlannerConfig) -> tuple[str, ...]:
+def members_for(config: PlannerConfig, vehicle: VehicleModel | None = None) -> tuple[str, ...]:
     """The planners a portfolio run with ``config`` starts.
 
     ``planner_options["members"]`` replaces :data:`MEMBERS` for the metric; ``workers``
-    (default :func:`default_workers`) takes the first ones.
+    (default :func:`default_workers`) takes the first ones.  For a car with trailers every
+    member is Hybrid A* (the only planner of trailers here), each running its share of the
+    articulated searches (:func:`~nhplan.planning.hybrid.articulated_solver.search_count`):
+    as many members as workers, at most one per search.
 
     Examples
     --------
@@ -114,9 +123,21 @@ def members_for(config: PlannerConfig) -> tuple[str, ...]:
     ('hybrid-astar', 'aorrtc')
     >>> members_for(PlannerConfig(metric="se2", workers=1))
     ('aorrtc',)
+    >>> from nhplan.vehicles import vehicle
+    >>> members_for(PlannerConfig(workers=4), vehicle("truck-trailer"))
+    ('hybrid-astar', 'hybrid-astar', 'hybrid-astar')
     """
     from nhplan.planning.registry import SPECS
 
+    workers = config.workers if config.workers is not None else default_workers()
+    if isinstance(vehicle, CarWithTrailers):
+        from nhplan.planning.hybrid.articulated_solver import search_count
+
+        if "members" in config.planner_options:
+            raise InputError("a car with trailers is planned by Hybrid A* in every member; "
+                             "members names the planners of a car",
+                             field="planner_options.members")
+        return ("hybrid-astar",) * max(1, min(int(workers), search_count(config, vehicle)))
     metric = config.metric or "reeds_shepp"
     names = config.planner_options.get("members", MEMBERS[metric])
     if isinstance(names, str) or not isinstance(names, (tuple, list)) or not names:
@@ -128,7 +149,6 @@ def members_for(config: PlannerConfig) -> tuple[str, ...]:
         if metric not in SPECS[name].metrics:
             raise InputError(f"{name} does not plan with {metric}",
                              field="planner_options.members")
-    workers = config.workers if config.workers is not None else default_workers()
     return tuple(names)[: max(1, int(workers))]
 
 
@@ -161,14 +181,19 @@ class Portfolio:
     ('portfolio', ['hybrid-astar', 'aorrtc'], True)
     """
 
-    def _members(self, config: PlannerConfig) -> list[_Member]:
+    def _members(self, config: PlannerConfig, vehicle: VehicleModel) -> list[_Member]:
         from nhplan.planning.registry import SPECS
 
         stop = _stop(config)
         out = []
-        for name in members_for(config):
+        names = members_for(config, vehicle)
+        shared = isinstance(vehicle, CarWithTrailers) and len(names) > 1
+        for k, name in enumerate(names):
             spec = SPECS[name]
-            mc = replace(config, planner=name, workers=None, planner_options={})
+            options = {"articulated_share": (k, len(names))} if shared else {}
+            mc = replace(config, planner=name, workers=None, planner_options=options)
+            if shared:
+                name = f"{name}[{k + 1}/{len(names)}]"
             if stop == "first":
                 if spec.family == "hybrid-astar":
                     mc = replace(mc, simplify=False)
@@ -189,7 +214,7 @@ class Portfolio:
         (3, True)
         """
         margins: list[float] = []
-        for member in self._members(config):
+        for member in self._members(config, vehicle):
             for m in member.backend.margins(vehicle, member.config):  # type: ignore[attr-defined]
                 if m not in margins:
                     margins.append(m)
@@ -200,7 +225,7 @@ class Portfolio:
         check step (as the :class:`~nhplan.Planner` does) where an end lies close to an obstacle."""
         import sys
 
-        ends = np.array([problem.start.as_array(), problem.goal.pose.as_array()])
+        ends = np.array([start_state(problem), goal_state(problem)])
         margins_of = member.backend.margins  # type: ignore[attr-defined]
         while True:
             margins = margins_of(problem.vehicle, member.config)
@@ -236,7 +261,8 @@ class Portfolio:
         """
         t0 = time.perf_counter()
         stop = _stop(config)
-        members = [m for m in self._members(config) if self._clear(m, problem, checkers)]
+        members = [m for m in self._members(config, problem.vehicle)
+                   if self._clear(m, problem, checkers)]
         if not members:
             return Outcome("no_solution", Trajectory.empty(), time.perf_counter() - t0,
                            {"error": "no member can prove a motion from the ends free",

@@ -48,8 +48,9 @@ DEFAULT_METRIC = "reeds_shepp"
 
 #: What ``"auto"`` plans with, per metric.  For ``reeds_shepp`` the portfolio: Hybrid A* in the
 #: calling process and AORRTC (then BIT*, RRT*) in forked children, one per further worker
-#: (default: the cores, at most 4); with one worker, or for a vehicle the portfolio does not
-#: plan for (trailers), Hybrid A* alone (:func:`resolve`).  Hybrid A* alone solves every TPCAP
+#: (default: the cores, at most 4); for a car with trailers Hybrid A* in every worker, each
+#: with its share of the searches; with one worker Hybrid A* alone (:func:`resolve`).  Hybrid
+#: A* alone solves every TPCAP
 #: case; the sampling member covers problems Hybrid A* misses within the limit (Bench-MR's
 #: polygon worlds).  For ``dubins`` RRT* (AORRTC cannot use the asymmetric metric, and
 #: RRT-Connect often fails to connect its two Dubins trees), for ``se2`` AORRTC (measured by
@@ -191,7 +192,7 @@ SPECS: dict[str, PlannerSpec] = {
             options=frozenset({
                 "check_step", "fine_check_step", "polish_tries", "final_polish_tries",
                 "max_expansions", "weight", "xy_resolution", "yaw_bins", "portfolio",
-                "hitch_resolution", "articulated_portfolio",
+                "hitch_resolution", "articulated_portfolio", "articulated_share",
                 "retries", "graph_checks", "final_graph_checks", "graph_spacing", "cusp_cost",
                 "perturb_tries", "final_perturb_tries",
             }),
@@ -202,7 +203,8 @@ SPECS: dict[str, PlannerSpec] = {
             description="several planners at once, one process each (Hybrid A*, AORRTC, BIT*, "
             "RRT* for reeds_shepp; `workers` of them); the first or the shortest path wins",
             family="portfolio", kind="geometric", metrics=("dubins", "reeds_shepp", "se2"),
-            anytime=True, deterministic=True, symmetric_metric=False, vehicles=("car", "rigid"),
+            anytime=True, deterministic=True, symmetric_metric=False,
+            vehicles=("car", "rigid", "articulated"),
             settings=frozenset({"metric", "resolution", "margin", "simplify", "workers",
                                 "planner_options"}),
             options=frozenset({"members", "stop"}),
@@ -274,7 +276,7 @@ SPECS.update({
 #: Planner name -> one-line description (``auto`` first).
 PLANNERS: dict[str, str] = {
     "auto": "the default: " + ", ".join(f"{p} for {m}" for m, p in AUTO_PLANNERS.items())
-    + " (Hybrid A* alone with one worker or for trailers)",
+    + " (Hybrid A* alone with one worker; for trailers Hybrid A* searches share the workers)",
     **{name: spec.description for name, spec in SPECS.items()},
 }
 
@@ -317,8 +319,8 @@ def resolve(planner: str, metric: str | None, *, vehicle_kind: str | None = None
     ('portfolio', 'reeds_shepp')
     >>> resolve("auto", None, workers=1)[0].name
     'hybrid-astar'
-    >>> resolve("auto", None, vehicle_kind="articulated")[0].name
-    'hybrid-astar'
+    >>> resolve("auto", None, vehicle_kind="articulated", workers=2)[0].name
+    'portfolio'
     >>> resolve("hybrid_astar", "reeds_shepp")[0].name
     'hybrid-astar'
     """

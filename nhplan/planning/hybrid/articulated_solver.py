@@ -42,7 +42,7 @@ from nhplan.planning.problem import PlannerConfig, Problem, goal_state, start_st
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import CarWithTrailers, VehicleModel
 
-__all__ = ["articulated_margins", "solve_articulated"]
+__all__ = ["articulated_margins", "search_count", "solve_articulated"]
 
 FloatArray = NDArray[np.float64]
 
@@ -83,7 +83,10 @@ def articulated_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[f
 #: that the first search, the greedy one meant to find a path fast, is never made finer than
 #: the reference: the ``tug-2`` preset (2.6 m radius, two carts, a 7 m train) on 1.05 m cells
 #: with 1.05 / 2.1 m moves spent 2,200-2,400 expansions (1.5-3 s) swinging its carts round
-#: the goal of ``maps/tug_yard.yaml`` before its first path, on the reference's 257.
+#: the goal of ``maps/tug_yard.yaml`` before its first path, on the reference's 257.  A vehicle
+#: smaller than the reference runs that greedy search on its own scale too, second: on
+#: tug_yard it is the one that finds the 48.5 m path (2,367 expansions); the reference
+#: lattice's path is 53.9 m and the finer searches after it found none in 10 s.
 REFERENCE_RADIUS = 5.0
 
 
@@ -92,10 +95,11 @@ def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[Articul
     if searches is None:
         scale = min(1.5, max(0.3, float(vehicle.min_turning_radius) / REFERENCE_RADIUS))
         # the first, greedy search finds a path fast: never finer than the reference
+        factors = [(0, max(1.0, scale))] + [(i, scale) for i in range(len(ARTICULATED_PORTFOLIO))
+                                            if i > 0 or scale < 1.0]
         searches = tuple(
             replace(c, xy_resolution=c.xy_resolution * f, lengths=tuple(L * f for L in c.lengths))
-            for i, c in enumerate(ARTICULATED_PORTFOLIO)
-            for f in [max(1.0, scale) if i == 0 else scale])
+            for i, f in factors for c in [ARTICULATED_PORTFOLIO[i]])
     if not (isinstance(searches, (tuple, list)) and searches
             and all(isinstance(c, ArticulatedConfig) for c in searches)):
         raise InputError("must be a non-empty sequence of ArticulatedConfig",
@@ -106,7 +110,39 @@ def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[Articul
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
             raise InputError(f"must be a positive number, got {value!r}",
                              field=f"planner_options.{key}")
-    return tuple(replace(c, **changes) for c in searches) if changes else tuple(searches)
+    out = tuple(replace(c, **changes) for c in searches) if changes else tuple(searches)
+    share = config.planner_options.get("articulated_share")
+    if share is None:
+        return out
+    k, n = _share(share)
+    if k >= len(out):
+        raise InputError(f"share {k} of {n}: there are only {len(out)} searches",
+                         field="planner_options.articulated_share")
+    return out[k::n]
+
+
+def _share(share: object) -> tuple[int, int]:
+    if not (isinstance(share, (tuple, list)) and len(share) == 2
+            and all(isinstance(v, int) and not isinstance(v, bool) for v in share)
+            and 0 <= share[0] < share[1]):
+        raise InputError(f"must be (k, n) with 0 <= k < n, got {share!r}",
+                         field="planner_options.articulated_share")
+    return int(share[0]), int(share[1])
+
+
+def search_count(config: PlannerConfig, vehicle: CarWithTrailers) -> int:
+    """How many searches one articulated plan with ``config`` runs in turn (the sequence
+    ``planner_options["articulated_share"] = (k, n)`` deals out: the ``k``-th of every ``n``).
+
+    Examples
+    --------
+    >>> from nhplan import PlannerConfig, vehicle
+    >>> search_count(PlannerConfig(), vehicle("tug-2")), search_count(PlannerConfig(),
+    ...                                                              vehicle("truck-trailer"))
+    (4, 3)
+    """
+    unshared = {k: v for k, v in config.planner_options.items() if k != "articulated_share"}
+    return len(_portfolio(replace(config, planner_options=unshared), vehicle))
 
 
 def _inradius(rect: Rectangle) -> float:
