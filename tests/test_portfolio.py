@@ -187,9 +187,9 @@ def test_trailer_portfolio_deals_out_the_searches_and_repeats_with_a_seed() -> N
         assert names == ["hybrid-astar[1/2]", "hybrid-astar[2/2]"]
         assert r.stats["returned_member"] in names
     assert np.array_equal(runs[0].states, runs[1].states)
-    # a share beyond the sequence (tug-2 runs 4 searches) is refused in one clear error
+    # a share beyond the sequence (tug-2 runs 7 searches) is refused in one clear error
     alone = Planner(world, planner="hybrid-astar", time_limit=5.0)
-    for share in ((4, 5), (2, 2), "0/2"):
+    for share in ((7, 8), (2, 2), "0/2"):
         with pytest.raises(nhplan.InputError, match="articulated_share"):
             alone.plan(planner_options={"articulated_share": share})
 

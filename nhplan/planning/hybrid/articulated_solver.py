@@ -83,11 +83,16 @@ def articulated_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[f
 #: that the first search, the greedy one meant to find a path fast, is never made finer than
 #: the reference: the ``tug-2`` preset (2.6 m radius, two carts, a 7 m train) on 1.05 m cells
 #: with 1.05 / 2.1 m moves spent 2,200-2,400 expansions (1.5-3 s) swinging its carts round
-#: the goal of ``maps/tug_yard.yaml`` before its first path, on the reference's 257.  A vehicle
-#: smaller than the reference runs that greedy search on its own scale too, second: on
-#: tug_yard it is the one that finds the 48.5 m path (2,367 expansions); the reference
-#: lattice's path is 53.9 m and the finer searches after it found none in 10 s.
+#: the goal of ``maps/tug_yard.yaml`` before its first path, on the reference's 257.
 REFERENCE_RADIUS = 5.0
+#: A vehicle smaller than the reference runs the greedy search again on a ladder of lattices,
+#: each this much finer than the one before, down to its own scale: which lattice finds a
+#: short path is close to chance (tug_yard, one greedy search per scale, 4 s each: 0.9 of
+#: the reference 41.4 m, 0.85 40.1 m, 0.8 41.4 m, 0.7 44.9 m, 0.65 47.3 m, 0.6 none in 3,000
+#: expansions, 0.52 48.1 m; the reference itself 53.9 m), and each is cheap (bounded
+#: expansions), so trying several beats spending the time on one finer search (the finer
+#: searches after the greedy one found nothing better there in 10 s).
+RUNG = 0.85
 
 
 def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[ArticulatedConfig, ...]:
@@ -95,8 +100,11 @@ def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[Articul
     if searches is None:
         scale = min(1.5, max(0.3, float(vehicle.min_turning_radius) / REFERENCE_RADIUS))
         # the first, greedy search finds a path fast: never finer than the reference
-        factors = [(0, max(1.0, scale))] + [(i, scale) for i in range(len(ARTICULATED_PORTFOLIO))
-                                            if i > 0 or scale < 1.0]
+        # the greedy search on the reference lattice, then (a smaller vehicle) on a ladder of
+        # finer ones down to the vehicle's own scale, then the finer searches on that scale
+        rungs = max(1, round(math.log(scale) / math.log(RUNG))) if scale < 1.0 else 0
+        factors = ([(0, max(1.0, scale))] + [(0, scale ** (r / rungs)) for r in range(1, rungs + 1)]
+                   + [(i, scale) for i in range(1, len(ARTICULATED_PORTFOLIO))])
         searches = tuple(
             replace(c, xy_resolution=c.xy_resolution * f, lengths=tuple(L * f for L in c.lengths))
             for i, f in factors for c in [ARTICULATED_PORTFOLIO[i]])
@@ -139,7 +147,7 @@ def search_count(config: PlannerConfig, vehicle: CarWithTrailers) -> int:
     >>> from nhplan import PlannerConfig, vehicle
     >>> search_count(PlannerConfig(), vehicle("tug-2")), search_count(PlannerConfig(),
     ...                                                              vehicle("truck-trailer"))
-    (4, 3)
+    (7, 3)
     """
     unshared = {k: v for k, v in config.planner_options.items() if k != "articulated_share"}
     return len(_portfolio(replace(config, planner_options=unshared), vehicle))
