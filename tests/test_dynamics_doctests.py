@@ -16,7 +16,7 @@ MODULES = [
     "nhplan.dynamics.linearize",
     "nhplan.dynamics.warmup",
     "nhplan.dynamics.screen",
-    "nhplan.dynamics.separation",
+    "nhplan.collision.separation",
     "nhplan.dynamics.fused",
 ]
 

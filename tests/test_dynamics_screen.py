@@ -10,6 +10,7 @@ import pytest
 import nhplan
 from nhplan import Car, CollisionChecker, World
 from nhplan.collision import motion_margin
+from nhplan.collision.separation import SEPARATION
 from nhplan.dynamics import KinematicCar, SecondOrderCar, propagate_while_valid
 from nhplan.dynamics.screen import (
     DOUBT,
@@ -20,7 +21,6 @@ from nhplan.dynamics.screen import (
     ScreenedChecker,
     screened,
 )
-from nhplan.dynamics.separation import SEPARATION
 from nhplan.geometry import Rectangle
 from nhplan.vehicles import Body, RigidVehicle
 

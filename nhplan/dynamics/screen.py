@@ -7,8 +7,8 @@ with the checker's own proofs: the bounds test of every body rectangle, then the
 each body from coarse to fine against the clearance field (the last cover with the tight
 four-cell bound), then, for the band within about a raster cell of an obstacle that the covers
 cannot decide, the exact separating-axis test of the body rectangle against the obstacle
-triangles FCL is built from (:mod:`nhplan.dynamics.separation`), which leaves only the bodies
-within :data:`~nhplan.dynamics.separation.SEPARATION` (1 mm) of touching.  Each row (one
+triangles FCL is built from (:mod:`nhplan.collision.separation`), which leaves only the bodies
+within :data:`~nhplan.collision.separation.SEPARATION` (1 mm) of touching.  Each row (one
 control) is screened step by step and stops at its first *surely invalid* state; the states
 left undecided before it go to the checker's own FCL model, body by body (only the bodies left
 undecided), in step order, and a row stops at its first colliding state.  So every answer the
@@ -36,16 +36,19 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nhplan.dynamics.separation import SEPARATION, no_grid, rectangle_verdict, triangle_grid
+from nhplan.collision.separation import (
+    MAX_PARTS,
+    SEPARATION,
+    no_grid,
+    rectangle_verdict,
+    triangle_grid,
+)
 from nhplan.errors import InputError
 
 __all__ = ["ScreenedChecker", "screened"]
 
 FloatArray = NDArray[np.float64]
 
-#: Above this many obstacle parts (huge occupancy maps) the separating-axis stage is off and
-#: FCL decides what the covers leave open (their triangles are not all made, nor bucketed).
-MAX_PARTS = 50_000
 #: Verdicts: proven free, left to FCL, proven colliding, a body outside the bounds, not asked.
 FREE, DOUBT, INVALID, OUTSIDE, SKIPPED = 1, 0, -1, -3, -2
 
@@ -139,7 +142,7 @@ def _state_verdict(P: FloatArray, r: int, i: int, geo: FloatArray, bodies: Float
     that disc's hit test): the next cover decides, and the last one tests every disc.
     ``placed`` is scratch ``(n_bodies, 4)``: each body's centre and ``cos, sin`` of its yaw.
     A body no cover decides gets the separating-axis test against the obstacle triangles
-    (``tri`` .. ``seen``, see :mod:`nhplan.dynamics.separation`) before it is left to FCL.
+    (``tri`` .. ``seen``, see :mod:`nhplan.collision.separation`) before it is left to FCL.
 
     ``carry[k]`` is ``(X, Y, yaw, m, o)`` of body ``k`` at the row's previous state when one
     of its covers proved it free with every disc centre more than ``radius + m`` from the
@@ -293,7 +296,7 @@ class ScreenedChecker:
         The configuration columns of the states the checker sees.
     separation
         Test the bodies the covers leave open against the obstacle triangles in compiled code
-        (:mod:`nhplan.dynamics.separation`) before FCL; ``False`` leaves them all to FCL.
+        (:mod:`nhplan.collision.separation`) before FCL; ``False`` leaves them all to FCL.
 
     Examples
     --------

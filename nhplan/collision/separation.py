@@ -1,11 +1,14 @@
 """Exact separating-axis proofs for body rectangles against the obstacle triangles (compiled).
 
-The raster screen of :mod:`nhplan.dynamics.screen` leaves undecided the bodies within about a
-raster cell of an obstacle, where the clearance field's bounds cannot tell; the checker asks
-FCL about those, at some 15 us of Python and FCL per body.  This module decides most of them
-in compiled code, with the same geometry FCL is given: the obstacle triangles whose union is
-the obstacles (:meth:`nhplan.collision.screen.RasterScreen.triangles`) and the body's inflated
-rectangle.
+A checker's disc covers (:mod:`nhplan.collision.prefilter`, and the compiled raster screen of
+:mod:`nhplan.dynamics.screen` that repeats them) leave undecided the bodies within about a
+raster cell of an obstacle, where the clearance field's bounds cannot tell; FCL decides those,
+at some 5-15 us of Python and FCL per body.  This module decides most of them in compiled
+code, with the same geometry FCL is given: the obstacle triangles whose union is the obstacles
+(:meth:`nhplan.collision.regions.ObstacleIndex.triangles`, also handed out by
+:meth:`nhplan.collision.screen.RasterScreen.triangles`) and the body's inflated rectangle.
+:class:`nhplan.CollisionChecker` runs it before FCL in ``is_valid`` (:func:`separate_bodies`)
+and ``is_state_valid``, and :class:`nhplan.dynamics.screen.ScreenedChecker` in its kernel.
 
 For a rectangle and a triangle (both convex) the separating-axis theorem is exact with five
 axes: the rectangle's two axes and the triangle's three edge normals.  Along each unit axis
@@ -22,28 +25,36 @@ the *gap* is the distance between the two projection intervals (negative when th
   goes to FCL as before.
 
 ``SEPARATION`` (1 mm) is orders of magnitude above FCL's floating-point tolerance, so FCL's
-answer about any body decided here is the same (``tests/test_dynamics_screen.py`` compares
-both on many random poses next to the obstacles).  The triangles are bucketed once per
-screened checker into a grid over the bounds (:func:`triangle_grid`); a rectangle tests the
-triangles of the grid cells its axis-aligned box meets, each once.
+answer about any body decided here is the same (``tests/test_dynamics_screen.py`` and
+``tests/test_collision_separation.py`` compare both on many random poses next to the
+obstacles).  The triangles are bucketed once per checker into a grid over the bounds
+(:func:`triangle_grid`); a rectangle tests the triangles of the grid cells its axis-aligned
+box meets, each once.  Worlds of more than :data:`MAX_PARTS` obstacle parts get no grid (their
+bodies all go to FCL, whose models are built per region).
 """
 
 from __future__ import annotations
 
 import math
+import sys
+import time
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SEPARATION", "TriangleGrid", "no_grid", "rectangle_verdict", "triangle_grid"]
+__all__ = ["MAX_PARTS", "SEPARATION", "TriangleGrid", "no_grid", "rectangle_verdict",
+           "separate_bodies", "triangle_grid", "warm_up"]
 
 FloatArray = NDArray[np.float64]
 
 #: Metres a rectangle must be proven apart from (or into) the obstacles before the compiled
 #: test decides it; anything closer to touching is left to FCL.
 SEPARATION = 1e-3
+#: Obstacle parts beyond which no triangle grid is built (huge maps: every triangle of them
+#: would be made at once, where FCL's models are built only for the regions a query visits).
+MAX_PARTS = 50_000
 #: Most grid cells along one side (the cell side grows on very large worlds).
 MAX_GRID_SIDE = 512
 #: Verdicts (the same codes as :mod:`nhplan.dynamics.screen`).
@@ -232,3 +243,78 @@ def rectangle_verdict(X: float, Y: float, c: float, s: float, hx: float, hy: flo
                     return _INVALID
                 verdict = _DOUBT
     return verdict
+
+
+@numba.njit(cache=True, nogil=True)
+def separate_bodies(x: FloatArray, y: FloatArray, c: FloatArray, s: FloatArray,
+                    half: FloatArray, doubt: NDArray[np.bool_], tri: FloatArray,
+                    geo: FloatArray, start: NDArray[np.int64], ids: NDArray[np.int64],
+                    seen: NDArray[np.int64], eps: float,
+                    verdict: NDArray[np.int8]) -> None:
+    """:func:`rectangle_verdict` for the ``doubt`` bodies of ``m`` states, in place.
+
+    ``x, y, c, s`` ``(m, n_bodies)`` are the body rectangles' centres and axes, ``half``
+    ``(n_bodies, 2)`` their half sizes.  ``verdict[i]`` becomes INVALID (-1) when some body of
+    state ``i`` is proven to collide (its later bodies are not tested), else FREE (1) when
+    every doubt body is proven free, else DOUBT (0); each body proven free is cleared from
+    ``doubt``, so what is left true there is what FCL must decide.
+
+    Examples
+    --------
+    A unit square (two triangles); 1 m x 1 m bodies beside it, flush with it, into it:
+
+    >>> g = triangle_grid(np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
+    ...                             [[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]]]), (-3, -3, 3, 3), 1.0)
+    >>> x = np.array([[-0.6], [-0.5], [-0.2]])
+    >>> one, zero = np.ones((3, 1)), np.zeros((3, 1))
+    >>> doubt, verdict = np.ones((3, 1), dtype=bool), np.zeros(3, dtype=np.int8)
+    >>> separate_bodies(x, one * 0.5, one, zero, np.array([[0.5, 0.5]]), doubt, g.tri,
+    ...                 g.geo, g.start, g.ids, np.zeros(g.size + 1, dtype=np.int64),
+    ...                 SEPARATION, verdict)
+    >>> verdict.tolist(), doubt[:, 0].tolist()
+    ([1, 0, -1], [False, True, True])
+    """
+    for i in range(x.shape[0]):
+        v = _FREE
+        for k in range(x.shape[1]):
+            if not doubt[i, k]:
+                continue
+            r = rectangle_verdict(x[i, k], y[i, k], c[i, k], s[i, k], half[k, 0], half[k, 1],
+                                  tri, geo, start, ids, seen, eps)
+            if r == _INVALID:
+                v = _INVALID
+                break
+            if r == _FREE:
+                doubt[i, k] = False
+            else:
+                v = _DOUBT
+        verdict[i] = v
+
+
+def warm_up() -> float:
+    """Load (or compile, once, printing a line on stderr) the two kernels the checker calls,
+    with the argument types it calls them with; return the seconds it took.
+
+    Planners call it before their clock (:mod:`nhplan.planning.hybrid.warmup`, ``make warm``).
+
+    Examples
+    --------
+    >>> seconds = warm_up()
+    >>> warm_up() < 0.01
+    True
+    """
+    from nhplan.metrics._jit import is_cached
+
+    start = time.perf_counter()
+    if not (is_cached(rectangle_verdict) and is_cached(separate_bodies)):
+        print("nhplan: compiling the separating-axis kernels once (a few seconds) ...",
+              file=sys.stderr, flush=True)
+    g = triangle_grid(np.array([[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]]), (-2.0, -2.0, 2.0, 2.0),
+                      1.0)
+    seen = np.zeros(g.size + 1, dtype=np.int64)
+    rectangle_verdict(0.5, 0.5, 1.0, 0.0, 0.5, 0.5, g.tri, g.geo, g.start, g.ids, seen,
+                      SEPARATION)
+    one = np.ones((1, 1))
+    separate_bodies(one, one, one, one * 0.0, np.ones((1, 2)), np.ones((1, 1), dtype=bool),
+                    g.tri, g.geo, g.start, g.ids, seen, SEPARATION, np.zeros(1, dtype=np.int8))
+    return time.perf_counter() - start
