@@ -130,6 +130,7 @@ def assert_agrees(
         "valid": int(want.sum()),
         "near_touching_differ": int(np.count_nonzero(differ)),
         "fcl_states": cc.stats.fcl_states,
+        "separation_states": cc.stats.separation_free + cc.stats.separation_hit,
     }
 
 
@@ -164,7 +165,8 @@ def test_random_world_matches_shapely(rand_world: World) -> None:
     veh = vehicle("car")
     cc = CollisionChecker(rand_world, veh)
     lazy = assert_agrees(rand_world, veh, uniform_states(rand_world, N_POSES, 3), checker=cc)
-    assert lazy["fcl_states"] > 0.5 * N_POSES  # few poses per tile: FCL, no field filled
+    # few poses per tile: no field filled, the exact stages (separating axes, FCL) decide
+    assert lazy["fcl_states"] + lazy["separation_states"] > 0.5 * N_POSES
     cc = CollisionChecker(rand_world, veh).prepare()
     info = assert_agrees(rand_world, veh, uniform_states(rand_world, N_POSES, 3), checker=cc)
     assert info["fcl_states"] < 0.1 * N_POSES  # the filled field decides most uniform poses

@@ -184,7 +184,8 @@ def test_stats_count_every_state_once() -> None:
     cc.is_valid(states)
     s = cc.stats
     assert s.states_checked == 3000
-    assert s.bounds_rejected + s.prefilter_free + s.prefilter_collision + s.fcl_states == 3000
+    assert (s.bounds_rejected + s.prefilter_free + s.prefilter_collision + s.separation_free
+            + s.separation_hit + s.fcl_states) == 3000
     assert s.fcl_queries >= s.fcl_states
     assert 0.0 < s.prefilter_decided_fraction <= 1.0
     assert s.as_dict()["states_checked"] == 3000

@@ -5,17 +5,24 @@ every side (sharp corners, so it contains the rounded Minkowski inflation), meet
 (touching counts as meeting) and lies wholly inside ``world.bounds`` (a corner on the boundary
 is inside).  A vehicle with a ``configuration_valid(states)`` method (an articulated vehicle:
 jackknife limits and self-collision, :mod:`nhplan.vehicles.articulation`) must pass it too; that
-is asked first, on the unmargined bodies.  Batches are decided in three stages, none of which
+is asked first, on the unmargined bodies.  Batches are decided in four stages, none of which
 changes an answer:
 
 1. bounds: the rectangle's axis-aligned extent against the bounds, vectorized;
 2. the prefilter (:mod:`nhplan.collision.prefilter`): the rectangle is covered by lattices of
-   discs (:mod:`nhplan.collision.cover`: a few along the long axis, then finer ones only for
-   the bodies still undecided); when every disc is farther than its radius from every obstacle
+   discs (:mod:`nhplan.collision.cover`: a few along the long axis, then - only where the
+   next stage is off - finer ones for the bodies still undecided, since that stage decides
+   them for less); when every disc is farther than its radius from every obstacle
    the body is free, and when a disc inside the body reaches an obstacle it collides - both
    proven from bounds on exact cell-centre obstacle distances
    (:mod:`nhplan.collision.distance_field`);
-3. FCL (:mod:`nhplan.collision.fcl_model`) for the bodies left in the doubtful band only.
+3. the separating-axis stage (:mod:`nhplan.collision.separation`, compiled): the body
+   rectangles the covers leave open (and those in tiles of the field not filled yet) against
+   the very triangles the FCL model is built from, decided only when proven more than
+   ``SEPARATION`` (1 mm) apart or into one; its triangle grid is built at the first batch of
+   more than a few states, or the first scalar query, and not at all above ``MAX_PARTS``
+   obstacle parts or without the prefilter;
+4. FCL (:mod:`nhplan.collision.fcl_model`) for the bodies still undecided only.
 
 All geometry is shifted by the centre of the bounds before it reaches the raster or FCL, so a
 world far from the origin (UTM-like coordinates) gets the same answers as the same world near it.
@@ -26,7 +33,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol, cast, runtime_checkable
+from dataclasses import field as _field
+from typing import TYPE_CHECKING, Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 import shapely
@@ -48,6 +56,9 @@ from nhplan.errors import InputError
 from nhplan.geometry import Pose
 from nhplan.vehicles import Car, VehicleModel
 from nhplan.world import World
+
+if TYPE_CHECKING:
+    from nhplan.collision.separation import TriangleGrid
 
 __all__ = ["CollisionChecker"]
 
@@ -79,10 +90,29 @@ _DISTANCE_REACH = 0.5
 @dataclass
 class _Shared:
     """What checkers of one world share whatever their margin: the obstacles indexed by
-    region, and the widest clearance field built so far (filled tile by tile)."""
+    region, the widest clearance field built so far (filled tile by tile), and the
+    separating-axis stage's triangle grids by cell side (m), each with its scratch array."""
 
     index: ObstacleIndex
     field: TiledField | None
+    grids: dict[float, tuple[TriangleGrid, NDArray[np.int64]]] = _field(default_factory=dict)
+
+
+class _Separation:
+    """A checker's separating-axis stage: its triangle grid, scratch, body half sizes and the
+    compiled functions (imported with numba only when the stage is first needed)."""
+
+    def __init__(self, grid: TriangleGrid, seen: NDArray[np.int64],
+                 half: NDArray[np.float64]) -> None:
+        from nhplan.collision.separation import SEPARATION, rectangle_verdict, separate_bodies
+
+        self.grid = grid
+        self.seen = seen
+        self.half = half
+        self.half_list: list[tuple[float, float]] = [(float(a), float(b)) for a, b in half]
+        self.eps = SEPARATION
+        self.batch = separate_bodies
+        self.one = rectangle_verdict
 
 
 class CollisionChecker:
@@ -106,6 +136,10 @@ class CollisionChecker:
         ``ceil(1.5 * length / width)``).
     prefilter
         ``False`` sends every in-bounds state to FCL (for measurements and tests).
+    separation
+        Run the exact separating-axis stage (:mod:`nhplan.collision.separation`) on the bodies
+        the prefilter leaves open before FCL; ``False`` sends them all to FCL (for
+        measurements and tests).  Off without the prefilter.
     shared
         Obstacle parts of another checker of the same world (see :meth:`with_margin`).
 
@@ -135,6 +169,7 @@ class CollisionChecker:
         cell_size: float | None = None,
         n_discs: int | None = None,
         prefilter: bool = True,
+        separation: bool = True,
         shared: _Shared | None = None,
     ) -> None:
         from nhplan.collision.fcl_model import polygon_parts
@@ -171,6 +206,10 @@ class CollisionChecker:
         self._n_state = len(vehicle.state_names)
         self._n_discs = n_discs
         self._use_prefilter = bool(prefilter)
+        self._use_separation = bool(separation)
+        # the separating-axis stage, built at its first use (None once known to be off)
+        self._sat: _Separation | None = None
+        self._sat_known = not (self._use_prefilter and self._use_separation)
         b = world.bounds
         self._ref = (0.5 * (b.xmin + b.xmax), 0.5 * (b.ymin + b.ymax))
         rx, ry = self._ref
@@ -227,7 +266,8 @@ class CollisionChecker:
         """
         return CollisionChecker(
             self.world, self.vehicle, margin=margin, cell_size=self.cell_size,
-            n_discs=self._n_discs, prefilter=self._use_prefilter, shared=self._shared,
+            n_discs=self._n_discs, prefilter=self._use_prefilter,
+            separation=self._use_separation, shared=self._shared,
         )
 
     def prepare(self) -> CollisionChecker:
@@ -289,6 +329,30 @@ class CollisionChecker:
                             self.vehicle, self.model, self.stats)
 
     # --- construction helpers ------------------------------------------------------------
+    def _separation(self) -> _Separation | None:
+        """The separating-axis stage, built on first use; ``None`` when it is off (no
+        prefilter, ``separation=False``, no bodies, more than ``MAX_PARTS`` obstacle parts)."""
+        if self._sat_known:
+            return self._sat
+        from nhplan.collision.separation import MAX_PARTS, triangle_grid
+
+        self._sat_known = True
+        index = self._shared.index
+        if not self._bodies or len(index) > MAX_PARTS:
+            return None
+        half = np.array([[g.hx, g.hy] for g in self._bodies], dtype=float)
+        # cells about the largest body's half length plus half width across (as the screen)
+        side = float(np.max(half.sum(axis=1)))
+        # a grid of cells within a factor 2 of that serves as well (another margin's)
+        got = next((v for k, v in self._shared.grids.items() if 0.5 * side <= k <= 2 * side),
+                   None)
+        if got is None:
+            grid = triangle_grid(index.triangles(np.arange(len(index))), self._lbounds, side)
+            got = (grid, np.zeros(grid.size + 1, dtype=np.int64))
+            self._shared.grids[side] = got
+        self._sat = _Separation(got[0], got[1], half)
+        return self._sat
+
     def _choose_cell(self, cell_size: float | None) -> float:
         x0, y0, x1, y1 = self._lbounds
         floor_h = math.sqrt((x1 - x0) * (y1 - y0) / MAX_CELLS)
@@ -328,7 +392,7 @@ class CollisionChecker:
         return (
             _rebuild,
             (self.world, self.vehicle, self.margin, self.cell_size, self._n_discs,
-             self._use_prefilter),
+             self._use_prefilter, self._use_separation),
         )
 
     # --- inputs --------------------------------------------------------------------------
@@ -418,9 +482,12 @@ class CollisionChecker:
         if self._tiled is not None:  # bodies in unfilled tiles go to FCL (see regions.HOT)
             usable[usable] = ~self._tiled.cold(x[usable], y[usable]).any(axis=1)
         if pre is not None:
+            # with the compiled stage, the finer covers cost more than the bodies they decide
+            # (measured on Hybrid A*'s batches, benchmarks/collision.py): the first cover only
+            covers = 1 if self._separation() is not None else None
             for k, g in enumerate(self._bodies):
                 sel = np.flatnonzero(usable & ~hit)
-                for level, cov in enumerate(g.covers):
+                for level, cov in enumerate(g.covers[:covers]):
                     if sel.size == 0:
                         break
                     body_free, body_hit = pre.decide(
@@ -439,8 +506,22 @@ class CollisionChecker:
         st.prefilter_collision += int(np.count_nonzero(hit))
         st.prefilter_free += int(np.count_nonzero(free))
         if need.size:
+            dbt = doubt[need]
+            sat = self._separation()
+            if sat is not None:
+                verdict = np.empty(need.size, dtype=np.int8)
+                tg = sat.grid
+                sat.batch(x[need], y[need], c[need], s[need], sat.half, dbt, tg.tri, tg.geo,
+                          tg.start, tg.ids, sat.seen, sat.eps, verdict)
+                proven = verdict > 0
+                st.separation_free += int(np.count_nonzero(proven))
+                st.separation_hit += int(np.count_nonzero(verdict < 0))
+                valid[need[proven]] = True
+                left = verdict == 0
+                need, dbt = need[left], dbt[left]
+        if need.size:
             st.fcl_states += int(need.size)
-            valid[need] = self._fcl_valid(x[need], y[need], yaw[need], doubt[need])
+            valid[need] = self._fcl_valid(x[need], y[need], yaw[need], dbt)
         return valid
 
     def _outside(
@@ -488,7 +569,9 @@ class CollisionChecker:
         """Validity of one state, as a plain ``bool`` (a fast path for per-state callbacks).
 
         Same answer as ``is_valid(state)[0]``.  The first cover of the prefilter runs in plain
-        Python (a few microseconds); the rest, for the few bodies it leaves open, in numpy.
+        Python (a few microseconds); the few bodies it leaves open go to the compiled
+        separating-axis stage (about 1 us), or where that is off to the finer covers in numpy,
+        and what is still open to FCL.
 
         Examples
         --------
@@ -525,6 +608,7 @@ class CollisionChecker:
             doubtful = list(range(len(self._bodies)))
         else:
             tiled = self._tiled
+            exact = self._separation() is not None
             for k, (g, (X, Y, _yaw, c, s)) in enumerate(zip(self._bodies, placed, strict=True)):
                 if tiled is not None and not tiled.is_ready(X, Y) and not tiled.warm_one(X, Y):
                     doubtful.append(k)  # its tile is not filled: FCL decides
@@ -534,6 +618,9 @@ class CollisionChecker:
                     st.prefilter_collision += 1
                     return False
                 if verdict > 0:
+                    continue
+                if exact:  # the compiled stage (~1 us) before the finer covers (~50 us here)
+                    doubtful.append(k)
                     continue
                 body_free = False
                 for level, cov in enumerate(g.covers[1:], start=1):
@@ -552,6 +639,24 @@ class CollisionChecker:
             if not doubtful:
                 st.prefilter_free += 1
                 return True
+        sat = self._separation()
+        if sat is not None:
+            tg = sat.grid
+            left = []
+            for k in doubtful:
+                X, Y, _yaw, c, s = placed[k]
+                hx, hy = sat.half_list[k]
+                verdict = sat.one(X, Y, c, s, hx, hy, tg.tri, tg.geo, tg.start, tg.ids,
+                                  sat.seen, sat.eps)
+                if verdict < 0:
+                    st.separation_hit += 1
+                    return False
+                if verdict == 0:
+                    left.append(k)
+            if not left:
+                st.separation_free += 1
+                return True
+            doubtful = left
         st.fcl_states += 1
         for k in doubtful:
             X, Y, yaw, _c, _s = placed[k]
@@ -684,8 +789,10 @@ def _rebuild(
     cell_size: float,
     n_discs: int | None,
     prefilter: bool,
+    separation: bool = True,
 ) -> CollisionChecker:
     return CollisionChecker(
-        world, vehicle, margin=margin, cell_size=cell_size, n_discs=n_discs, prefilter=prefilter
+        world, vehicle, margin=margin, cell_size=cell_size, n_discs=n_discs, prefilter=prefilter,
+        separation=separation,
     )
 

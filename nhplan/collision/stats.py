@@ -19,10 +19,15 @@ class CheckerStats:
         States rejected because a body leaves the bounds.
     prefilter_free, prefilter_collision
         States decided valid / invalid by the clearance field alone.
+    separation_free, separation_hit
+        States the prefilter left open that the separating-axis stage
+        (:mod:`nhplan.collision.separation`) proved valid (every open body more than 1 mm from
+        every obstacle) / invalid (a body overlapping an obstacle by more than 1 mm).
     fcl_states
-        States that needed FCL (the doubtful band).
+        States that still needed FCL (the doubtful band, within 1 mm of touching or where
+        the separating-axis stage is off).
     fcl_queries
-        FCL collide calls (one per doubtful body).
+        FCL collide calls (one per body left open).
     clearance_queries
         States passed to ``clearance``.
     configuration_rejected
@@ -39,13 +44,16 @@ class CheckerStats:
     >>> _ = cc.is_valid([[2.0, 5.0, 0.0], [8.0, 2.0, 0.0], [-1.0, 5.0, 0.0]])
     >>> cc.stats
     CheckerStats(states_checked=3, bounds_rejected=1, prefilter_free=1, prefilter_collision=1,
-                 fcl_states=0, fcl_queries=0, clearance_queries=0, configuration_rejected=0)
+                 separation_free=0, separation_hit=0, fcl_states=0, fcl_queries=0,
+                 clearance_queries=0, configuration_rejected=0)
     """
 
     states_checked: int = 0
     bounds_rejected: int = 0
     prefilter_free: int = 0
     prefilter_collision: int = 0
+    separation_free: int = 0
+    separation_hit: int = 0
     fcl_states: int = 0
     fcl_queries: int = 0
     clearance_queries: int = 0
@@ -53,7 +61,8 @@ class CheckerStats:
 
     @property
     def prefilter_decided_fraction(self) -> float:
-        """Fraction of checked states decided without FCL (bounds or clearance field).
+        """Fraction of checked states decided without FCL (bounds, clearance field or the
+        separating-axis stage).
 
         Examples
         --------
@@ -73,8 +82,8 @@ class CheckerStats:
         --------
         >>> CheckerStats(states_checked=4, prefilter_free=3, fcl_states=1).as_dict()
         {'states_checked': 4, 'bounds_rejected': 0, 'prefilter_free': 3, 'prefilter_collision': 0,
-         'fcl_states': 1, 'fcl_queries': 0, 'clearance_queries': 0, 'configuration_rejected': 0,
-         'prefilter_decided_fraction': 0.75}
+         'separation_free': 0, 'separation_hit': 0, 'fcl_states': 1, 'fcl_queries': 0,
+         'clearance_queries': 0, 'configuration_rejected': 0, 'prefilter_decided_fraction': 0.75}
         """
         out: dict[str, float] = dict(asdict(self))
         out["prefilter_decided_fraction"] = self.prefilter_decided_fraction

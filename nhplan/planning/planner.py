@@ -147,8 +147,6 @@ class Planner:
         >>> planner.checker(0.1) is planner.checker(0.1), planner.checker(0.1).margin
         (True, 0.1)
         """
-        from nhplan.collision import CollisionChecker
-
         key = round(float(margin), 12)
         hit = self._checkers.get(key)
         if hit is None:
@@ -159,13 +157,21 @@ class Planner:
                     for k in self._checkers:  # move the narrower ones to it (one field kept)
                         self._checkers[k] = hit.with_margin(k)
             else:
-                hit = CollisionChecker(self._local, self.vehicle, margin=key)
+                hit = self._new_checker(key)
             self._checkers[key] = hit
             while len(self._checkers) > MAX_CHECKERS:
                 self._checkers.popitem(last=False)
         else:
             self._checkers.move_to_end(key)
         return hit
+
+    def _new_checker(self, margin: float) -> CollisionChecker:
+        """The first checker of this planner (the others share its obstacle model); a
+        subclass may build it with other options (``benchmarks/collision.py`` turns the
+        separating-axis stage off)."""
+        from nhplan.collision import CollisionChecker
+
+        return CollisionChecker(self._local, self.vehicle, margin=margin)
 
     def memo(self, key: Hashable, build: Callable[[], T]) -> T:
         """``build()`` once per ``key``, then the value kept by this planner (set-up that does
@@ -461,12 +467,16 @@ def _module_of(backend: Backend) -> Any:
 def _warm_up(spec: PlannerSpec, metric: str, kind: str) -> None:
     """Compile/load the kernels the planner runs once in this process (forked children inherit
     them): Hybrid A* only its own (:mod:`nhplan.planning.hybrid.warmup`), any other planner
-    every kernel of its metric."""
+    the checker's separating-axis kernels and every kernel of its metric."""
     if spec.family == "hybrid-astar":
         from nhplan.planning.hybrid.warmup import warm_up as warm_hybrid
 
         warm_hybrid(articulated=kind == "articulated")
-    elif metric != "se2":
-        from nhplan.metrics.warmup import warm_up
+    else:
+        from nhplan.collision.separation import warm_up as warm_separation
 
-        warm_up((metric,))
+        warm_separation()  # the checker's own stage (a few ms once loaded)
+        if metric != "se2":
+            from nhplan.metrics.warmup import warm_up
+
+            warm_up((metric,))

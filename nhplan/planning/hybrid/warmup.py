@@ -1,6 +1,7 @@
 """Compile (or load from numba's disk cache) the kernels Hybrid A* runs, before its clock.
 
-Hybrid A* for a car runs four metric kernel groups (:data:`CAR_GROUPS`); for a car with
+Hybrid A* for a car runs four metric kernel groups (:data:`CAR_GROUPS`) and the collision
+checker's separating-axis kernels (:func:`nhplan.collision.separation.warm_up`); for a car with
 trailers it also integrates the trailer headings in
 :mod:`nhplan.planning.hybrid._articulated_kernel`.  That kernel is compiled on first use and
 cached next to its source; a cold compile takes several seconds, which before this module a
@@ -17,6 +18,7 @@ import time
 
 import numpy as np
 
+from nhplan.collision.separation import warm_up as warm_separation
 from nhplan.metrics._jit import is_cached
 from nhplan.metrics.warmup import warm_groups
 
@@ -60,6 +62,9 @@ def warm_up(articulated: bool = False) -> float:
     """
     start = time.perf_counter()
     warm_groups(CAR_GROUPS)
+    if "separation" not in _DONE:
+        warm_separation()
+        _DONE.add("separation")
     if articulated and "articulated" not in _DONE:
         _articulated()
         _DONE.add("articulated")
