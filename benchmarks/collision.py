@@ -17,10 +17,24 @@ Naive baseline
     ``manager.collide`` and a bounds test of the four corners.  It is timed on a subset and
     its answers are compared with the checker's on that subset.
 
-Run: ``.venv/bin/python benchmarks/collision.py [--quick]``.  The last stdout line is one JSON
-object; ``states_per_s`` and ``ratio_vs_naive`` are the minima over worlds of the ``uniform``
-figures.  Each figure is the best of ``--repeats`` rounds that interleave both methods (the
-machine is shared, so the best round is the least disturbed one); medians are given beside.
+The separating-axis stage (``separation`` in the JSON; ``--part separation`` runs it alone)
+    On ``maps/maze.yaml`` (car) and ``maps/trailer_lane.yaml`` (truck + trailer), the stage on
+    against the same checker with ``separation=False`` (the baseline), in the same run:
+    ``batches``: the very batches one seeded 1 s Hybrid A* plan (``auto``) sent to
+    ``is_valid``, recorded and replayed in order through fresh checkers of the same margins,
+    states/s and FCL queries of the first replay (tiles of the field filled as the plan
+    filled them) and the best of ``--repeats`` later ones (``steady``), the two interleaved;
+    ``plans``: ``--plans`` default 1 s Hybrid A* plans (``Planner(world, vehicle,
+    PlannerConfig(planner="auto", time_limit=1))``, unseeded, as ``nhplan plan MAP --time 1``
+    runs) alternating on and off: medians of the first-solution time and of the returned
+    length, statuses, and the FCL queries of the search's checkers.
+
+Run: ``.venv/bin/python benchmarks/collision.py [--quick] [--part naive|separation|all]``.  The
+last stdout line is one JSON object; ``states_per_s`` and ``ratio_vs_naive`` are the minima
+over worlds of the ``uniform`` figures.  Each figure is the best of ``--repeats`` rounds that
+interleave both methods (the machine is shared, so the best round is the least disturbed one);
+medians are given beside.  ``separation_batch_ratio`` and ``separation_first_solution_ratio``
+are the minima over the two maps of on/off states/s (steady) and off/on first-solution time.
 """
 
 from __future__ import annotations
@@ -28,6 +42,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import time
 from pathlib import Path
@@ -39,12 +54,13 @@ import shapely
 from numpy.typing import NDArray
 
 import nhplan
-from nhplan import CollisionChecker, World, vehicle
+from nhplan import CollisionChecker, Planner, PlannerConfig, World, vehicle
 from nhplan.collision.fcl_model import polygon_parts, triangulate
 from nhplan.vehicles import VehicleModel
 from nhplan.world import random_world
 
-EXTERNAL = Path(__file__).resolve().parents[1] / "data"
+ROOT = Path(__file__).resolve().parents[1]
+EXTERNAL = ROOT / "data"
 TB3 = EXTERNAL / "maps" / "ros" / "nav2" / "tb3_sandbox.yaml"
 
 
@@ -191,16 +207,139 @@ def measure(
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="fewer states (a smoke run)")
-    parser.add_argument("--n", type=int, default=200_000, help="states per distribution")
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
-    n = 20_000 if args.quick else args.n
-    n_naive = 2_000 if args.quick else 5_000
-    repeats = 2 if args.quick else args.repeats
+# --- the separating-axis stage ----------------------------------------------------------------
+SEPARATION_MAPS = ("maze", "trailer_lane")
+Batches = list[tuple[float, NDArray[np.float64]]]
 
+
+class StageOff(Planner):
+    """A planner whose checkers leave every body the covers leave open to FCL (the baseline)."""
+
+    def _new_checker(self, margin: float, *, separation: bool = False) -> CollisionChecker:
+        return super()._new_checker(margin, separation=False)
+
+
+def _config(seed: int | None) -> PlannerConfig:
+    return PlannerConfig(planner="auto", time_limit=1.0, seed=seed)
+
+
+def record_batches(world: World) -> tuple[list[float], Batches]:
+    """The margins and the ``is_valid`` batches (local frame) of one seeded 1 s plan."""
+    probe = Planner(world, config=_config(1))
+    probe.warm_up()
+    stats = probe.plan().stats
+    margins = sorted({stats["margin_coarse"], stats["margin_fine"]}, reverse=True)
+    planner = Planner(world, config=_config(1))
+    planner.warm_up()
+    batches: Batches = []
+    for m in margins:  # the widest first: the narrower ones share its field
+        checker = planner.checker(m)
+        original = checker.is_valid
+
+        def recording(states: Any, m: float = m, original: Any = original) -> Any:
+            batches.append((m, np.array(states, dtype=float)))
+            return original(states)
+
+        checker.is_valid = recording  # type: ignore[method-assign]
+    planner.plan()
+    return margins, batches
+
+
+def replay(world: World, margins: list[float], batches: Batches,
+           repeats: int) -> dict[str, Any]:
+    """States/s and FCL queries of the batches through fresh checkers, stage on and off."""
+    local = world.translated(-world.bounds.xmin, -world.bounds.ymin)  # the planner's frame
+    n = sum(len(b) for _, b in batches)
+    out: dict[str, Any] = {"batches": len(batches), "states": n,
+                           "median_batch": int(statistics.median(len(b) for _, b in batches))}
+    checkers = {}
+    for flag in (True, False):
+        widest = CollisionChecker(local, world.vehicle, margin=margins[0], separation=flag)
+        checkers[flag] = {m: widest if m == margins[0] else widest.with_margin(m)
+                          for m in margins}
+    rates: dict[bool, list[float]] = {True: [], False: []}
+    for r in range(repeats + 1):
+        for flag in (True, False):
+            ccs = checkers[flag]
+            for cc in ccs.values():
+                cc.stats.reset()
+            t0 = time.perf_counter()
+            for m, b in batches:
+                ccs[m].is_valid(b)
+            rate = n / (time.perf_counter() - t0)
+            key = "on" if flag else "off"
+            queries = sum(cc.stats.fcl_queries for cc in ccs.values())
+            if r == 0:
+                out[f"first_{key}_states_per_s"] = round(rate)
+                out[f"first_{key}_fcl_queries"] = queries
+            else:
+                rates[flag].append(rate)
+                out[f"steady_{key}_fcl_queries"] = queries
+    out["first_ratio"] = round(out["first_on_states_per_s"] / out["first_off_states_per_s"], 2)
+    for flag, key in ((True, "on"), (False, "off")):
+        out[f"steady_{key}_states_per_s"] = round(max(rates[flag]))
+    out["steady_ratio"] = round(max(rates[True]) / max(rates[False]), 2)
+    return out
+
+
+def plan_runs(world: World, rounds: int) -> dict[str, Any]:
+    """Default 1 s Hybrid A* plans, stage on and off alternating."""
+    runs: dict[str, list[dict[str, Any]]] = {"on": [], "off": []}
+    for _ in range(rounds):
+        for key, cls in (("on", Planner), ("off", StageOff)):
+            planner = cls(world, config=_config(None))
+            planner.warm_up()
+            res = planner.plan()
+            margins = {res.stats.get("margin_coarse"), res.stats.get("margin_fine")} - {None}
+            runs[key].append({
+                "status": res.status.value,
+                "first": res.stats.get("first_solution_time"),
+                "length": res.trajectory.length if res.solved else None,
+                "fcl_queries": sum(planner.checker(m).stats.fcl_queries for m in margins),
+                "stopped_by": res.stats.get("stopped_by"),
+            })
+    out: dict[str, Any] = {}
+    for key, got in runs.items():
+        firsts = [g["first"] for g in got if g["first"] is not None]
+        lengths = [g["length"] for g in got if g["length"] is not None]
+        out[key] = {
+            "runs": len(got),
+            "solved": len(lengths),
+            "statuses": sorted(g["status"] for g in got),
+            "first_solution_s_median": round(statistics.median(firsts), 3) if firsts else None,
+            "first_solution_s": [round(f, 3) for f in firsts],
+            "length_median": round(statistics.median(lengths), 2) if lengths else None,
+            "lengths": [round(v, 2) for v in lengths],
+            "fcl_queries_median": int(statistics.median(g["fcl_queries"] for g in got)),
+            "stopped_by": sorted(str(g["stopped_by"]) for g in got),
+        }
+    on, off = out["on"]["first_solution_s_median"], out["off"]["first_solution_s_median"]
+    out["first_solution_ratio"] = round(off / on, 2) if on and off else None
+    return out
+
+
+def separation_report(repeats: int, rounds: int) -> dict[str, Any]:
+    report: dict[str, Any] = {"load_average": [round(v, 2) for v in os.getloadavg()]}
+    for name in SEPARATION_MAPS:
+        world = nhplan.load_world(ROOT / "maps" / f"{name}.yaml")
+        margins, batches = record_batches(world)
+        entry = {"vehicle": getattr(world.vehicle, "name", None),
+                 "batches": replay(world, margins, batches, repeats),
+                 "plans": plan_runs(world, rounds)}
+        b, p = entry["batches"], entry["plans"]
+        print(f"{name:13s} batches on {b['steady_on_states_per_s']:>9,d}/s off "
+              f"{b['steady_off_states_per_s']:>9,d}/s x{b['steady_ratio']} (first replay "
+              f"x{b['first_ratio']}), FCL queries {b['first_on_fcl_queries']} vs "
+              f"{b['first_off_fcl_queries']}; plans first solution "
+              f"{p['on']['first_solution_s_median']} vs {p['off']['first_solution_s_median']} s,"
+              f" length {p['on']['length_median']} vs {p['off']['length_median']} m, solved "
+              f"{p['on']['solved']}/{p['on']['runs']} vs {p['off']['solved']}/{p['off']['runs']}")
+        report[name] = entry
+    report["load_average_end"] = [round(v, 2) for v in os.getloadavg()]
+    return report
+
+
+def naive_report(n: int, n_naive: int, repeats: int) -> dict[str, Any]:
     setups = [
         ("random100", random_world(), vehicle("car")),
         ("tb3", nhplan.load_world(TB3), vehicle("robot")),
@@ -246,6 +385,32 @@ def main() -> None:
         w["near"]["ratio_vs_naive"] for w in report["worlds"].values()
     )
     report["distribution"] = "uniform x, y in bounds, uniform yaw (headline); near, free_cells"
+    return report
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="fewer states (a smoke run)")
+    parser.add_argument("--n", type=int, default=200_000, help="states per distribution")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--plans", type=int, default=5, help="1 s plans per map, stage on/off")
+    parser.add_argument("--part", choices=("naive", "separation", "all"), default="all")
+    args = parser.parse_args()
+    n = 20_000 if args.quick else args.n
+    n_naive = 2_000 if args.quick else 5_000
+    repeats = 2 if args.quick else args.repeats
+
+    report: dict[str, Any] = {}
+    if args.part in ("naive", "all"):
+        report.update(naive_report(n, n_naive, repeats))
+    if args.part in ("separation", "all"):
+        sep = separation_report(repeats, 2 if args.quick else args.plans)
+        report["separation"] = sep
+        report["separation_batch_ratio"] = min(sep[m]["batches"]["steady_ratio"]
+                                               for m in SEPARATION_MAPS)
+        ratios = [sep[m]["plans"]["first_solution_ratio"] for m in SEPARATION_MAPS]
+        report["separation_first_solution_ratio"] = (
+            min(ratios) if all(r is not None for r in ratios) else None)
     print(json.dumps(report, sort_keys=True))
 
 

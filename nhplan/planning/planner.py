@@ -165,13 +165,13 @@ class Planner:
             self._checkers.move_to_end(key)
         return hit
 
-    def _new_checker(self, margin: float) -> CollisionChecker:
-        """The first checker of this planner (the others share its obstacle model); a
-        subclass may build it with other options (``benchmarks/collision.py`` turns the
-        separating-axis stage off)."""
+    def _new_checker(self, margin: float, *, separation: bool = True) -> CollisionChecker:
+        """The first checker of this planner (the others share its obstacle model and its
+        options); a subclass may turn the separating-axis stage off (the baseline of
+        ``benchmarks/collision.py``)."""
         from nhplan.collision import CollisionChecker
 
-        return CollisionChecker(self._local, self.vehicle, margin=margin)
+        return CollisionChecker(self._local, self.vehicle, margin=margin, separation=separation)
 
     def memo(self, key: Hashable, build: Callable[[], T]) -> T:
         """``build()`` once per ``key``, then the value kept by this planner (set-up that does
