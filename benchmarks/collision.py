@@ -23,7 +23,9 @@ The separating-axis stage (``separation`` in the JSON; ``--part separation`` run
     ``batches``: the very batches one seeded 1 s Hybrid A* plan (``auto``) sent to
     ``is_valid``, recorded and replayed in order through fresh checkers of the same margins,
     states/s and FCL queries of the first replay (tiles of the field filled as the plan
-    filled them) and the best of ``--repeats`` later ones (``steady``), the two interleaved;
+    filled them) and the best of ``--repeats`` later ones (``steady``), the two interleaved,
+    and the first 20,000 of those states one by one through ``is_state_valid`` (``scalar``,
+    the path of OMPL's per-state callback);
     ``plans``: ``--plans`` default 1 s Hybrid A* plans (``Planner(world, vehicle,
     PlannerConfig(planner="auto", time_limit=1))``, unseeded, as ``nhplan plan MAP --time 1``
     runs) alternating on and off: medians of the first-solution time and of the returned
@@ -210,6 +212,8 @@ def measure(
 # --- the separating-axis stage ----------------------------------------------------------------
 SEPARATION_MAPS = ("maze", "trailer_lane")
 Batches = list[tuple[float, NDArray[np.float64]]]
+#: States of the recorded batches also timed one by one through ``is_state_valid``.
+SCALAR_STATES = 20_000
 
 
 class StageOff(Planner):
@@ -279,6 +283,20 @@ def replay(world: World, margins: list[float], batches: Batches,
     for flag, key in ((True, "on"), (False, "off")):
         out[f"steady_{key}_states_per_s"] = round(max(rates[flag]))
     out["steady_ratio"] = round(max(rates[True]) / max(rates[False]), 2)
+    # the scalar path (OMPL's per-state callback) on the first states of the same batches
+    rows = [tuple(q) for q in np.concatenate([b for _, b in batches])[:SCALAR_STATES].tolist()]
+    scalar: dict[bool, list[float]] = {True: [], False: []}
+    for _ in range(max(1, repeats // 2)):
+        for flag in (True, False):
+            one = checkers[flag][margins[-1]].is_state_valid
+            t0 = time.perf_counter()
+            for q in rows:
+                one(q)
+            scalar[flag].append(len(rows) / (time.perf_counter() - t0))
+    out["scalar_states"] = len(rows)
+    out["scalar_on_states_per_s"] = round(max(scalar[True]))
+    out["scalar_off_states_per_s"] = round(max(scalar[False]))
+    out["scalar_ratio"] = round(max(scalar[True]) / max(scalar[False]), 2)
     return out
 
 
@@ -329,8 +347,8 @@ def separation_report(repeats: int, rounds: int) -> dict[str, Any]:
         b, p = entry["batches"], entry["plans"]
         print(f"{name:13s} batches on {b['steady_on_states_per_s']:>9,d}/s off "
               f"{b['steady_off_states_per_s']:>9,d}/s x{b['steady_ratio']} (first replay "
-              f"x{b['first_ratio']}), FCL queries {b['first_on_fcl_queries']} vs "
-              f"{b['first_off_fcl_queries']}; plans first solution "
+              f"x{b['first_ratio']}, scalar x{b['scalar_ratio']}), FCL queries "
+              f"{b['first_on_fcl_queries']} vs {b['first_off_fcl_queries']}; plans first solution "
               f"{p['on']['first_solution_s_median']} vs {p['off']['first_solution_s_median']} s,"
               f" length {p['on']['length_median']} vs {p['off']['length_median']} m, solved "
               f"{p['on']['solved']}/{p['on']['runs']} vs {p['off']['solved']}/{p['off']['runs']}")
