@@ -146,9 +146,11 @@ class CollisionChecker:
     Notes
     -----
     Not thread-safe (FCL objects are moved per query); pickling rebuilds the checker.
-    Throughput: about 2.5 M states/s in batches of 10^5 on the 100-obstacle benchmark world,
-    ~0.3 M/s in batches of 100 (numpy call overhead), ~60-75 k/s through
-    :meth:`is_state_valid` (see ``benchmarks/collision.py``).
+    Throughput: about 2.5-3.4 M states/s in batches of 10^5 on the 100-obstacle benchmark
+    world, ~0.3 M/s in batches of 100 (numpy call overhead), ~60-75 k/s through
+    :meth:`is_state_valid`; on Hybrid A*'s own batches near obstacles (median 85-400 states)
+    0.8-1.0 M/s, 1.9-2.9 times the rate without the separating-axis stage, and 61-129 k/s
+    one by one, 2.9-6 times (see ``benchmarks/collision.py``).
 
     Examples
     --------
