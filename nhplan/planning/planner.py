@@ -54,10 +54,13 @@ T = TypeVar("T")
 _MIN_RESOLUTION = 1e-3
 #: Seconds of ``time_limit`` always kept for what follows the backend (moving the path back,
 #: building the result, a child's exit), plus :data:`AFTER_FACTOR` times the longest recent
-#: post-backend time of this planner (verification; :data:`FIRST_AFTER` before the first).
+#: post-backend time of this planner (verification; before the first, :data:`FIRST_AFTER`,
+#: or :data:`FIRST_AFTER_TRAILERS` for a car with trailers, whose bodies the verifier places
+#: and checks densely: 0.09-0.14 s on the shipped trailer maps, against 0.01-0.02 s for a car).
 RESERVE = 0.03
 AFTER_FACTOR = 1.5
 FIRST_AFTER = 0.02
+FIRST_AFTER_TRAILERS = 0.08
 #: Per call, the kept post-backend time shrinks by this factor (a long path's verification
 #: does not reserve for ever).
 DECAY = 0.8
@@ -129,7 +132,7 @@ class Planner:
         self._local = world.translated(-cx, -cy)
         self._checkers: OrderedDict[float, CollisionChecker] = OrderedDict()
         self._memo: OrderedDict[Hashable, object] = OrderedDict()
-        self._after = FIRST_AFTER
+        self._after = FIRST_AFTER_TRAILERS if len(self.vehicle.state_names) > 3 else FIRST_AFTER
 
     # --- CheckerSource ---------------------------------------------------------------------
     def checker(self, margin: float) -> CollisionChecker:
