@@ -56,7 +56,7 @@ def test_tiled_field_brackets_the_distances_like_the_eager_field() -> None:
     assert tiled.stats()["tiles_filled"] == tiled.stats()["tiles_total"]
 
 
-def test_unfilled_tiles_leave_the_decision_to_fcl(slam: nhplan.World) -> None:
+def test_unfilled_tiles_leave_the_decision_to_the_exact_stages(slam: nhplan.World) -> None:
     car = vehicle("car")
     lazy = CollisionChecker(slam, car, margin=0.1)
     exact = CollisionChecker(slam, car, margin=0.1, prefilter=False)
@@ -67,10 +67,12 @@ def test_unfilled_tiles_leave_the_decision_to_fcl(slam: nhplan.World) -> None:
     assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision == 0
     assert np.array_equal(first, exact.is_valid(states[:HOT - 1]))
     # every body centre counts: tiles the big call looks up HOT times or more are filled
-    # within it, the rest stay with FCL; the answers are FCL's either way
+    # within it, the rest go to the exact stages (separating axes, then FCL); the answers are
+    # FCL's either way
     once = lazy.is_valid(states)
     assert np.array_equal(once, exact.is_valid(states))
-    assert 0 < lazy.stats.fcl_states - (HOT - 1) < len(states)
+    st = lazy.stats
+    assert 0 < st.separation_free + st.separation_hit + st.fcl_states - (HOT - 1) < len(states)
     got = np.concatenate([lazy.is_valid(part) for part in np.array_split(states, 100)])
     assert np.array_equal(got, once)
     assert lazy.stats.prefilter_free + lazy.stats.prefilter_collision > 0.4 * len(states)
