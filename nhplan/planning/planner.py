@@ -54,10 +54,13 @@ T = TypeVar("T")
 _MIN_RESOLUTION = 1e-3
 #: Seconds of ``time_limit`` always kept for what follows the backend (moving the path back,
 #: building the result, a child's exit), plus :data:`AFTER_FACTOR` times the longest recent
-#: post-backend time of this planner (verification; :data:`FIRST_AFTER` before the first).
+#: post-backend time of this planner (verification; before the first, :data:`FIRST_AFTER`,
+#: or :data:`FIRST_AFTER_TRAILERS` for a car with trailers, whose bodies the verifier places
+#: and checks densely: 0.09-0.14 s on the shipped trailer maps, against 0.01-0.02 s for a car).
 RESERVE = 0.03
 AFTER_FACTOR = 1.5
 FIRST_AFTER = 0.02
+FIRST_AFTER_TRAILERS = 0.08
 #: Per call, the kept post-backend time shrinks by this factor (a long path's verification
 #: does not reserve for ever).
 DECAY = 0.8
@@ -129,7 +132,7 @@ class Planner:
         self._local = world.translated(-cx, -cy)
         self._checkers: OrderedDict[float, CollisionChecker] = OrderedDict()
         self._memo: OrderedDict[Hashable, object] = OrderedDict()
-        self._after = FIRST_AFTER
+        self._after = FIRST_AFTER_TRAILERS if len(self.vehicle.state_names) > 3 else FIRST_AFTER
 
     # --- CheckerSource ---------------------------------------------------------------------
     def checker(self, margin: float) -> CollisionChecker:
@@ -147,8 +150,6 @@ class Planner:
         >>> planner.checker(0.1) is planner.checker(0.1), planner.checker(0.1).margin
         (True, 0.1)
         """
-        from nhplan.collision import CollisionChecker
-
         key = round(float(margin), 12)
         hit = self._checkers.get(key)
         if hit is None:
@@ -159,13 +160,21 @@ class Planner:
                     for k in self._checkers:  # move the narrower ones to it (one field kept)
                         self._checkers[k] = hit.with_margin(k)
             else:
-                hit = CollisionChecker(self._local, self.vehicle, margin=key)
+                hit = self._new_checker(key)
             self._checkers[key] = hit
             while len(self._checkers) > MAX_CHECKERS:
                 self._checkers.popitem(last=False)
         else:
             self._checkers.move_to_end(key)
         return hit
+
+    def _new_checker(self, margin: float, *, separation: bool = True) -> CollisionChecker:
+        """The first checker of this planner (the others share its obstacle model and its
+        options); a subclass may turn the separating-axis stage off (the baseline of
+        ``benchmarks/collision.py``)."""
+        from nhplan.collision import CollisionChecker
+
+        return CollisionChecker(self._local, self.vehicle, margin=margin, separation=separation)
 
     def memo(self, key: Hashable, build: Callable[[], T]) -> T:
         """``build()`` once per ``key``, then the value kept by this planner (set-up that does
@@ -461,12 +470,17 @@ def _module_of(backend: Backend) -> Any:
 def _warm_up(spec: PlannerSpec, metric: str, kind: str) -> None:
     """Compile/load the kernels the planner runs once in this process (forked children inherit
     them): Hybrid A* only its own (:mod:`nhplan.planning.hybrid.warmup`), any other planner
-    every kernel of its metric."""
-    if spec.family == "hybrid-astar":
-        from nhplan.planning.hybrid.warmup import warm_up as warm_hybrid
+    the checker's separating-axis kernels and every kernel of its metric (a portfolio for a
+    car with trailers runs Hybrid A* only)."""
+    if spec.family == "hybrid-astar" or (spec.family == "portfolio" and kind == "articulated"):
+        from nhplan.planning.hybrid.warmup import warm_up as warm_hybrid  # its members' kernels
 
         warm_hybrid(articulated=kind == "articulated")
-    elif metric != "se2":
-        from nhplan.metrics.warmup import warm_up
+    else:
+        from nhplan.collision.separation import warm_up as warm_separation
 
-        warm_up((metric,))
+        warm_separation()  # the checker's own stage (a few ms once loaded)
+        if metric != "se2":
+            from nhplan.metrics.warmup import warm_up
+
+            warm_up((metric,))

@@ -42,7 +42,7 @@ from nhplan.planning.problem import PlannerConfig, Problem, goal_state, start_st
 from nhplan.trajectory import Trajectory
 from nhplan.vehicles import CarWithTrailers, VehicleModel
 
-__all__ = ["articulated_margins", "solve_articulated"]
+__all__ = ["articulated_margins", "search_count", "solve_articulated"]
 
 FloatArray = NDArray[np.float64]
 
@@ -85,6 +85,14 @@ def articulated_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[f
 #: with 1.05 / 2.1 m moves spent 2,200-2,400 expansions (1.5-3 s) swinging its carts round
 #: the goal of ``maps/tug_yard.yaml`` before its first path, on the reference's 257.
 REFERENCE_RADIUS = 5.0
+#: A vehicle smaller than the reference runs the greedy search again on a ladder of lattices,
+#: each this much finer than the one before, down to its own scale: which lattice finds a
+#: short path is close to chance (tug_yard, one greedy search per scale, 4 s each: 0.9 of
+#: the reference 41.4 m, 0.85 40.1 m, 0.8 41.4 m, 0.7 44.9 m, 0.65 47.3 m, 0.6 none in 3,000
+#: expansions, 0.52 48.1 m; the reference itself 53.9 m), and each is cheap (bounded
+#: expansions), so trying several beats spending the time on one finer search (the finer
+#: searches after the greedy one found nothing better there in 10 s).
+RUNG = 0.85
 
 
 def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[ArticulatedConfig, ...]:
@@ -92,10 +100,14 @@ def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[Articul
     if searches is None:
         scale = min(1.5, max(0.3, float(vehicle.min_turning_radius) / REFERENCE_RADIUS))
         # the first, greedy search finds a path fast: never finer than the reference
+        # the greedy search on the reference lattice, then (a smaller vehicle) on a ladder of
+        # finer ones down to the vehicle's own scale, then the finer searches on that scale
+        rungs = max(1, round(math.log(scale) / math.log(RUNG))) if scale < 1.0 else 0
+        factors = ([(0, max(1.0, scale))] + [(0, scale ** (r / rungs)) for r in range(1, rungs + 1)]
+                   + [(i, scale) for i in range(1, len(ARTICULATED_PORTFOLIO))])
         searches = tuple(
             replace(c, xy_resolution=c.xy_resolution * f, lengths=tuple(L * f for L in c.lengths))
-            for i, c in enumerate(ARTICULATED_PORTFOLIO)
-            for f in [max(1.0, scale) if i == 0 else scale])
+            for i, f in factors for c in [ARTICULATED_PORTFOLIO[i]])
     if not (isinstance(searches, (tuple, list)) and searches
             and all(isinstance(c, ArticulatedConfig) for c in searches)):
         raise InputError("must be a non-empty sequence of ArticulatedConfig",
@@ -106,7 +118,39 @@ def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[Articul
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
             raise InputError(f"must be a positive number, got {value!r}",
                              field=f"planner_options.{key}")
-    return tuple(replace(c, **changes) for c in searches) if changes else tuple(searches)
+    out = tuple(replace(c, **changes) for c in searches) if changes else tuple(searches)
+    share = config.planner_options.get("articulated_share")
+    if share is None:
+        return out
+    k, n = _share(share)
+    if k >= len(out):
+        raise InputError(f"share {k} of {n}: there are only {len(out)} searches",
+                         field="planner_options.articulated_share")
+    return out[k::n]
+
+
+def _share(share: object) -> tuple[int, int]:
+    if not (isinstance(share, (tuple, list)) and len(share) == 2
+            and all(isinstance(v, int) and not isinstance(v, bool) for v in share)
+            and 0 <= share[0] < share[1]):
+        raise InputError(f"must be (k, n) with 0 <= k < n, got {share!r}",
+                         field="planner_options.articulated_share")
+    return int(share[0]), int(share[1])
+
+
+def search_count(config: PlannerConfig, vehicle: CarWithTrailers) -> int:
+    """How many searches one articulated plan with ``config`` runs in turn (the sequence
+    ``planner_options["articulated_share"] = (k, n)`` deals out: the ``k``-th of every ``n``).
+
+    Examples
+    --------
+    >>> from nhplan import PlannerConfig, vehicle
+    >>> search_count(PlannerConfig(), vehicle("tug-2")), search_count(PlannerConfig(),
+    ...                                                              vehicle("truck-trailer"))
+    (7, 3)
+    """
+    unshared = {k: v for k, v in config.planner_options.items() if k != "articulated_share"}
+    return len(_portfolio(replace(config, planner_options=unshared), vehicle))
 
 
 def _inradius(rect: Rectangle) -> float:
