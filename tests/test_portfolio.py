@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -218,3 +220,22 @@ def test_cli_auto_takes_workers(tmp_path: Path) -> None:
     d = json.loads(out.read_text())
     assert d["planner"] == "portfolio" and d["requested_planner"] == "auto"
     assert d["stats"]["workers"] == 2 and d["stats"]["returned_member"] is not None
+
+
+def _trailer_plan_in_daemon(queue: Any) -> None:
+    world = nhplan.load_world(MAPS / "trailer_lane.yaml")
+    r = Planner(world, workers=2, time_limit=20.0).plan(seed=1)
+    queue.put((r.status.value, [m["planner"] for m in r.stats["members"]],
+               len(r.stats["searches"])))
+
+
+def test_in_a_daemonic_process_the_first_member_runs_alone_and_whole() -> None:
+    # a daemonic process may not fork: a car with trailers then runs every search itself,
+    # not only its share
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    proc = ctx.Process(target=_trailer_plan_in_daemon, args=(queue,), daemon=True)
+    proc.start()
+    status, members, searches = queue.get(timeout=120)
+    proc.join(30)
+    assert status == "exact" and members == ["hybrid-astar"] and searches == 3

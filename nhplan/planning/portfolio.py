@@ -152,6 +152,12 @@ def members_for(config: PlannerConfig, vehicle: VehicleModel | None = None) -> t
     return tuple(names)[: max(1, int(workers))]
 
 
+def _can_fork() -> bool:
+    """Whether members can run in forked children here (not inside a daemonic process, which
+    may not have children, nor where ``fork`` does not exist)."""
+    return not mp.current_process().daemon and hasattr(os, "fork")
+
+
 def _stop(config: PlannerConfig) -> str:
     stop = config.planner_options.get("stop", "first" if config.simplify is False else "best")
     if stop not in _STOPS:
@@ -187,6 +193,8 @@ class Portfolio:
         stop = _stop(config)
         out = []
         names = members_for(config, vehicle)
+        if not _can_fork():  # the first member alone (for a car with trailers: all its searches)
+            names = names[:1]
         shared = isinstance(vehicle, CarWithTrailers) and len(names) > 1
         for k, name in enumerate(names):
             spec = SPECS[name]
@@ -274,9 +282,6 @@ class Portfolio:
             outcomes: list[Outcome | None] = [
                 run_isolated(works[0], deadline) if m.isolated else works[0]()
             ]
-        elif mp.current_process().daemon or not hasattr(os, "fork"):
-            outcomes = [works[0]()]  # no forking here: the first member alone
-            members = members[:1]
         else:
             outcomes = _run_all(works, deadline, early=stop == "first" and not seeded,
                                 inline_first=not members[0].isolated)
