@@ -63,6 +63,10 @@ bench: warm
 	$(BIN)/python benchmarks/planning.py
 	$(BIN)/python benchmarks/large_map.py
 	$(BIN)/python benchmarks/tpcap.py
+	$(BIN)/python benchmarks/tpcap_bounds.py
+	$(BIN)/python benchmarks/tpcap_reference.py
+	$(BIN)/python benchmarks/trailers.py
+	$(BIN)/python benchmarks/trailer_checks.py
 	$(BIN)/python benchmarks/readers.py
 	$(BIN)/python benchmarks/replanning.py
 	$(BIN)/python benchmarks/soak.py
