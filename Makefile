@@ -22,8 +22,11 @@ $(STAMP): $(BIN)/python pyproject.toml
 # project's own modules are byte-compiled too, as pip does for an installed package: an editable
 # install leaves them to the interpreter, which does not write its caches where
 # PYTHONDONTWRITEBYTECODE is set and then compiles some 90 modules (0.15-0.2 s) at every start.
+# Compiled kernels older than a module they were compiled from are dropped first (numba itself
+# only checks the file defining each kernel; see nhplan/_kernel_cache.py).
 warm: $(STAMP)
 	$(BIN)/python -m compileall -q nhplan cli
+	$(BIN)/python -m nhplan._kernel_cache
 	$(BIN)/python -m nhplan.metrics.warmup
 	$(BIN)/python -m nhplan.dynamics.warmup
 	$(BIN)/python -m nhplan.planning.hybrid.warmup
