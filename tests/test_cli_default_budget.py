@@ -31,9 +31,12 @@ def _check_tug(seed: int, tmp_path: Path) -> None:
     assert data["status"] == "exact" and data["planner"] in ("portfolio", "hybrid-astar")
     stats = data["stats"]
     if data["planner"] == "portfolio":  # on 2 cores: Hybrid A* searches share the workers
-        assert stats["returned_member"] == "hybrid-astar[1/2]"
-    # the greedy first search finds the path itself (before, it spent 2,200-2,400 expansions
-    # round the goal and the default ended timeout)
+        # the shorter path wins: the reference lattice's (member 1) or, when its greedy search
+        # ends within the budget, the finer lattice's (member 2; 40.1 m against 53.9 m)
+        assert stats["returned_member"] in ("hybrid-astar[1/2]", "hybrid-astar[2/2]")
+        assert stats["members"][0]["status"] == "exact"
+    # the returned member's greedy first search finds the path itself (before, it spent
+    # 2,200-2,400 expansions round the goal and the default ended timeout)
     assert stats["searches"][0]["ended"] == "found"
     assert stats["first_solution_expansions"] <= 1000
     budget = stats["default_budget"]
