@@ -13,9 +13,9 @@ interrupted: a child's earlier first path is returned once it ends.
 
 A car with trailers has one planner here, Hybrid A*, which runs a sequence of searches (a
 greedy one for a fast first path, then finer ones).  The portfolio deals that sequence out
-(``hybrid-astar[k/n]`` runs the k-th search of every n): with two workers the finer searches
-start at once on the second core instead of after the first ones (maps/tug_yard.yaml: the
-search that finds its 48.5 m path starts at 0 s, not after the 53.9 m one).
+(``hybrid-astar[k/n]`` runs the k-th search of every n): with two workers the second search
+starts at once on the second core instead of after the first (maps/tug_yard.yaml: the search
+that finds its 40.1 m path starts at 0 s, not after the one that finds 53.9 m).
 
 How it stops (``planner_options["stop"]``):
 
@@ -113,7 +113,7 @@ def members_for(config: PlannerConfig, vehicle: VehicleModel | None = None) -> t
 
     ``planner_options["members"]`` replaces :data:`MEMBERS` for the metric; ``workers``
     (default :func:`default_workers`) takes the first ones.  For a car with trailers every
-    member is Hybrid A* (the only planner of trailers here), each running its share of the
+    member is Hybrid A* (the sampling members plan cars only), each running its share of the
     articulated searches (:func:`~nhplan.planning.hybrid.articulated_solver.search_count`):
     as many members as workers, at most one per search.
 

@@ -86,7 +86,7 @@ def articulated_margins(vehicle: VehicleModel, config: PlannerConfig) -> tuple[f
 #: the goal of ``maps/tug_yard.yaml`` before its first path, on the reference's 257.
 REFERENCE_RADIUS = 5.0
 #: A vehicle smaller than the reference runs the greedy search again on a ladder of lattices,
-#: each this much finer than the one before, down to its own scale: which lattice finds a
+#: each about this much finer than the one before, down to its own scale: which lattice finds a
 #: short path is close to chance (tug_yard, one greedy search per scale, 4 s each: 0.9 of
 #: the reference 41.4 m, 0.85 40.1 m, 0.8 41.4 m, 0.7 44.9 m, 0.65 47.3 m, 0.6 none in 3,000
 #: expansions, 0.52 48.1 m; the reference itself 53.9 m), and each is cheap (bounded
@@ -99,9 +99,9 @@ def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[Articul
     searches = config.planner_options.get("articulated_portfolio")
     if searches is None:
         scale = min(1.5, max(0.3, float(vehicle.min_turning_radius) / REFERENCE_RADIUS))
-        # the first, greedy search finds a path fast: never finer than the reference
-        # the greedy search on the reference lattice, then (a smaller vehicle) on a ladder of
-        # finer ones down to the vehicle's own scale, then the finer searches on that scale
+        # the greedy search on the reference lattice (never finer: it finds a path fast), then
+        # for a smaller vehicle on a ladder of finer ones down to the vehicle's own scale, then
+        # the finer searches on that scale
         rungs = max(1, round(math.log(scale) / math.log(RUNG))) if scale < 1.0 else 0
         factors = ([(0, max(1.0, scale))] + [(0, scale ** (r / rungs)) for r in range(1, rungs + 1)]
                    + [(i, scale) for i in range(1, len(ARTICULATED_PORTFOLIO))])
