@@ -26,9 +26,13 @@ How it stops (``planner_options["stop"]``):
   (Hybrid A* without improvement, anytime OMPL planners with ``improve_checks=0``); without a
   seed the first exact path to arrive is returned and the other members are killed at once.
 
-Members after the first run at a niceness raised by :data:`HELPER_NICENESS`, so that on a
-machine with more runnable processes than cores the preferred member is not slowed much by its
-helpers (with idle cores, niceness changes nothing).
+Every member runs at the caller's priority.  Members after the first used to run niced (+5),
+to keep the preferred member fast on a machine busier than its cores; but there the niced
+member starved exactly where it is needed.  With two busy processes beside it on 2 cores and
+3 s limits: on Bench-MR's ``warehouse`` (seed 1; Hybrid A* alone ends ``timeout``, AORRTC
+alone solves it) ``auto`` solved 0 of 3 runs niced and 3 of 3 without; on ``warehouse2``
+(seed 2; Hybrid A* alone needs 2.2 s at that load) 3 of 3 niced and 2 of 3 without; the median
+first solution over TPCAP 1-12 went from 0.083 to 0.091 s.  With idle cores nothing changes.
 
 A member that proves no path exists (Hybrid A*: the goal is unreachable in its obstacle-aware
 2D distance field) ends the run at once with status ``no_solution``.
@@ -275,7 +279,7 @@ class Portfolio:
             return Outcome("no_solution", Trajectory.empty(), time.perf_counter() - t0,
                            {"error": "no member can prove a motion from the ends free",
                             "stopped_by": "planner"})
-        works = [_work(m, problem, checkers, deadline, i) for i, m in enumerate(members)]
+        works = [_work(m, problem, checkers, deadline) for m in members]
         seeded = config.seed is not None
         if len(members) == 1:
             m = members[0]
@@ -292,17 +296,10 @@ class Portfolio:
 #: a timeout): time_limit bounds the whole call, and the other members have answered by then.
 MEMBER_GRACE = 1.0
 
-#: Niceness added to every member after the first: on a machine busier than its cores, the
-#: preferred member keeps its share of the CPU and the others use what is left.
-HELPER_NICENESS = 5
-
 
 def _work(member: _Member, problem: Problem, checkers: CheckerSource,
-          deadline: float, index: int) -> Callable[[], Outcome]:
+          deadline: float) -> Callable[[], Outcome]:
     def work() -> Outcome:
-        if index > 0:
-            with contextlib.suppress(OSError):
-                os.nice(HELPER_NICENESS)
         t_begin = time.perf_counter()
         out = member.backend.solve(problem, checkers, member.config, deadline)
         out.stats["_t_begin"] = t_begin
