@@ -132,7 +132,8 @@ class Planner:
         self._local = world.translated(-cx, -cy)
         self._checkers: OrderedDict[float, CollisionChecker] = OrderedDict()
         self._memo: OrderedDict[Hashable, object] = OrderedDict()
-        self._after = FIRST_AFTER_TRAILERS if len(self.vehicle.state_names) > 3 else FIRST_AFTER
+        articulated = vehicle_kind(self.vehicle) == "articulated"
+        self._after = FIRST_AFTER_TRAILERS if articulated else FIRST_AFTER
 
     # --- CheckerSource ---------------------------------------------------------------------
     def checker(self, margin: float) -> CollisionChecker:
