@@ -102,12 +102,14 @@ def _portfolio(config: PlannerConfig, vehicle: CarWithTrailers) -> tuple[Articul
         # the greedy search on the reference lattice (never finer: it finds a path fast), then
         # for a smaller vehicle on a ladder of finer ones down to the vehicle's own scale, then
         # the finer searches on that scale
+        greedy, *finer = ARTICULATED_PORTFOLIO
         rungs = max(1, round(math.log(scale) / math.log(RUNG))) if scale < 1.0 else 0
-        factors = ([(0, max(1.0, scale))] + [(0, scale ** (r / rungs)) for r in range(1, rungs + 1)]
-                   + [(i, scale) for i in range(1, len(ARTICULATED_PORTFOLIO))])
+        scaled = ([(greedy, max(1.0, scale))]
+                  + [(greedy, scale ** (r / rungs)) for r in range(1, rungs + 1)]
+                  + [(c, scale) for c in finer])
         searches = tuple(
             replace(c, xy_resolution=c.xy_resolution * f, lengths=tuple(L * f for L in c.lengths))
-            for i, f in factors for c in [ARTICULATED_PORTFOLIO[i]])
+            for c, f in scaled)
     if not (isinstance(searches, (tuple, list)) and searches
             and all(isinstance(c, ArticulatedConfig) for c in searches)):
         raise InputError("must be a non-empty sequence of ArticulatedConfig",
