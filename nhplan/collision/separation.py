@@ -291,9 +291,14 @@ def separate_bodies(x: FloatArray, y: FloatArray, c: FloatArray, s: FloatArray,
         verdict[i] = v
 
 
+#: What :func:`warm_up` has loaded in this process (planners call it before every plan).
+_DONE: set[str] = set()
+
+
 def warm_up() -> float:
     """Load (or compile, once, printing a line on stderr) the two kernels the checker calls,
-    with the argument types it calls them with; return the seconds it took.
+    with the argument types it calls them with; return the seconds it took (0 after the first
+    time in a process).
 
     Planners call it before their clock (:mod:`nhplan.planning.hybrid.warmup`, ``make warm``).
 
@@ -305,6 +310,8 @@ def warm_up() -> float:
     """
     from nhplan.metrics._jit import is_cached
 
+    if "kernels" in _DONE:
+        return 0.0
     start = time.perf_counter()
     if not (is_cached(rectangle_verdict) and is_cached(separate_bodies)):
         print("nhplan: compiling the separating-axis kernels once (a few seconds) ...",
@@ -317,4 +324,5 @@ def warm_up() -> float:
     one = np.ones((1, 1))
     separate_bodies(one, one, one, one * 0.0, np.ones((1, 2)), np.ones((1, 1), dtype=bool),
                     g.tri, g.geo, g.start, g.ids, seen, SEPARATION, np.zeros(1, dtype=np.int8))
+    _DONE.add("kernels")
     return time.perf_counter() - start

@@ -68,9 +68,7 @@ def warm_up(articulated: bool = False) -> float:
     """
     start = time.perf_counter()
     warm_groups(CAR_GROUPS)
-    if "separation" not in _DONE:
-        warm_separation()
-        _DONE.add("separation")
+    warm_separation()  # once per process
     if articulated and "articulated" not in _DONE:
         _articulated()
         _DONE.add("articulated")
